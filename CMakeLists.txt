@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.18)
+project(forcechain LANGUAGES CXX)
+
+option(FORCECHAIN_ENABLE_OPENMP "Parallel force loops with OpenMP" ON)
+option(FORCECHAIN_ENABLE_CUDA "CUDA driver (not yet written)" OFF)
+if(FORCECHAIN_ENABLE_CUDA)
+  message(FATAL_ERROR "FORCECHAIN_ENABLE_CUDA: the CUDA driver does not exist yet")
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(Python 3.11 COMPONENTS Interpreter Development.Module REQUIRED)
+execute_process(
+  COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
+  OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
+find_package(nanobind CONFIG REQUIRED)
+
+add_library(forcechain_cpu STATIC cpp/src/System.cc cpp/src/Observables.cc)
+target_include_directories(forcechain_cpu PUBLIC cpp/include cpp/src)
+set_target_properties(forcechain_cpu PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# -O3 without -ffast-math: bit-reproducibility and IEEE semantics are part of the contract.
+# -ffp-contract=off: no FMA contraction, so results do not depend on the compiler's choice.
+target_compile_options(forcechain_cpu PRIVATE -O3 -ffp-contract=off -Wall -Wextra)
+if(FORCECHAIN_ENABLE_OPENMP)
+  find_package(OpenMP REQUIRED)
+  target_link_libraries(forcechain_cpu PUBLIC OpenMP::OpenMP_CXX)
+endif()
+
+nanobind_add_module(_core NB_STATIC bindings/module.cc)
+target_compile_options(_core PRIVATE -ffp-contract=off)
+target_link_libraries(_core PRIVATE forcechain_cpu)
+install(TARGETS _core LIBRARY DESTINATION forcechain)

@@ -1,0 +1,231 @@
+// nanobind bindings of the CPU driver. nanobind lives only in this directory.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
+
+#include <cstring>
+
+#include "System.h"
+#include "forcechain/analysis/Percolation.h"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+using namespace forcechain;
+
+namespace {
+
+using Array1 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig>;
+
+/// Move a vector into a NumPy array of shape (n,) that owns it.
+template <class T>
+nb::ndarray<nb::numpy, T> toNumpy(std::vector<T> v) {
+  auto* heap = new std::vector<T>(std::move(v));
+  nb::capsule owner(heap, [](void* p) noexcept { delete static_cast<std::vector<T>*>(p); });
+  return nb::ndarray<nb::numpy, T>(heap->data(), {heap->size()}, owner);
+}
+
+template <class T>
+std::vector<T> fromArray(nb::ndarray<const T, nb::ndim<1>, nb::c_contig> a) {
+  return std::vector<T>(a.data(), a.data() + a.shape(0));
+}
+
+nb::dict contactsDict(const ContactList& c) {
+  nb::dict d;
+  d["i"] = toNumpy(c.i);
+  d["j"] = toNumpy(c.j);
+  d["wall_disk"] = toNumpy(c.wallDisk);
+  d["fn"] = toNumpy(c.fn);
+  d["ft"] = toNumpy(c.ft);
+  d["overlap"] = toNumpy(c.overlap);
+  d["nx"] = toNumpy(c.nx);
+  d["ny"] = toNumpy(c.ny);
+  d["fx"] = toNumpy(c.fx);
+  d["fy"] = toNumpy(c.fy);
+  return d;
+}
+
+template <class T, size_t K>
+std::vector<T> arr(const T (&a)[K]) {
+  return std::vector<T>(a, a + K);
+}
+
+nb::dict sampleDict(const SampleData& s) {
+  nb::dict d;
+  d["step"] = s.step;
+  d["t"] = s.time;
+  d["L"] = s.L;
+  d["area"] = s.area;
+  d["rho_inner"] = s.rhoInner;
+  d["rho_centerline"] = s.rhoCenterline;
+  d["walls"] = toNumpy(std::vector<double>{s.wallLeft, s.wallRight, s.wallBottom, s.wallTop});
+  d["n_contacts"] = s.nContacts;
+  d["n_wall_contacts"] = s.nWallContacts;
+  d["n_rattlers"] = s.nRattlers;
+  d["Z"] = s.Z;
+  d["Z_w"] = s.Zw;
+  d["f_mean"] = s.fMean;
+  d["F_star_x"] = s.FStarX;
+  d["F_star_y"] = s.FStarY;
+  d["Pi"] = s.Pi;
+  d["Pi_walls"] = toNumpy(arr(s.PiWalls));
+  d["stress"] = toNumpy(arr(s.stress));
+  d["principal_stress"] = toNumpy(arr(s.principal));
+  d["tau_a"] = s.tauA;
+  d["pressure_stress"] = s.pressureStress;
+  d["E_kin"] = s.Ekin;
+  d["E_rot"] = s.Erot;
+  d["E_el"] = s.Eel;
+  d["max_overlap"] = s.maxOverlap;
+  d["contact_number_histogram"] = toNumpy(arr(s.contactNumberHistogram));
+  d["angle_histogram"] = toNumpy(arr(s.angleHistogram));
+  d["f"] = toNumpy(s.f);
+  return d;
+}
+
+}  // namespace
+
+NB_MODULE(_core, m) {
+  m.doc() = "forcechain C++ core (CPU driver)";
+
+  nb::enum_<Integrator>(m, "Integrator").value("gear", Integrator::Gear).value("verlet", Integrator::Verlet);
+  nb::enum_<WallMotion>(m, "WallMotion")
+      .value("homothetic", WallMotion::Homothetic)
+      .value("rigid", WallMotion::Rigid);
+
+  nb::class_<ContactParams>(m, "ContactParams")
+      .def(nb::init<>())
+      .def_rw("kn", &ContactParams::kn)
+      .def_rw("kt", &ContactParams::kt)
+      .def_rw("gamma_n", &ContactParams::gammaN)
+      .def_rw("gamma_t", &ContactParams::gammaT)
+      .def_rw("mu", &ContactParams::mu)
+      .def_rw("clip_normal", &ContactParams::clipNormal)
+      .def_rw("lever_contact", &ContactParams::leverContact);
+
+  nb::class_<WallParams>(m, "WallParams")
+      .def(nb::init<>())
+      .def_rw("enabled", &WallParams::enabled)
+      .def_rw("motion", &WallParams::motion)
+      .def_rw("L0", &WallParams::L0)
+      .def_rw("vc", &WallParams::vc)
+      .def_rw("cx", &WallParams::cx)
+      .def_rw("cy", &WallParams::cy)
+      .def_rw("mass", &WallParams::mass);
+
+  nb::class_<SystemParams>(m, "SystemParams")
+      .def(nb::init<>())
+      .def_rw("contact", &SystemParams::contact)
+      .def_rw("dt", &SystemParams::dt)
+      .def_rw("integrator", &SystemParams::integrator)
+      .def_rw("gear_c0", &SystemParams::gearC0)
+      .def_rw("skin", &SystemParams::skin)
+      .def_rw("max_overlap", &SystemParams::maxOverlap)
+      .def_rw("walls", &SystemParams::walls);
+
+  nb::class_<System>(m, "System")
+      .def(
+          "__init__",
+          [](System* self, const SystemParams& p, Array1 x, Array1 y, Array1 d, Array1 mass,
+             Array1 vx, Array1 vy, Array1 w) {
+            new (self) System(p, fromArray<double>(x), fromArray<double>(y),
+                              fromArray<double>(d), fromArray<double>(mass),
+                              fromArray<double>(vx), fromArray<double>(vy),
+                              fromArray<double>(w));
+          },
+          "params"_a, "x"_a, "y"_a, "d"_a, "m"_a, "vx"_a, "vy"_a, "w"_a)
+      .def("step", &System::step, "n"_a, nb::call_guard<nb::gil_scoped_release>(),
+           "Advance n steps; returns '' or the reason of a numerical failure.")
+      .def_prop_ro("size", &System::size)
+      .def_prop_ro("step_count", &System::stepCount)
+      .def_prop_ro("time", &System::time)
+      .def_prop_ro("side", &System::side)
+      .def_prop_ro("rebuild_count", &System::rebuildCount)
+      .def("side_at", &System::sideAt, "t"_a)
+      .def("x", [](const System& s) { return toNumpy(s.x()); })
+      .def("y", [](const System& s) { return toNumpy(s.y()); })
+      .def("theta", [](const System& s) { return toNumpy(s.theta()); })
+      .def("vx", [](const System& s) { return toNumpy(s.vx()); })
+      .def("vy", [](const System& s) { return toNumpy(s.vy()); })
+      .def("omega", [](const System& s) { return toNumpy(s.omega()); })
+      .def("diameters", [](const System& s) { return toNumpy(s.diameters()); })
+      .def("masses", [](const System& s) { return toNumpy(s.masses()); })
+      .def("force_x", [](const System& s) { return toNumpy(s.forceX()); })
+      .def("force_y", [](const System& s) { return toNumpy(s.forceY()); })
+      .def("torque", [](const System& s) { return toNumpy(s.torque()); })
+      .def("wall_x", [](const System& s) { return toNumpy(s.wallX()); })
+      .def("wall_y", [](const System& s) { return toNumpy(s.wallY()); })
+      .def("wall_id", [](const System& s) { return toNumpy(s.wallId()); })
+      .def("wall_mask", [](const System& s) { return toNumpy(s.wallMask()); })
+      .def("wall_kinematics",
+           [](const System& s, double t) {
+             std::vector<double> x, y, vx, vy;
+             s.wallKinematics(t, x, y, vx, vy);
+             return nb::make_tuple(toNumpy(x), toNumpy(y), toNumpy(vx), toNumpy(vy));
+           })
+      .def("contacts", [](System& s) { return contactsDict(s.contacts()); })
+      .def("sample", [](System& s) { return sampleDict(s.sample()); })
+      .def("rebuild_neighbors", &System::rebuildNeighbors)
+      .def("neighbor_pairs",
+           [](const System& s) {
+             std::vector<int> pi, pj, wi, wj;
+             s.neighborPairs(pi, pj, wi, wj);
+             return nb::make_tuple(toNumpy(pi), toNumpy(pj), toNumpy(wi), toNumpy(wj));
+           })
+      .def("state",
+           [](const System& s) {
+             SystemState st = s.state();
+             nb::dict d;
+             d["step"] = st.step;
+             d["x"] = toNumpy(st.x);
+             d["y"] = toNumpy(st.y);
+             d["theta"] = toNumpy(st.th);
+             d["vx"] = toNumpy(st.vx);
+             d["vy"] = toNumpy(st.vy);
+             d["omega"] = toNumpy(st.w);
+             d["gear"] = toNumpy(st.gear);
+             d["force"] = toNumpy(st.force);
+             d["hist_i"] = toNumpy(st.histI);
+             d["hist_j"] = toNumpy(st.histJ);
+             d["hist_wall"] = toNumpy(st.histWall);
+             d["hist_xi"] = toNumpy(st.histXi);
+             d["hist_flags"] = toNumpy(st.histFlags);
+             return d;
+           })
+      .def("set_state", [](System& s, std::int64_t step, Array1 x, Array1 y, Array1 th,
+                           Array1 vx, Array1 vy, Array1 w, Array1 gear, Array1 force,
+                           nb::ndarray<const int, nb::ndim<1>, nb::c_contig> hi,
+                           nb::ndarray<const int, nb::ndim<1>, nb::c_contig> hj,
+                           nb::ndarray<const int, nb::ndim<1>, nb::c_contig> hw, Array1 hxi,
+                           nb::ndarray<const std::uint8_t, nb::ndim<1>, nb::c_contig> hf) {
+        SystemState st;
+        st.step = step;
+        st.x = fromArray<double>(x);
+        st.y = fromArray<double>(y);
+        st.th = fromArray<double>(th);
+        st.vx = fromArray<double>(vx);
+        st.vy = fromArray<double>(vy);
+        st.w = fromArray<double>(w);
+        st.gear = fromArray<double>(gear);
+        st.force = fromArray<double>(force);
+        st.histI = fromArray<int>(hi);
+        st.histJ = fromArray<int>(hj);
+        st.histWall = fromArray<int>(hw);
+        st.histXi = fromArray<double>(hxi);
+        st.histFlags = fromArray<std::uint8_t>(hf);
+        s.setState(st);
+      });
+
+  m.def(
+      "percolation_thresholds",
+      [](Array1 f, nb::ndarray<const int, nb::ndim<1>, nb::c_contig> ci,
+         nb::ndarray<const int, nb::ndim<1>, nb::c_contig> cj,
+         nb::ndarray<const std::uint8_t, nb::ndim<1>, nb::c_contig> touch, double fMean) {
+        Thresholds t = percolationThresholds(fromArray<double>(f), fromArray<int>(ci),
+                                             fromArray<int>(cj), fromArray<std::uint8_t>(touch),
+                                             fMean);
+        return nb::make_tuple(t.x, t.y);
+      },
+      "f"_a, "ci"_a, "cj"_a, "wall_touch"_a, "f_mean"_a,
+      "Exact thresholds (F*_x, F*_y) in units of f_mean; -1 where nothing spans.");
+}

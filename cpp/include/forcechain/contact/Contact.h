@@ -1,0 +1,52 @@
+#pragma once
+/// The data a contact law sees: parameters (plain struct, built from the validated
+/// Python Config), the per-contact history, the pair's kinematics, and its result.
+#include <cstdint>
+
+#include "forcechain/core/Vec2.h"
+
+namespace forcechain {
+
+/// Parameters of the linear spring-dashpot + Cundall-Strack law, simulation units
+/// (SPEC §1: d = 1, m = 1, tau_c = 1).
+struct ContactParams {
+  Real kn;          ///< normal stiffness K_n [m / tau_c^2]
+  Real kt;          ///< tangential stiffness kt_ratio * K_n [m / tau_c^2]
+  Real gammaN;      ///< normal damping rate gamma_n [1 / tau_c]
+  Real gammaT;      ///< tangential damping rate gammat_ratio * gamma_n [1 / tau_c]
+  Real mu;          ///< Coulomb friction coefficient
+  bool clipNormal;  ///< clip a tensile (negative) normal force to zero
+  bool leverContact;  ///< lever arm d/2 - x/2 (contact point) instead of d/2 (radius)
+};
+
+/// History flags (one byte per pair). Cohesion will add a bridge bit.
+enum ContactFlag : std::uint8_t {
+  kTouching = 1u,  ///< the pair overlapped at its last history-advancing evaluation
+};
+
+/// Per-contact state carried between steps: the Cundall-Strack spring xi [d].
+struct ContactHistory {
+  Vec2 xi;
+  std::uint8_t flags;
+};
+
+/// What one body of the pair contributes: centre, velocity, angular velocity, radius.
+struct Body {
+  Vec2 r;      ///< centre [d]
+  Vec2 v;      ///< velocity [d / tau_c]
+  Real omega;  ///< angular velocity [1 / tau_c]
+  Real radius; ///< d_i / 2 [d]
+};
+
+/// Result of one contact evaluation: force on i (j gets the opposite), torques.
+struct ContactResult {
+  Vec2 forceI;    ///< F_n + F_t on i [m d / tau_c^2]
+  Real torqueI;   ///< [m d^2 / tau_c^2]
+  Real torqueJ;
+  Real fn;        ///< signed normal force along n (positive repels)
+  Real ft;        ///< tangential force component along t
+  Real overlap;   ///< x = (d_i + d_j)/2 - r [d]
+  Vec2 n;         ///< unit normal from j to i
+};
+
+}  // namespace forcechain

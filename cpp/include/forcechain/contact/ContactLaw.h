@@ -1,0 +1,58 @@
+#pragma once
+/// The full pair law of SPEC §4 (without cohesion): geometry, relative velocity at the
+/// contact point, normal spring-dashpot, Cundall-Strack friction, torques.
+/// Stateless apart from the history passed by reference; no arrays, no allocation.
+#include "forcechain/contact/CundallStrack.h"
+#include "forcechain/contact/NormalSpringDashpot.h"
+
+namespace forcechain {
+
+/// Evaluate the pair (i, j). Returns false (and clears the history) when the disks do
+/// not overlap; then @p out is all zeros.
+/// @param mbar reduced mass m_i m_j / (m_i + m_j) [m]
+/// @param advance true for a time step (history evolves), false for a read-only
+///        evaluation of the current state (observables).
+FC_HOSTDEV inline bool evaluateContact(const ContactParams& p, const Body& bi, const Body& bj,
+                                       Real mbar, Real dt, bool advance, ContactHistory& h,
+                                       ContactResult& out) {
+  const Vec2 rij = bi.r - bj.r;
+  const Real r2 = norm2(rij);
+  const Real rsum = bi.radius + bj.radius;
+  if (!(r2 < rsum * rsum)) {
+    out = ContactResult{{0, 0}, 0, 0, 0, 0, 0, {0, 0}};
+    if (advance) h = ContactHistory{{0, 0}, 0};  // a broken contact loses its spring
+    return false;
+  }
+  const Real r = std::sqrt(r2);
+  const Vec2 n = (Real(1) / r) * rij;
+  const Vec2 t = perp(n);
+  const Real overlap = rsum - r;
+  Real ai = bi.radius, aj = bj.radius;
+  if (p.leverContact) {  // distance from the centre to the contact point
+    ai -= Real(0.5) * overlap;
+    aj -= Real(0.5) * overlap;
+  }
+  const Vec2 v = bi.v - bj.v;
+  const Real vn = dot(v, n);
+  const Vec2 vt = v - vn * n - (ai * bi.omega + aj * bj.omega) * t;
+
+  const Real fn = normalForce(p, overlap, vn, mbar);
+  Vec2 xi = (h.flags & kTouching) ? h.xi : Vec2{0, 0};  // a new contact starts with xi = 0
+  const Vec2 ft = tangentialForce(p, xi, n, vt, mbar, std::fabs(fn), dt, advance);
+  if (advance) {
+    h.xi = xi;
+    h.flags |= kTouching;
+  }
+
+  const Real nxft = cross(n, ft);
+  out.forceI = fn * n + ft;
+  out.torqueI = -ai * nxft;
+  out.torqueJ = -aj * nxft;
+  out.fn = fn;
+  out.ft = dot(ft, t);
+  out.overlap = overlap;
+  out.n = n;
+  return true;
+}
+
+}  // namespace forcechain

@@ -1,0 +1,33 @@
+#pragma once
+/// Tangential part of the contact law, SPEC §4 (Cundall-Strack spring with projection,
+/// Coulomb cap and spring reset). Same algebra as LAMMPS gran/hooke/history.
+#include "forcechain/contact/Contact.h"
+
+namespace forcechain {
+
+/// Tangential force on i [m d / tau_c^2].
+/// @param xi   spring [d], advanced (xi += v_t dt, projected on the tangent plane) and,
+///             when sliding, reset to -(F_t + gamma_t mbar v_t)/k_t, if @p advance.
+/// @param vt   tangential relative velocity at the contact [d / tau_c]
+/// @param fnAbs |F_n| for the Coulomb cap (contact normal force only, never cohesion)
+FC_HOSTDEV inline Vec2 tangentialForce(const ContactParams& p, Vec2& xi, Vec2 n, Vec2 vt,
+                                       Real mbar, Real fnAbs, Real dt, bool advance) {
+  Vec2 s = xi;
+  if (advance) {
+    s = s + dt * vt;
+    s = s - dot(n, s) * n;  // keep the spring in the current tangent plane
+  }
+  const Real damp = p.gammaT * mbar;
+  Vec2 f = {-(p.kt * s.x + damp * vt.x), -(p.kt * s.y + damp * vt.y)};
+  const Real fs2 = norm2(f);
+  const Real cap = p.mu * fnAbs;
+  if (fs2 > cap * cap) {  // sliding: scale to the Coulomb cone, reset the spring
+    const Real scale = cap / std::sqrt(fs2);
+    f = scale * f;
+    if (advance) s = {-(f.x + damp * vt.x) / p.kt, -(f.y + damp * vt.y) / p.kt};
+  }
+  if (advance) xi = s;
+  return f;
+}
+
+}  // namespace forcechain

@@ -1,0 +1,26 @@
+#pragma once
+#include <cmath>
+
+#include "forcechain/core/HostDevice.h"
+#include "forcechain/core/Real.h"
+
+namespace forcechain {
+
+/// A plain 2-vector. Trivially copyable so kernels can pass it by value.
+struct Vec2 {
+  Real x;
+  Real y;
+};
+
+FC_HOSTDEV inline Vec2 operator+(Vec2 a, Vec2 b) { return {a.x + b.x, a.y + b.y}; }
+FC_HOSTDEV inline Vec2 operator-(Vec2 a, Vec2 b) { return {a.x - b.x, a.y - b.y}; }
+FC_HOSTDEV inline Vec2 operator-(Vec2 a) { return {-a.x, -a.y}; }
+FC_HOSTDEV inline Vec2 operator*(Real s, Vec2 a) { return {s * a.x, s * a.y}; }
+FC_HOSTDEV inline Real dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
+/// 2D cross product a x b = a_x b_y - a_y b_x (SPEC §4).
+FC_HOSTDEV inline Real cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
+FC_HOSTDEV inline Real norm2(Vec2 a) { return a.x * a.x + a.y * a.y; }
+/// Tangent t = (-n_y, n_x) of SPEC §4.
+FC_HOSTDEV inline Vec2 perp(Vec2 n) { return {-n.y, n.x}; }
+
+}  // namespace forcechain

@@ -1,0 +1,492 @@
+#include "System.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "forcechain/analysis/Percolation.h"
+#include "forcechain/integrate/VelocityVerlet.h"
+
+namespace forcechain {
+
+namespace {
+constexpr Real kWallRadius = 0.5;  // wall disks have diameter 1 (SPEC §3)
+constexpr std::int64_t kHealthEvery = 1024;  // steps between numerical-health checks
+}  // namespace
+
+System::System(const SystemParams& params, std::vector<Real> x, std::vector<Real> y,
+               std::vector<Real> d, std::vector<Real> m, std::vector<Real> vx,
+               std::vector<Real> vy, std::vector<Real> w)
+    : m_p(params),
+      m_N(static_cast<int>(x.size())),
+      m_x(std::move(x)),
+      m_y(std::move(y)),
+      m_vx(std::move(vx)),
+      m_vy(std::move(vy)),
+      m_w(std::move(w)),
+      m_d(std::move(d)),
+      m_m(std::move(m)) {
+  const size_t N = m_N;
+  if (m_y.size() != N || m_d.size() != N || m_m.size() != N || m_vx.size() != N ||
+      m_vy.size() != N || m_w.size() != N)
+    throw std::invalid_argument("all particle arrays must have the same length");
+  m_th.assign(N, 0);
+  m_rad.resize(N);
+  m_invM.resize(N);
+  m_invI.resize(N);
+  for (size_t i = 0; i < N; ++i) {
+    m_rad[i] = Real(0.5) * m_d[i];
+    m_invM[i] = 1 / m_m[i];
+    m_invI[i] = 1 / (m_m[i] * m_d[i] * m_d[i] / 8);  // uniform disk, I = m d^2 / 8 (SPEC §2)
+  }
+  m_fx.assign(N, 0);
+  m_fy.assign(N, 0);
+  m_tq.assign(N, 0);
+  for (auto& g : m_gear) g.assign(N, 0);
+  m_gc = gearCoefficients(m_p.gearC0);
+  m_wallMbarFactor = std::isinf(m_p.walls.mass) ? 0 : 1 / m_p.walls.mass;
+  buildWalls();
+  placeWalls(0);
+  initIntegrator();
+}
+
+// ---------------------------------------------------------------- walls (SPEC §3)
+
+void System::buildWalls() {
+  if (!m_p.walls.enabled) return;
+  const WallParams& W = m_p.walls;
+  // ceil(L0) segments per wall: spacing L0/ceil(L0) <= 1, so the unit disks of a wall
+  // touch or overlap and no interior disk can slip between them.
+  const int nSeg = static_cast<int>(std::ceil(W.L0 - 1e-9));
+  const Real h = W.L0 / nSeg;
+  const Real lo = -Real(0.5) * W.L0;
+  auto add = [&](Real ox, Real oy, int id, std::uint8_t mask) {
+    m_wx0.push_back(W.cx + ox);
+    m_wy0.push_back(W.cy + oy);
+    m_wallId.push_back(id);
+    m_wallMask.push_back(mask);
+  };
+  for (int k = 0; k <= nSeg; ++k) {  // left and right walls own the corners
+    std::uint8_t corner = (k == 0 ? kBottom : 0) | (k == nSeg ? kTop : 0);
+    add(lo, lo + k * h, -1, kLeft | corner);
+    add(-lo, lo + k * h, -2, kRight | corner);
+  }
+  for (int k = 1; k < nSeg; ++k) {
+    add(lo + k * h, lo, -3, kBottom);
+    add(lo + k * h, -lo, -4, kTop);
+  }
+  const size_t nw = m_wx0.size();
+  m_wx.resize(nw);
+  m_wy.resize(nw);
+  m_wvx.resize(nw);
+  m_wvy.resize(nw);
+}
+
+void System::wallKinematics(Real t, std::vector<Real>& wx, std::vector<Real>& wy,
+                            std::vector<Real>& wvx, std::vector<Real>& wvy) const {
+  const WallParams& W = m_p.walls;
+  const size_t nw = m_wx0.size();
+  wx.resize(nw);
+  wy.resize(nw);
+  wvx.resize(nw);
+  wvy.resize(nw);
+  if (W.motion == WallMotion::Homothetic) {
+    // r_w(t) = c + (r_w(0) - c) L(t)/L0, exact derivative for the velocity
+    const Real s = (W.L0 - 2 * W.vc * t) / W.L0;
+    const Real ds = -2 * W.vc / W.L0;
+    for (size_t k = 0; k < nw; ++k) {
+      const Real ox = m_wx0[k] - W.cx, oy = m_wy0[k] - W.cy;
+      wx[k] = W.cx + ox * s;
+      wy[k] = W.cy + oy * s;
+      wvx[k] = ox * ds;
+      wvy[k] = oy * ds;
+    }
+  } else {
+    // rigid: each wall translates along its normal (corner disks go with left/right)
+    const Real shift = W.vc * t;
+    for (size_t k = 0; k < nw; ++k) {
+      Real ux = 0, uy = 0;
+      switch (m_wallId[k]) {
+        case -1: ux = 1; break;
+        case -2: ux = -1; break;
+        case -3: uy = 1; break;
+        default: uy = -1; break;
+      }
+      wx[k] = m_wx0[k] + ux * shift;
+      wy[k] = m_wy0[k] + uy * shift;
+      wvx[k] = ux * W.vc;
+      wvy[k] = uy * W.vc;
+    }
+  }
+}
+
+void System::placeWalls(Real t) {
+  if (m_p.walls.enabled) wallKinematics(t, m_wx, m_wy, m_wvx, m_wvy);
+}
+
+// ---------------------------------------------------------------- neighbour list
+
+void System::rebuildNeighbors() {
+  const int N = m_N;
+  const Real skin = m_p.skin;
+  Real dmax = 0;
+  for (int i = 0; i < N; ++i) dmax = std::max(dmax, m_d[i]);
+  Real xmin = std::numeric_limits<Real>::max(), ymin = xmin;
+  Real xmax = -xmin, ymax = -xmin;
+  auto extend = [&](Real px, Real py) {
+    xmin = std::min(xmin, px);
+    xmax = std::max(xmax, px);
+    ymin = std::min(ymin, py);
+    ymax = std::max(ymax, py);
+  };
+  for (int i = 0; i < N; ++i) extend(m_x[i], m_y[i]);
+  const int nw = wallDiskCount();
+  for (int k = 0; k < nw; ++k) extend(m_wx[k], m_wy[k]);
+  if (N == 0) return;
+  const Real cell = std::max(dmax, 2 * kWallRadius) + skin;
+  m_cells.build(m_x.data(), m_y.data(), N, xmin, ymin, xmax, ymax, cell);
+  if (nw) m_wallCells.build(m_wx.data(), m_wy.data(), nw, xmin, ymin, xmax, ymax, cell);
+
+  // The old history, looked up by (i, j) while the new rows are filled.
+  std::vector<int> oldStart = std::move(m_rowStart), oldNbr = std::move(m_nbr);
+  std::vector<ContactHistory> oldHist = std::move(m_hist);
+  std::vector<int> oldWStart = std::move(m_wRowStart), oldWNbr = std::move(m_wNbr);
+  std::vector<ContactHistory> oldWHist = std::move(m_wHist);
+  const bool haveOld = !oldStart.empty();
+  auto carry = [](const std::vector<int>& start, const std::vector<int>& nbr,
+                  const std::vector<ContactHistory>& hist, int i, int j) {
+    // rows are sorted: binary search
+    auto b = nbr.begin() + start[i], e = nbr.begin() + start[i + 1];
+    auto it = std::lower_bound(b, e, j);
+    if (it != e && *it == j) return hist[it - nbr.begin()];
+    return ContactHistory{{0, 0}, 0};
+  };
+
+  m_rowStart.assign(N + 1, 0);
+  m_wRowStart.assign(N + 1, 0);
+  m_nbr.clear();
+  m_wNbr.clear();
+  m_hist.clear();
+  m_wHist.clear();
+  m_pairMbar.clear();
+  m_wMbar.clear();
+  std::vector<int> row;
+  for (int i = 0; i < N; ++i) {
+    row.clear();
+    const Real xi = m_x[i], yi = m_y[i], ri = m_rad[i];
+    m_cells.forEachNear(xi, yi, [&](int j) {
+      if (j <= i) return;
+      const Real dx = xi - m_x[j], dy = yi - m_y[j], rc = ri + m_rad[j] + skin;
+      if (dx * dx + dy * dy < rc * rc) row.push_back(j);
+    });
+    std::sort(row.begin(), row.end());
+    for (int j : row) {
+      m_nbr.push_back(j);
+      m_pairMbar.push_back(m_m[i] * m_m[j] / (m_m[i] + m_m[j]));
+      m_hist.push_back(haveOld ? carry(oldStart, oldNbr, oldHist, i, j)
+                               : ContactHistory{{0, 0}, 0});
+    }
+    m_rowStart[i + 1] = static_cast<int>(m_nbr.size());
+    if (nw) {
+      row.clear();
+      const Real rc = ri + kWallRadius + skin;
+      m_wallCells.forEachNear(xi, yi, [&](int k) {
+        const Real dx = xi - m_wx[k], dy = yi - m_wy[k];
+        if (dx * dx + dy * dy < rc * rc) row.push_back(k);
+      });
+      std::sort(row.begin(), row.end());
+      for (int k : row) {
+        m_wNbr.push_back(k);
+        m_wMbar.push_back(1 / (m_invM[i] + m_wallMbarFactor));
+        m_wHist.push_back(haveOld ? carry(oldWStart, oldWNbr, oldWHist, i, k)
+                                  : ContactHistory{{0, 0}, 0});
+      }
+    }
+    m_wRowStart[i + 1] = static_cast<int>(m_wNbr.size());
+  }
+  // reverse index: for disk j, the pair slots (i, j) with i < j, in increasing slot order
+  const size_t P = m_nbr.size();
+  m_revStart.assign(N + 1, 0);
+  for (size_t k = 0; k < P; ++k) ++m_revStart[m_nbr[k] + 1];
+  for (int i = 0; i < N; ++i) m_revStart[i + 1] += m_revStart[i];
+  m_revPair.resize(P);
+  std::vector<int> fill(m_revStart.begin(), m_revStart.end() - 1);
+  for (size_t k = 0; k < P; ++k) m_revPair[fill[m_nbr[k]]++] = static_cast<int>(k);
+  m_pfx.assign(P, 0);
+  m_pfy.assign(P, 0);
+  m_pti.assign(P, 0);
+  m_ptj.assign(P, 0);
+  m_refX = m_x;
+  m_refY = m_y;
+  m_wRefX = m_wx;
+  m_wRefY = m_wy;
+  m_listValid = true;
+  ++m_rebuilds;
+}
+
+void System::maybeRebuild() {
+  if (!m_listValid) return rebuildNeighbors();
+  // A pair's distance changes by at most disp_i + disp_j since the build: rebuild when
+  // that could exceed the skin. The list's extent never changes results (forces of
+  // non-touching pairs are exact zeros, rows are sorted), only its cost.
+  Real maxI = 0, maxW = 0;
+  for (int i = 0; i < m_N; ++i) {
+    const Real dx = m_x[i] - m_refX[i], dy = m_y[i] - m_refY[i];
+    maxI = std::max(maxI, dx * dx + dy * dy);
+  }
+  for (int k = 0; k < wallDiskCount(); ++k) {
+    const Real dx = m_wx[k] - m_wRefX[k], dy = m_wy[k] - m_wRefY[k];
+    maxW = std::max(maxW, dx * dx + dy * dy);
+  }
+  maxI = std::sqrt(maxI);
+  maxW = std::sqrt(maxW);
+  if (2 * maxI >= m_p.skin || maxI + maxW >= m_p.skin) rebuildNeighbors();
+}
+
+void System::neighborPairs(std::vector<int>& pi, std::vector<int>& pj, std::vector<int>& wi,
+                           std::vector<int>& wj) const {
+  pi.clear(); pj.clear(); wi.clear(); wj.clear();
+  if (m_rowStart.empty()) return;
+  for (int i = 0; i < m_N; ++i) {
+    for (int k = m_rowStart[i]; k < m_rowStart[i + 1]; ++k) {
+      pi.push_back(i);
+      pj.push_back(m_nbr[k]);
+    }
+    for (int k = m_wRowStart[i]; k < m_wRowStart[i + 1]; ++k) {
+      wi.push_back(i);
+      wj.push_back(m_wNbr[k]);
+    }
+  }
+}
+
+// ---------------------------------------------------------------- forces (SPEC §4)
+
+void System::computeForces(bool advance) {
+  maybeRebuild();
+  const int N = m_N;
+  const ContactParams cp = m_p.contact;
+  const Real dt = m_p.dt;
+  Real maxOverlap = 0;
+  // 1. interior pairs: each slot written by exactly one thread
+#pragma omp parallel for schedule(static) reduction(max : maxOverlap)
+  for (int i = 0; i < N; ++i) {
+    const Body bi{{m_x[i], m_y[i]}, {m_vx[i], m_vy[i]}, m_w[i], m_rad[i]};
+    for (int k = m_rowStart[i]; k < m_rowStart[i + 1]; ++k) {
+      const int j = m_nbr[k];
+      const Body bj{{m_x[j], m_y[j]}, {m_vx[j], m_vy[j]}, m_w[j], m_rad[j]};
+      ContactHistory h = m_hist[k];
+      ContactResult c;
+      evaluateContact(cp, bi, bj, m_pairMbar[k], dt, advance, h, c);
+      if (advance) m_hist[k] = h;
+      m_pfx[k] = c.forceI.x;
+      m_pfy[k] = c.forceI.y;
+      m_pti[k] = c.torqueI;
+      m_ptj[k] = c.torqueJ;
+      maxOverlap = std::max(maxOverlap, c.overlap);
+    }
+  }
+  // 2. per-disk gather in a fixed order (own row, walls, reverse row): the sums do not
+  //    depend on the thread count, so results are bit-identical for any OMP_NUM_THREADS.
+#pragma omp parallel for schedule(static) reduction(max : maxOverlap)
+  for (int i = 0; i < N; ++i) {
+    Real fx = 0, fy = 0, tq = 0;
+    for (int k = m_rowStart[i]; k < m_rowStart[i + 1]; ++k) {
+      fx += m_pfx[k];
+      fy += m_pfy[k];
+      tq += m_pti[k];
+    }
+    if (m_wRowStart[i] != m_wRowStart[i + 1]) {
+      const Body bi{{m_x[i], m_y[i]}, {m_vx[i], m_vy[i]}, m_w[i], m_rad[i]};
+      for (int k = m_wRowStart[i]; k < m_wRowStart[i + 1]; ++k) {
+        const int w = m_wNbr[k];
+        const Body bw{{m_wx[w], m_wy[w]}, {m_wvx[w], m_wvy[w]}, 0, kWallRadius};
+        ContactHistory h = m_wHist[k];
+        ContactResult c;
+        if (evaluateContact(cp, bi, bw, m_wMbar[k], dt, advance, h, c)) {
+          fx += c.forceI.x;
+          fy += c.forceI.y;
+          tq += c.torqueI;
+          maxOverlap = std::max(maxOverlap, c.overlap);
+        }
+        if (advance) m_wHist[k] = h;
+      }
+    }
+    for (int r = m_revStart[i]; r < m_revStart[i + 1]; ++r) {
+      const int k = m_revPair[r];
+      fx -= m_pfx[k];
+      fy -= m_pfy[k];
+      tq += m_ptj[k];
+    }
+    m_fx[i] = fx;
+    m_fy[i] = fy;
+    m_tq[i] = tq;
+  }
+  m_maxOverlapSeen = std::max(m_maxOverlapSeen, maxOverlap);
+}
+
+// ---------------------------------------------------------------- integration (SPEC §5)
+
+void System::initIntegrator() {
+  // Forces of the initial state without advancing the history (as LAMMPS's setup).
+  computeForces(false);
+  if (m_p.integrator == Integrator::Gear) {
+    const Real dt = m_p.dt, h2 = Real(0.5) * dt * dt;
+    for (int i = 0; i < m_N; ++i) {
+      m_gear[0][i] = m_vx[i] * dt;
+      m_gear[4][i] = m_vy[i] * dt;
+      m_gear[8][i] = m_w[i] * dt;
+      m_gear[1][i] = m_fx[i] * m_invM[i] * h2;
+      m_gear[5][i] = m_fy[i] * m_invM[i] * h2;
+      m_gear[9][i] = m_tq[i] * m_invI[i] * h2;
+      m_gear[2][i] = m_gear[3][i] = m_gear[6][i] = m_gear[7][i] = 0;
+      m_gear[10][i] = m_gear[11][i] = 0;
+    }
+  }
+}
+
+void System::syncGearVelocities() {
+  const Real invDt = 1 / m_p.dt;
+  for (int i = 0; i < m_N; ++i) {
+    m_vx[i] = m_gear[0][i] * invDt;
+    m_vy[i] = m_gear[4][i] * invDt;
+    m_w[i] = m_gear[8][i] * invDt;
+  }
+}
+
+std::string System::step(std::int64_t n) {
+  const int N = m_N;
+  const Real dt = m_p.dt;
+  const Real h2 = Real(0.5) * dt * dt;
+  for (std::int64_t s = 0; s < n; ++s) {
+    const Real tNext = (m_step + 1) * dt;
+    if (m_p.integrator == Integrator::Gear) {
+      auto& G = m_gear;
+#pragma omp parallel for schedule(static)
+      for (int i = 0; i < N; ++i) {
+        gearPredict(m_x[i], G[0][i], G[1][i], G[2][i], G[3][i]);
+        gearPredict(m_y[i], G[4][i], G[5][i], G[6][i], G[7][i]);
+        gearPredict(m_th[i], G[8][i], G[9][i], G[10][i], G[11][i]);
+      }
+      syncGearVelocities();  // forces see the predicted velocities
+      placeWalls(tNext);
+      computeForces(true);
+#pragma omp parallel for schedule(static)
+      for (int i = 0; i < N; ++i) {
+        gearCorrect(m_gc, m_fx[i] * m_invM[i], h2, m_x[i], G[0][i], G[1][i], G[2][i], G[3][i]);
+        gearCorrect(m_gc, m_fy[i] * m_invM[i], h2, m_y[i], G[4][i], G[5][i], G[6][i], G[7][i]);
+        gearCorrect(m_gc, m_tq[i] * m_invI[i], h2, m_th[i], G[8][i], G[9][i], G[10][i],
+                    G[11][i]);
+      }
+      syncGearVelocities();
+    } else {
+#pragma omp parallel for schedule(static)
+      for (int i = 0; i < N; ++i) {
+        verletKickDrift(m_x[i], m_vx[i], m_fx[i] * m_invM[i], dt);
+        verletKickDrift(m_y[i], m_vy[i], m_fy[i] * m_invM[i], dt);
+        verletKickDrift(m_th[i], m_w[i], m_tq[i] * m_invI[i], dt);
+      }
+      placeWalls(tNext);
+      computeForces(true);
+#pragma omp parallel for schedule(static)
+      for (int i = 0; i < N; ++i) {
+        verletKick(m_vx[i], m_fx[i] * m_invM[i], dt);
+        verletKick(m_vy[i], m_fy[i] * m_invM[i], dt);
+        verletKick(m_w[i], m_tq[i] * m_invI[i], dt);
+      }
+    }
+    ++m_step;
+    if ((m_step % kHealthEvery) == 0 || s + 1 == n) {
+      std::string err = health();
+      if (!err.empty()) return err;
+    }
+  }
+  return {};
+}
+
+std::string System::health() const {
+  for (int i = 0; i < m_N; ++i) {
+    if (!std::isfinite(m_x[i]) || !std::isfinite(m_y[i]) || !std::isfinite(m_vx[i]) ||
+        !std::isfinite(m_vy[i]) || !std::isfinite(m_w[i]))
+      return "non-finite position or velocity of disk " + std::to_string(i) + " at step " +
+             std::to_string(m_step);
+  }
+  if (m_maxOverlapSeen > m_p.maxOverlap)
+    return "an overlap of " + std::to_string(m_maxOverlapSeen) + " d exceeds the limit of " +
+           std::to_string(m_p.maxOverlap) + " d (step " + std::to_string(m_step) + ")";
+  if (m_p.walls.enabled) {
+    const Real half = Real(0.5) * side();
+    for (int i = 0; i < m_N; ++i)
+      if (std::fabs(m_x[i] - m_p.walls.cx) > half || std::fabs(m_y[i] - m_p.walls.cy) > half)
+        return "disk " + std::to_string(i) + " escaped the walls at step " +
+               std::to_string(m_step);
+  }
+  return {};
+}
+
+// ---------------------------------------------------------------- state
+
+SystemState System::state() const {
+  SystemState s;
+  s.step = m_step;
+  s.x = m_x; s.y = m_y; s.th = m_th; s.vx = m_vx; s.vy = m_vy; s.w = m_w;
+  if (m_p.integrator == Integrator::Gear)
+    for (const auto& g : m_gear) s.gear.insert(s.gear.end(), g.begin(), g.end());
+  else {
+    s.force = m_fx;
+    s.force.insert(s.force.end(), m_fy.begin(), m_fy.end());
+    s.force.insert(s.force.end(), m_tq.begin(), m_tq.end());
+  }
+  auto put = [&](int i, int j, int wall, const ContactHistory& h) {
+    if (!h.flags) return;
+    s.histI.push_back(i);
+    s.histJ.push_back(j);
+    s.histWall.push_back(wall);
+    s.histXi.push_back(h.xi.x);
+    s.histXi.push_back(h.xi.y);
+    s.histFlags.push_back(h.flags);
+  };
+  if (!m_rowStart.empty())
+    for (int i = 0; i < m_N; ++i) {
+      for (int k = m_rowStart[i]; k < m_rowStart[i + 1]; ++k) put(i, m_nbr[k], 0, m_hist[k]);
+      for (int k = m_wRowStart[i]; k < m_wRowStart[i + 1]; ++k) put(i, m_wNbr[k], 1, m_wHist[k]);
+    }
+  return s;
+}
+
+void System::setState(const SystemState& s) {
+  const size_t N = m_N;
+  if (s.x.size() != N || s.y.size() != N || s.th.size() != N || s.vx.size() != N ||
+      s.vy.size() != N || s.w.size() != N)
+    throw std::invalid_argument("state arrays do not match the number of disks");
+  m_step = s.step;
+  m_x = s.x; m_y = s.y; m_th = s.th; m_vx = s.vx; m_vy = s.vy; m_w = s.w;
+  if (m_p.integrator == Integrator::Gear) {
+    if (s.gear.size() != 12 * N) throw std::invalid_argument("state lacks the Gear arrays");
+    for (int g = 0; g < 12; ++g)
+      m_gear[g].assign(s.gear.begin() + g * N, s.gear.begin() + (g + 1) * N);
+  } else {
+    if (s.force.size() != 3 * N) throw std::invalid_argument("state lacks the Verlet forces");
+    m_fx.assign(s.force.begin(), s.force.begin() + N);
+    m_fy.assign(s.force.begin() + N, s.force.begin() + 2 * N);
+    m_tq.assign(s.force.begin() + 2 * N, s.force.end());
+  }
+  placeWalls(time());
+  m_listValid = false;
+  m_rowStart.clear();  // no history to carry: it comes from the state below
+  rebuildNeighbors();
+  for (size_t e = 0; e < s.histI.size(); ++e) {
+    const int i = s.histI[e], j = s.histJ[e];
+    const ContactHistory h{{s.histXi[2 * e], s.histXi[2 * e + 1]}, s.histFlags[e]};
+    const bool wall = s.histWall[e] != 0;
+    const auto& start = wall ? m_wRowStart : m_rowStart;
+    const auto& nbr = wall ? m_wNbr : m_nbr;
+    auto b = nbr.begin() + start[i], en = nbr.begin() + start[i + 1];
+    auto it = std::lower_bound(b, en, j);
+    if (it == en || *it != j)
+      throw std::invalid_argument("state holds a contact that is not within the skin");
+    (wall ? m_wHist : m_hist)[it - nbr.begin()] = h;
+  }
+}
+
+}  // namespace forcechain

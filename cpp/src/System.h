@@ -1,0 +1,168 @@
+#pragma once
+/// The CPU driver: owns the particle arrays, the walls, the neighbour list with the
+/// contact history, and the time loop. Physics comes from the header-only laws.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "forcechain/contact/ContactLaw.h"
+#include "forcechain/integrate/Gear5.h"
+#include "forcechain/neighbor/CellList.h"
+
+namespace forcechain {
+
+enum class Integrator { Gear, Verlet };
+enum class WallMotion { Homothetic, Rigid };
+
+/// Four walls of unit disks (SPEC §3), prescribed motion L(t) = L0 - 2 v_c t.
+struct WallParams {
+  bool enabled = false;
+  WallMotion motion = WallMotion::Homothetic;
+  Real L0 = 0;        ///< initial side, centre line to centre line [d]
+  Real vc = 0;        ///< normal wall speed [d / tau_c]
+  Real cx = 0, cy = 0;  ///< centre of the square [d]
+  Real mass = 1;      ///< wall-disk mass for the reduced mass [m]; +inf allowed
+};
+
+struct SystemParams {
+  ContactParams contact{};
+  Real dt = 0.02;                 ///< [tau_c]
+  Integrator integrator = Integrator::Gear;
+  Real gearC0 = Real(19) / 90;
+  Real skin = 0.3;                ///< Verlet-list skin [d]; never changes results
+  Real maxOverlap = 0.5;          ///< failure threshold on any overlap [d]
+  WallParams walls{};
+};
+
+/// Every contact of the current state (read-only evaluation), each once.
+/// j >= 0: interior disk; j in -1..-4: left, right, bottom, top wall (wallDisk >= 0).
+struct ContactList {
+  std::vector<int> i, j, wallDisk;
+  std::vector<Real> fn, ft, overlap, nx, ny, fx, fy, distance, springEnergy;
+  size_t size() const { return i.size(); }
+};
+
+/// Per-sample observables of SPEC §8 in simulation units (forces m d / tau_c^2).
+struct SampleData {
+  std::int64_t step;
+  Real time, L, rhoInner, rhoCenterline, area;
+  Real wallLeft, wallRight, wallBottom, wallTop;
+  std::int64_t nContacts, nWallContacts, nRattlers;
+  Real Z, Zw, fMean;
+  Real FStarX, FStarY;
+  Real Pi;
+  Real PiWalls[4];
+  Real stress[3];  ///< xx, xy, yy
+  Real principal[2];
+  Real tauA, pressureStress;
+  Real Ekin, Erot, Eel;
+  Real maxOverlap;
+  std::int64_t contactNumberHistogram[13];
+  std::int64_t angleHistogram[36];
+  std::vector<Real> f;  ///< f_i, shape (N,)
+};
+
+/// Everything needed to continue a run bit-identically (checkpoints).
+struct SystemState {
+  std::int64_t step;
+  std::vector<Real> x, y, th, vx, vy, w;
+  std::vector<Real> gear;  ///< r1..r4 of x, y, theta: 12 blocks of N (Gear only)
+  std::vector<Real> force;  ///< fx, fy, torque: 3 blocks of N (Verlet only)
+  // history of touching pairs: interior (j >= 0) and wall (j = wall disk index)
+  std::vector<int> histI, histJ, histWall;  ///< histWall: 1 for a wall pair
+  std::vector<Real> histXi;                  ///< 2 per entry
+  std::vector<std::uint8_t> histFlags;
+};
+
+class System {
+ public:
+  /// @param x, y centres [d]; @param d diameters [d]; @param m masses [m]; shape (N,) each.
+  System(const SystemParams& params, std::vector<Real> x, std::vector<Real> y,
+         std::vector<Real> d, std::vector<Real> m, std::vector<Real> vx,
+         std::vector<Real> vy, std::vector<Real> w);
+
+  /// Advance n steps; stops early on numerical failure. Returns "" or the failure reason.
+  std::string step(std::int64_t n);
+
+  int size() const { return m_N; }
+  std::int64_t stepCount() const { return m_step; }
+  Real time() const { return m_step * m_p.dt; }
+  const SystemParams& params() const { return m_p; }
+
+  // state access (copies in the bindings)
+  const std::vector<Real>& x() const { return m_x; }
+  const std::vector<Real>& y() const { return m_y; }
+  const std::vector<Real>& theta() const { return m_th; }
+  const std::vector<Real>& vx() const { return m_vx; }
+  const std::vector<Real>& vy() const { return m_vy; }
+  const std::vector<Real>& omega() const { return m_w; }
+  const std::vector<Real>& diameters() const { return m_d; }
+  const std::vector<Real>& masses() const { return m_m; }
+  const std::vector<Real>& forceX() const { return m_fx; }
+  const std::vector<Real>& forceY() const { return m_fy; }
+  const std::vector<Real>& torque() const { return m_tq; }
+
+  // walls
+  Real sideAt(Real t) const { return m_p.walls.L0 - 2 * m_p.walls.vc * t; }
+  Real side() const { return sideAt(time()); }
+  int wallDiskCount() const { return static_cast<int>(m_wx0.size()); }
+  const std::vector<Real>& wallX() const { return m_wx; }
+  const std::vector<Real>& wallY() const { return m_wy; }
+  const std::vector<int>& wallId() const { return m_wallId; }
+  const std::vector<std::uint8_t>& wallMask() const { return m_wallMask; }
+  /// Positions [d] and velocities [d / tau_c] of every wall disk at time t.
+  void wallKinematics(Real t, std::vector<Real>& wx, std::vector<Real>& wy,
+                      std::vector<Real>& wvx, std::vector<Real>& wvy) const;
+
+  ContactList contacts();
+  SampleData sample();
+
+  SystemState state() const;
+  void setState(const SystemState& s);
+
+  /// Interior pairs and wall pairs currently in the Verlet list (for tests).
+  void rebuildNeighbors();
+  void neighborPairs(std::vector<int>& pi, std::vector<int>& pj, std::vector<int>& wi,
+                     std::vector<int>& wj) const;
+  std::int64_t rebuildCount() const { return m_rebuilds; }
+
+ private:
+  void buildWalls();
+  void placeWalls(Real t);
+  void maybeRebuild();
+  void computeForces(bool advance);
+  void initIntegrator();
+  void syncGearVelocities();
+  std::string health() const;
+
+  SystemParams m_p;
+  int m_N;
+  std::int64_t m_step = 0;
+  std::int64_t m_rebuilds = 0;
+  GearCoefficients m_gc{};
+
+  std::vector<Real> m_x, m_y, m_th, m_vx, m_vy, m_w;
+  std::vector<Real> m_d, m_rad, m_m, m_invM, m_invI;
+  std::vector<Real> m_fx, m_fy, m_tq;
+  std::vector<Real> m_gear[12];  // x1..x4, y1..y4, th1..th4
+
+  // walls
+  std::vector<Real> m_wx0, m_wy0, m_wx, m_wy, m_wvx, m_wvy;
+  std::vector<int> m_wallId;               // -1..-4 as in contacts()
+  std::vector<std::uint8_t> m_wallMask;    // WallBit membership (corners in two walls)
+  Real m_wallMbarFactor = 0;               // 1/m_w (0 for an infinite wall mass)
+
+  // Verlet list: half list of interior pairs (j > i, ascending) + wall pairs per disk
+  std::vector<int> m_rowStart, m_nbr, m_revStart, m_revPair;
+  std::vector<Real> m_pairMbar, m_pfx, m_pfy, m_pti, m_ptj;
+  std::vector<ContactHistory> m_hist;
+  std::vector<int> m_wRowStart, m_wNbr;
+  std::vector<Real> m_wMbar;
+  std::vector<ContactHistory> m_wHist;
+  std::vector<Real> m_refX, m_refY, m_wRefX, m_wRefY;
+  bool m_listValid = false;
+  Real m_maxOverlapSeen = 0;
+  CellList m_cells, m_wallCells;
+};
+
+}  // namespace forcechain

@@ -1,0 +1,339 @@
+"""Validated, frozen configuration (SPEC §10-§11).
+
+Every key of ``SPEC.md`` is a field here with the spec's default. TOML files may group
+keys in tables (``[contact]``, ``[protocol]`` ...), but every key is unique, so
+``config.replace(mu=0.3)`` and ``--set mu=0.3`` address it directly.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import hashlib
+import math
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import tomli_w
+
+#: Normal stiffness in simulation units, K_n = 2 pi^2 m / tau_c^2 (SPEC §1).
+K_N_SIM = 2.0 * math.pi**2
+#: Reference wall speed v_0 [d / tau_c] (SPEC §7).
+V_0 = 2.5e-5
+
+
+class ConfigError(ValueError):
+    """A configuration key has a bad value; ``str()`` is one line naming the key."""
+
+    def __init__(self, key: str, message: str) -> None:
+        self.key = key
+        super().__init__(f"config key '{key}': {message}")
+
+
+_CHOICES: dict[str, tuple[str, ...]] = {
+    "integrator": ("gear", "verlet"),
+    "lever_arm": ("radius", "contact"),
+    "protocol": ("continuous", "quasistatic"),
+    "wall_motion": ("homothetic", "rigid"),
+    "area": ("inner", "centerline"),
+    "bridge_radius": ("paper", "willett"),
+    "size_scaling": ("fixed_speed", "fixed_rate"),
+    "jamming_method": ("inflection", "kink"),
+}
+
+_IMPLEMENTED_PROTOCOLS = ("continuous",)
+
+
+@dataclass(frozen=True)
+class Config:
+    """One configuration of the model. Units: d, m, tau_c (SPEC §1) unless stated.
+
+    Attributes:
+        N: number of interior disks (ignored when ``L`` is set).
+        L: system size; sets ``N = round(2000 (L/50)^2)`` (SPEC §7) [d].
+        r_p: polydispersity, diameters uniform in ``[1 - r_p/2, 1 + r_p/2]``.
+        k_n: normal stiffness quoted in ``m g / d``; fixes the force unit ``m g``.
+        e_n: coefficient of normal restitution of two mean disks, in (0, 1].
+        mu: Coulomb friction coefficient.
+        kt_ratio: ``k_t / k_n``. gammat_ratio: ``gamma_t / gamma_n``.
+        dt: time step [tau_c].
+        integrator: ``gear`` (5-value predictor-corrector) or ``verlet``.
+        gear_c0: first Gear corrector coefficient (19/90 or 19/120).
+        lever_arm: ``radius`` or ``contact``.
+        v_c: wall speed [d / tau_c].
+        rho_start, rho_end: packing fractions where compression starts and stops.
+        protocol: ``continuous`` (``quasistatic`` comes with cohesion, issue 5).
+        wall_motion: ``homothetic`` or ``rigid``. wall_mass: wall-disk mass [m] (inf ok).
+        area: packing-fraction area, ``inner`` ``(L-1)^2`` or ``centerline`` ``L^2``.
+        clip_normal: clip tensile normal forces to zero.
+        v_init: initial velocity components uniform in ``[-v_init, v_init]`` [d / tau_c].
+        d_rho_sample: sample spacing in rho. d_rho_snapshot: snapshot spacing in rho.
+        snapshot_rho: extra packing fractions at which full snapshots are stored.
+        realizations: ensemble size R. seed: base seed of the ensemble.
+        neighbor_skin: Verlet-list skin [d]; changes speed, never results.
+        max_overlap: an overlap beyond this stops the run as a numerical failure [d].
+    """
+
+    N: int = 2000
+    L: float | None = None
+    r_p: float = 0.2
+    k_n: float = 4000.0
+    e_n: float = 0.5
+    mu: float = 0.5
+    kt_ratio: float = 0.8
+    gammat_ratio: float = 1.0
+    dt: float = 0.02
+    integrator: str = "gear"
+    gear_c0: float = 19.0 / 90.0
+    lever_arm: str = "radius"
+    v_c: float = V_0
+    rho_start: float = 0.63
+    rho_end: float = 0.90
+    protocol: str = "continuous"
+    wall_motion: str = "homothetic"
+    wall_mass: float = 1.0
+    area: str = "inner"
+    clip_normal: bool = False
+    v_init: float = 0.1
+    d_rho_sample: float = 0.001
+    d_rho_snapshot: float = 0.01
+    snapshot_rho: tuple[float, ...] = field(default_factory=tuple)
+    realizations: int = 20
+    seed: int = 20260101
+    # cohesion (SPEC §4; implemented with issue 5)
+    surface_tension: float = 0.25
+    contact_angle: float = 12.0
+    bridge_volume: float | None = None
+    rupture_distance: float | None = None
+    bridge_radius: str = "paper"
+    # quasi-static protocol (SPEC §7; implemented with issue 5)
+    rest_energy: float = 1e-12
+    max_relax_time: float = 2000.0
+    relax_check_every: int = 50
+    size_scaling: str = "fixed_speed"
+    jamming_method: str = "inflection"
+    # engine
+    neighbor_skin: float = 0.3
+    max_overlap: float = 0.5
+
+    def __post_init__(self) -> None:
+        _validate(self)
+
+    # ------------------------------------------------------------------ builders
+    @classmethod
+    def keys(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in dataclasses.fields(cls))
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], source: str = "config") -> Config:
+        """Build from a (possibly table-grouped) mapping; tables are flattened."""
+        flat: dict[str, Any] = {}
+        _flatten(data, flat, source)
+        known = set(cls.keys())
+        for key in flat:
+            if key not in known:
+                hint = difflib.get_close_matches(key, known, n=1)
+                extra = f" (did you mean '{hint[0]}'?)" if hint else ""
+                raise ConfigError(key, f"unknown key in {source}{extra}")
+        if "snapshot_rho" in flat:
+            value = flat["snapshot_rho"]
+            if not isinstance(value, list | tuple):
+                raise ConfigError("snapshot_rho", f"must be a list of numbers, got {value!r}")
+            flat["snapshot_rho"] = tuple(value)
+        return cls(**flat)
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Config:
+        """Read a TOML file. Raises ConfigError naming the file on unreadable input."""
+        path = Path(path)
+        try:
+            with path.open("rb") as fh:
+                data = tomllib.load(fh)
+        except OSError as err:
+            raise ConfigError("file", f"cannot read {path}: {err.strerror}") from None
+        except tomllib.TOMLDecodeError as err:
+            raise ConfigError("file", f"{path} is not valid TOML: {err}") from None
+        return cls.from_dict(data, source=str(path))
+
+    @classmethod
+    def preset(cls, name: str) -> Config:
+        """One of the TOML presets shipped in ``forcechain/presets``."""
+        names = preset_names()
+        if name not in names:
+            raise ConfigError("preset", f"unknown preset '{name}'; available: {', '.join(names)}")
+        text = resources.files("forcechain.presets").joinpath(f"{name}.toml").read_text()
+        return cls.from_dict(tomllib.loads(text), source=f"preset '{name}'")
+
+    def replace(self, **changes: Any) -> Config:
+        """A copy with some keys changed (validated again)."""
+        known = set(self.keys())
+        for key in changes:
+            if key not in known:
+                hint = difflib.get_close_matches(key, known, n=1)
+                extra = f" (did you mean '{hint[0]}'?)" if hint else ""
+                raise ConfigError(key, f"unknown key{extra}")
+        if "snapshot_rho" in changes and isinstance(changes["snapshot_rho"], list):
+            changes["snapshot_rho"] = tuple(changes["snapshot_rho"])
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if value is None:
+                continue  # TOML has no null: an absent key means "not set"
+            out[f.name] = list(value) if isinstance(value, tuple) else value
+        return out
+
+    def to_toml(self) -> str:
+        return tomli_w.dumps(self.to_dict())
+
+    def hash(self) -> str:
+        """Stable short hash of the resolved configuration."""
+        return hashlib.sha256(self.to_toml().encode()).hexdigest()[:16]
+
+    # ------------------------------------------------------------------ derived
+    @property
+    def n_disks(self) -> int:
+        """Interior disks: ``N``, or ``round(2000 (L/50)^2)`` when ``L`` is set."""
+        return self.N if self.L is None else round(2000 * (self.L / 50.0) ** 2)
+
+    @property
+    def wall_speed(self) -> float:
+        """Wall speed [d / tau_c]; ``fixed_rate`` scales it with ``L/50``."""
+        if self.L is not None and self.size_scaling == "fixed_rate":
+            return self.v_c * self.L / 50.0
+        return self.v_c
+
+    @property
+    def force_unit(self) -> float:
+        """Multiply a force in ``m d / tau_c^2`` by this to get ``m g`` (SPEC §1)."""
+        return self.k_n / K_N_SIM
+
+    @property
+    def gamma_n(self) -> float:
+        """Normal damping rate [1 / tau_c] from e_n for two mean disks (SPEC §4)."""
+        omega0 = math.sqrt(K_N_SIM / 0.5)
+        log_e = math.log(self.e_n)
+        return -2.0 * omega0 * log_e / math.sqrt(math.pi**2 + log_e**2)
+
+    @property
+    def mean_mass_factor(self) -> float:
+        """``m_i = d_i^2 / (1 + r_p^2/12)`` (SPEC §2)."""
+        return 1.0 + self.r_p**2 / 12.0
+
+    def contact_duration(self, mbar: float) -> float:
+        """Duration of a linear spring-dashpot contact of reduced mass ``mbar`` [tau_c]."""
+        omega0_sq = K_N_SIM / mbar
+        damped_sq = omega0_sq - 0.25 * self.gamma_n**2
+        return math.pi / math.sqrt(damped_sq) if damped_sq > 0 else math.inf
+
+
+def preset_names() -> list[str]:
+    files = resources.files("forcechain.presets").iterdir()
+    return sorted(p.name[:-5] for p in files if p.name.endswith(".toml"))
+
+
+def _flatten(data: dict[str, Any], out: dict[str, Any], source: str) -> None:
+    for key, value in data.items():
+        if isinstance(value, dict):
+            _flatten(value, out, source)
+        elif key in out:
+            raise ConfigError(key, f"given twice in {source}")
+        else:
+            out[key] = value
+
+
+# ---------------------------------------------------------------------- validation
+
+
+def _number(cfg: Config, key: str, *, lo: float | None = None, hi: float | None = None,
+            lo_open: bool = False, hi_open: bool = False, allow_inf: bool = False) -> float:
+    value = getattr(cfg, key)
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ConfigError(key, f"must be a number, got {value!r}")
+    if math.isnan(value) or (math.isinf(value) and not allow_inf):
+        raise ConfigError(key, f"must be finite, got {value!r}")
+    if lo is not None and (value < lo or (lo_open and value == lo)):
+        raise ConfigError(key, f"must be {'>' if lo_open else '>='} {lo}, got {value!r}")
+    if hi is not None and (value > hi or (hi_open and value == hi)):
+        raise ConfigError(key, f"must be {'<' if hi_open else '<='} {hi}, got {value!r}")
+    return float(value)
+
+
+def _integer(cfg: Config, key: str, lo: int) -> int:
+    value = getattr(cfg, key)
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ConfigError(key, f"must be an integer, got {value!r}")
+    if value < lo:
+        raise ConfigError(key, f"must be >= {lo}, got {value!r}")
+    return value
+
+
+def _validate(cfg: Config) -> None:
+    _integer(cfg, "N", 1)
+    if cfg.L is not None:
+        _number(cfg, "L", lo=0, lo_open=True)
+        if cfg.n_disks < 1:
+            raise ConfigError("L", f"gives N = {cfg.n_disks} disks; it must give at least 1")
+    _number(cfg, "r_p", lo=0, hi=1, hi_open=True)
+    _number(cfg, "k_n", lo=0, lo_open=True)
+    _number(cfg, "e_n", lo=0, hi=1, lo_open=True)
+    _number(cfg, "mu", lo=0)
+    _number(cfg, "kt_ratio", lo=0, lo_open=True)
+    _number(cfg, "gammat_ratio", lo=0)
+    _number(cfg, "dt", lo=0, lo_open=True)
+    _number(cfg, "gear_c0", lo=0, hi=1, lo_open=True, hi_open=True)
+    _number(cfg, "v_c", lo=0)
+    _number(cfg, "rho_start", lo=0, hi=1, lo_open=True, hi_open=True)
+    _number(cfg, "rho_end", lo=0, hi=1, lo_open=True, hi_open=True)
+    _number(cfg, "wall_mass", lo=0, lo_open=True, allow_inf=True)
+    _number(cfg, "v_init", lo=0)
+    _number(cfg, "d_rho_sample", lo=0, lo_open=True)
+    _number(cfg, "d_rho_snapshot", lo=0, lo_open=True)
+    _integer(cfg, "realizations", 1)
+    _integer(cfg, "seed", 0)
+    _number(cfg, "surface_tension", lo=0)
+    _number(cfg, "contact_angle", lo=0, hi=90, hi_open=True)
+    _number(cfg, "rest_energy", lo=0, lo_open=True)
+    _number(cfg, "max_relax_time", lo=0, lo_open=True)
+    _integer(cfg, "relax_check_every", 1)
+    _number(cfg, "neighbor_skin", lo=0, lo_open=True)
+    _number(cfg, "max_overlap", lo=0, lo_open=True)
+    for key, allowed in _CHOICES.items():
+        value = getattr(cfg, key)
+        if value not in allowed:
+            raise ConfigError(key, f"must be one of {', '.join(allowed)}; got {value!r}")
+    if not isinstance(cfg.clip_normal, bool):
+        raise ConfigError("clip_normal", f"must be true or false, got {cfg.clip_normal!r}")
+    for value in cfg.snapshot_rho:
+        if isinstance(value, bool) or not isinstance(value, int | float) or not 0 < value < 1:
+            raise ConfigError("snapshot_rho", f"entries must be numbers in (0, 1), got {value!r}")
+    # combinations
+    if cfg.rho_end <= cfg.rho_start:
+        raise ConfigError(
+            "rho_end", f"must be greater than rho_start = {cfg.rho_start}, got {cfg.rho_end}"
+        )
+    if cfg.d_rho_sample > cfg.rho_end - cfg.rho_start:
+        raise ConfigError("d_rho_sample", "is larger than the range rho_end - rho_start")
+    if cfg.protocol not in _IMPLEMENTED_PROTOCOLS:
+        raise ConfigError(
+            "protocol", f"'{cfg.protocol}' is not implemented yet; available: continuous"
+        )
+    if cfg.bridge_volume is not None or cfg.rupture_distance is not None:
+        key = "bridge_volume" if cfg.bridge_volume is not None else "rupture_distance"
+        raise ConfigError(key, "capillary cohesion is not implemented yet (planned, SPEC §4)")
+    # the time step must resolve the shortest contact: >= 10 steps per collision of the
+    # two lightest disks (reference: 0.02 vs ~0.46 tau_c, i.e. ~23 steps)
+    d_min = 1.0 - cfg.r_p / 2.0
+    m_min = d_min**2 / cfg.mean_mass_factor
+    t_contact = cfg.contact_duration(0.5 * m_min)
+    if cfg.dt > t_contact / 10.0:
+        raise ConfigError(
+            "dt",
+            f"{cfg.dt} tau_c is too large: the shortest contact lasts {t_contact:.3g} tau_c "
+            f"and needs at least 10 steps (dt <= {t_contact / 10:.3g})",
+        )

@@ -1,0 +1,377 @@
+"""One realization: the engine behind a Python API (SPEC §11)."""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from .config import K_N_SIM, Config, ConfigError
+from .initial import initial_state, masses, side_for_density
+from .samples import Contacts, Sample, Snapshot
+
+CHECKPOINT_FORMAT = 1
+
+
+class NumericalFailure(RuntimeError):
+    """The integration produced garbage (NaN, a huge overlap, an escaped disk).
+    ``state_path`` is a checkpoint of the failing state for inspection."""
+
+    def __init__(self, reason: str, state_path: Path) -> None:
+        self.reason = reason
+        self.state_path = state_path
+        super().__init__(f"numerical failure: {reason}; state saved to {state_path}")
+
+
+def _system_params(config: Config, walls: _core.WallParams) -> _core.SystemParams:
+    p = _core.SystemParams()
+    c = _core.ContactParams()
+    c.kn = K_N_SIM
+    c.kt = config.kt_ratio * K_N_SIM
+    c.gamma_n = config.gamma_n
+    c.gamma_t = config.gammat_ratio * config.gamma_n
+    c.mu = config.mu
+    c.clip_normal = config.clip_normal
+    c.lever_contact = config.lever_arm == "contact"
+    p.contact = c
+    p.dt = config.dt
+    p.integrator = getattr(_core.Integrator, config.integrator)
+    p.gear_c0 = config.gear_c0
+    p.skin = config.neighbor_skin
+    p.max_overlap = config.max_overlap
+    p.walls = walls
+    return p
+
+
+def _wall_params(config: Config, L0: float | None, center: tuple[float, float]) -> _core.WallParams:
+    w = _core.WallParams()
+    w.enabled = L0 is not None
+    if L0 is not None:
+        w.motion = getattr(_core.WallMotion, config.wall_motion)
+        w.L0 = L0
+        w.vc = config.wall_speed
+        w.cx, w.cy = center
+        w.mass = config.wall_mass
+    return w
+
+
+def _f64(a: Any, shape: tuple[int, ...], name: str) -> np.ndarray:
+    arr = np.ascontiguousarray(np.asarray(a, dtype=np.float64))
+    if arr.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
+    return arr
+
+
+class Simulation:
+    """One realization of the model.
+
+    ``Simulation(config, seed)`` builds SPEC §6 inside the §3 walls. Units: d, m, tau_c;
+    forces reported in m g.
+    """
+
+    def __init__(self, config: Config, seed: int | None = None) -> None:
+        seed = config.seed if seed is None else seed
+        state = initial_state(config, seed)
+        self._setup(config, seed, state.positions, state.diameters, state.velocities,
+                    np.zeros(len(state.diameters)), state.L0, state.center)
+        self.lattice = state.lattice
+
+    @classmethod
+    def from_state(cls, config: Config, positions: Any, diameters: Any,
+                   velocities: Any = None, angular_velocities: Any = None,
+                   walls: bool = False) -> Simulation:
+        """Any set of disks. positions (N, 2) [d], diameters (N,) [d], velocities (N, 2)
+        [d / tau_c], angular_velocities (N,) [1 / tau_c]. Masses follow SPEC §2 with the
+        config's ``r_p``. ``walls=True`` surrounds the disks with the §3 walls at the
+        configured ``rho_start``, centred on the disks' bounding box."""
+        d = np.ascontiguousarray(np.asarray(diameters, dtype=np.float64))
+        n = d.shape[0]
+        pos = _f64(positions, (n, 2), "positions")
+        vel = np.zeros((n, 2)) if velocities is None else _f64(velocities, (n, 2), "velocities")
+        om = (np.zeros(n) if angular_velocities is None
+              else _f64(angular_velocities, (n,), "angular_velocities"))
+        self = cls.__new__(cls)
+        L0 = None
+        center = (0.0, 0.0)
+        if walls:
+            area = float(np.sum(math.pi * d**2 / 4.0))
+            L0 = side_for_density(config, area, config.rho_start)
+            lo = (pos - d[:, None] / 2).min(axis=0)
+            hi = (pos + d[:, None] / 2).max(axis=0)
+            center = (float(0.5 * (lo[0] + hi[0])), float(0.5 * (lo[1] + hi[1])))
+            half_inner = 0.5 * L0 - 0.5
+            if np.any(hi - lo > 2 * half_inner):
+                raise ValueError(
+                    f"the disks do not fit inside walls of side {L0:.4g} d at rho_start")
+        self._setup(config, config.seed, pos, d, vel, om, L0, center)
+        self.lattice = "custom"
+        return self
+
+    def _setup(self, config: Config, seed: int, positions: np.ndarray, diameters: np.ndarray,
+               velocities: np.ndarray, omega: np.ndarray, L0: float | None,
+               center: tuple[float, float]) -> None:
+        self.config = config
+        self.seed = seed
+        self._L0 = L0
+        self._center = center
+        self._next_sample = 0
+        self.failure_dir: Path | None = None
+        m = masses(config, diameters)
+        self._sys = _core.System(
+            _system_params(config, _wall_params(config, L0, center)),
+            np.ascontiguousarray(positions[:, 0]), np.ascontiguousarray(positions[:, 1]),
+            diameters, m, np.ascontiguousarray(velocities[:, 0]),
+            np.ascontiguousarray(velocities[:, 1]), np.ascontiguousarray(omega))
+        self._disk_area = float(np.sum(math.pi * diameters**2 / 4.0))
+
+    # ------------------------------------------------------------------ state
+    @property
+    def N(self) -> int:
+        return self._sys.size
+
+    @property
+    def has_walls(self) -> bool:
+        return self._L0 is not None
+
+    @property
+    def time(self) -> float:
+        """Simulated time [tau_c]."""
+        return self._sys.time
+
+    @property
+    def step_count(self) -> int:
+        return self._sys.step_count
+
+    @property
+    def L(self) -> float:
+        """Current wall side [d] (NaN without walls)."""
+        return self._sys.side if self.has_walls else math.nan
+
+    @property
+    def L0(self) -> float:
+        return math.nan if self._L0 is None else self._L0
+
+    @property
+    def positions(self) -> np.ndarray:
+        """(N, 2) disk centres [d]."""
+        return np.column_stack([self._sys.x(), self._sys.y()])
+
+    @property
+    def velocities(self) -> np.ndarray:
+        """(N, 2) [d / tau_c]."""
+        return np.column_stack([self._sys.vx(), self._sys.vy()])
+
+    @property
+    def angular_velocities(self) -> np.ndarray:
+        """(N,) [1 / tau_c]."""
+        return self._sys.omega()
+
+    @property
+    def angles(self) -> np.ndarray:
+        """(N,) rotation angles [rad]."""
+        return self._sys.theta()
+
+    @property
+    def diameters(self) -> np.ndarray:
+        """(N,) [d]."""
+        return self._sys.diameters()
+
+    @property
+    def masses(self) -> np.ndarray:
+        """(N,) [m]."""
+        return self._sys.masses()
+
+    @property
+    def wall_positions(self) -> np.ndarray:
+        """(W, 2) wall-disk centres now [d]."""
+        return np.column_stack([self._sys.wall_x(), self._sys.wall_y()])
+
+    @property
+    def wall_ids(self) -> np.ndarray:
+        """(W,) wall of each wall disk: -1 left, -2 right, -3 bottom, -4 top."""
+        return self._sys.wall_id()
+
+    def forces(self) -> np.ndarray:
+        """(N, 2) total contact force on each disk at the last evaluation [m g]."""
+        u = self.config.force_unit
+        return np.column_stack([self._sys.force_x(), self._sys.force_y()]) * u
+
+    def rho_at_step(self, step: int) -> float:
+        """Packing fraction (configured area definition) the walls give at a step."""
+        L = self._sys.side_at(step * self.config.dt)
+        return self._disk_area / ((L - 1.0) ** 2 if self.config.area == "inner" else L * L)
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` time steps. Raises NumericalFailure (with a saved state)."""
+        if n < 0:
+            raise ValueError("n must be >= 0")
+        reason = self._sys.step(int(n))
+        if reason:
+            directory = self.failure_dir or Path(tempfile.gettempdir())
+            path = Path(directory) / f"forcechain-failure-seed{self.seed}-step{self.step_count}.npz"
+            self.checkpoint(path)
+            raise NumericalFailure(reason, path)
+
+    # ------------------------------------------------------------------ observables
+    def contacts(self) -> Contacts:
+        """Every contact of the current state, each once (SPEC §11), forces in m g."""
+        c = self._sys.contacts()
+        u = self.config.force_unit
+        return Contacts(i=c["i"], j=c["j"], fn=c["fn"] * u, ft=c["ft"] * u,
+                        overlap=c["overlap"], nx=c["nx"], ny=c["ny"])
+
+    def _raw_sample(self) -> dict[str, Any]:
+        return self._sys.sample()
+
+    def sample(self, rho: float | None = None) -> Sample:
+        """The SPEC §8 observables of the current state."""
+        raw = self._raw_sample()
+        return self._make_sample(raw, rho)
+
+    def _make_sample(self, raw: dict[str, Any], rho: float | None) -> Sample:
+        u = self.config.force_unit
+        actual = raw["rho_inner"] if self.config.area == "inner" else raw["rho_centerline"]
+        fx, fy = raw["F_star_x"], raw["F_star_y"]
+        return Sample(
+            step=int(raw["step"]), t=raw["t"], rho=actual if rho is None else rho,
+            rho_inner=raw["rho_inner"], rho_centerline=raw["rho_centerline"], L=raw["L"],
+            walls=raw["walls"], n_contacts=int(raw["n_contacts"]),
+            n_wall_contacts=int(raw["n_wall_contacts"]), Z=raw["Z"], Z_w=raw["Z_w"],
+            contact_number_histogram=raw["contact_number_histogram"],
+            n_rattlers=int(raw["n_rattlers"]), f_mean=raw["f_mean"] * u,
+            percolates_x=fx >= 0, percolates_y=fy >= 0, percolates=max(fx, fy) >= 0,
+            F_star_x=fx, F_star_y=fy, F_star=max(fx, fy), Pi=raw["Pi"] * u,
+            Pi_walls=raw["Pi_walls"] * u, stress=raw["stress"] * u,
+            principal_stress=raw["principal_stress"] * u, tau_a=raw["tau_a"],
+            pressure_stress=raw["pressure_stress"] * u, angle_histogram=raw["angle_histogram"],
+            E_kin=raw["E_kin"], E_rot=raw["E_rot"], E_el=raw["E_el"],
+            max_overlap=raw["max_overlap"],
+        )
+
+    def snapshot(self, rho: float | None = None, raw: dict[str, Any] | None = None) -> Snapshot:
+        """Full state now: disks, walls, per-disk forces and every contact."""
+        raw = self._raw_sample() if raw is None else raw
+        actual = raw["rho_inner"] if self.config.area == "inner" else raw["rho_centerline"]
+        return Snapshot(
+            rho=actual if rho is None else rho, t=self.time, positions=self.positions,
+            diameters=self.diameters, velocities=self.velocities,
+            angular_velocities=self.angular_velocities, wall_positions=self.wall_positions,
+            wall_ids=self.wall_ids, f=raw["f"] * self.config.force_unit,
+            contacts=self.contacts())
+
+    # ------------------------------------------------------------------ protocol
+    def sample_grid(self) -> tuple[np.ndarray, np.ndarray]:
+        """The continuous protocol's sample packing fractions ``rho_start + k d_rho`` and,
+        for each, the first step at which the walls reach it (SPEC §7)."""
+        cfg = self.config
+        count = int(math.floor((cfg.rho_end - cfg.rho_start) / cfg.d_rho_sample + 1e-9)) + 1
+        grid = cfg.rho_start + cfg.d_rho_sample * np.arange(count)
+        steps = np.empty(count, dtype=np.int64)
+        vc = cfg.wall_speed
+        for k, rho in enumerate(grid):
+            L_k = side_for_density(cfg, self._disk_area, float(rho))
+            n = max(0, math.ceil((self.L0 - L_k) / (2.0 * vc) / cfg.dt) - 1) if vc > 0 else 0
+            # first step whose (floating-point) rho reaches the grid value
+            while self.rho_at_step(n) < rho * (1 - 1e-12):
+                n += 1
+            steps[k] = n
+        return grid, steps
+
+    def snapshot_indices(self, grid: np.ndarray) -> set[int]:
+        """Sample indices that carry a snapshot: every ``d_rho_snapshot`` and at each listed
+        ``snapshot_rho``, each taken at the first sample at or above it."""
+        cfg = self.config
+        wanted = list(np.arange(cfg.rho_start, cfg.rho_end + 1e-9, cfg.d_rho_snapshot))
+        wanted += list(cfg.snapshot_rho)
+        out = set()
+        for rho in wanted:
+            k = int(np.searchsorted(grid, rho - 1e-9))
+            if k < len(grid):
+                out.add(k)
+        return out
+
+    def compress(self) -> Iterator[Sample]:
+        """Run the configured protocol, yielding a Sample at every grid point (with a
+        Snapshot attached where one is due). Resumes where a restored run stopped."""
+        if not self.has_walls:
+            raise ValueError("compress() needs walls: use Simulation(config, seed) or walls=True")
+        if self.config.wall_speed <= 0:
+            raise ConfigError("v_c", "must be > 0 for continuous compression")
+        grid, steps = self.sample_grid()
+        snaps = self.snapshot_indices(grid)
+        while self._next_sample < len(grid):
+            k = self._next_sample
+            if steps[k] > self.step_count:
+                self.step(int(steps[k] - self.step_count))
+            raw = self._raw_sample()
+            sample = self._make_sample(raw, float(grid[k]))
+            if k in snaps:
+                sample.snapshot = self.snapshot(float(grid[k]), raw)
+            self._next_sample = k + 1
+            yield sample
+
+    @property
+    def samples_done(self) -> int:
+        """Protocol samples already yielded (restored from checkpoints)."""
+        return self._next_sample
+
+    # ------------------------------------------------------------------ checkpoints
+    def checkpoint(self, path: str | Path) -> None:
+        """Write the full state atomically (temporary file, fsync, rename)."""
+        path = Path(path)
+        st = self._sys.state()
+        data = {k: v for k, v in st.items() if k != "step"}
+        data["step"] = np.int64(st["step"])
+        data["format"] = np.int64(CHECKPOINT_FORMAT)
+        data["config_toml"] = np.array(self.config.to_toml())
+        data["seed"] = np.int64(self.seed)
+        data["diameters"] = self.diameters
+        data["L0"] = np.float64(self.L0)
+        data["center"] = np.array(self._center)
+        data["next_sample"] = np.int64(self._next_sample)
+        data["lattice"] = np.array(self.lattice)
+        fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+        try:
+            with os.fdopen(fd, "wb") as fh:
+                np.savez(fh, **data)
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+
+    @classmethod
+    def restore(cls, path: str | Path) -> Simulation:
+        """Continue from a checkpoint; the continuation is bit-identical."""
+        import tomllib
+
+        with np.load(path) as z:
+            data = {k: z[k] for k in z.files}
+        if int(data["format"]) != CHECKPOINT_FORMAT:
+            raise ValueError(f"{path}: unsupported checkpoint format {int(data['format'])}")
+        config = Config.from_dict(tomllib.loads(str(data["config_toml"])))
+        d = data["diameters"]
+        n = d.size
+        pos = np.column_stack([data["x"], data["y"]])
+        vel = np.column_stack([data["vx"], data["vy"]])
+        self = cls.__new__(cls)
+        L0 = float(data["L0"])
+        self._setup(config, int(data["seed"]), pos, d, vel, data["omega"],
+                    None if math.isnan(L0) else L0, tuple(float(c) for c in data["center"]))
+        self._sys.set_state(
+            int(data["step"]), data["x"], data["y"], data["theta"], data["vx"], data["vy"],
+            data["omega"], data["gear"], data["force"], data["hist_i"].astype(np.int32),
+            data["hist_j"].astype(np.int32), data["hist_wall"].astype(np.int32),
+            data["hist_xi"], data["hist_flags"].astype(np.uint8))
+        self._next_sample = int(data["next_sample"])
+        self.lattice = str(data["lattice"])
+        assert n == self.N
+        return self
