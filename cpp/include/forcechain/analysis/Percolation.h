@@ -18,7 +18,7 @@ struct Thresholds {
 };
 
 /// F* = sup{F : {i : f_i > F <f>} spans}. Disks are added in decreasing f_i (ties added
-/// together) to a union-find with four virtual wall nodes; the first f at which the left
+/// together) to union-finds with virtual wall nodes (left/right, bottom/top); the first f at which the left
 /// and right nodes join gives F*_x = f / <f> (likewise y).
 /// @param f       per-disk force f_i, shape (N,)
 /// @param ci, cj  interior-interior contacts (each once), shape (C,)
@@ -45,8 +45,10 @@ inline Thresholds percolationThresholds(const std::vector<Real>& f, const std::v
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return f[a] > f[b]; });
 
-  const int L = N, R = N + 1, B = N + 2, T = N + 3;
-  UnionFind uf(N + 4);
+  // Two structures: with all four virtual nodes in one, a disk touching the bottom and
+  // the top would join left to right through them (a path through a wall is no path).
+  const int L = N, R = N + 1, B = N, T = N + 1;
+  UnionFind ufx(N + 2), ufy(N + 2);
   std::vector<char> active(N, 0);
   bool doneX = false, doneY = false;
   int k = 0;
@@ -58,18 +60,21 @@ inline Thresholds percolationThresholds(const std::vector<Real>& f, const std::v
       const int i = order[e++];
       active[i] = 1;
       for (int a = start[i]; a < start[i + 1]; ++a)
-        if (active[adj[a]]) uf.unite(i, adj[a]);
+        if (active[adj[a]]) {
+          ufx.unite(i, adj[a]);
+          ufy.unite(i, adj[a]);
+        }
       const std::uint8_t w = wallTouch[i];
-      if (w & kLeft) uf.unite(i, L);
-      if (w & kRight) uf.unite(i, R);
-      if (w & kBottom) uf.unite(i, B);
-      if (w & kTop) uf.unite(i, T);
+      if (w & kLeft) ufx.unite(i, L);
+      if (w & kRight) ufx.unite(i, R);
+      if (w & kBottom) ufy.unite(i, B);
+      if (w & kTop) ufy.unite(i, T);
     }
-    if (!doneX && uf.connected(L, R)) {
+    if (!doneX && ufx.connected(L, R)) {
       out.x = level / fMean;
       doneX = true;
     }
-    if (!doneY && uf.connected(B, T)) {
+    if (!doneY && ufy.connected(B, T)) {
       out.y = level / fMean;
       doneY = true;
     }
