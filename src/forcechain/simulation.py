@@ -105,10 +105,12 @@ class Simulation:
             lo = (pos - d[:, None] / 2).min(axis=0)
             hi = (pos + d[:, None] / 2).max(axis=0)
             center = (float(0.5 * (lo[0] + hi[0])), float(0.5 * (lo[1] + hi[1])))
+            # centres inside the inner square; overlaps with the walls are the user's call
             half_inner = 0.5 * L0 - 0.5
-            if np.any(hi - lo > 2 * half_inner):
+            if np.any(np.abs(pos - np.array(center)) >= half_inner):
                 raise ValueError(
-                    f"the disks do not fit inside walls of side {L0:.4g} d at rho_start")
+                    f"disk centres must lie inside the inner square of walls of side "
+                    f"{L0:.4g} d (set by rho_start = {config.rho_start})")
         self._setup(config, config.seed, pos, d, vel, om, L0, center)
         self.lattice = "custom"
         return self

@@ -39,7 +39,7 @@ class StressAccumulator {
     s.s1 = a;
     s.s2 = b;
     s.anisotropy = (a + b) != 0 ? (a - b) / (a + b) : std::nan("");
-    s.pressure = -Real(0.5) * (a + b);
+    s.pressure = -Real(0.5) * (a + b) + Real(0);  // + 0 turns -0 into +0
     return s;
   }
 
