@@ -333,7 +333,7 @@ class Simulation:
         data["step"] = np.int64(st["step"])
         data["format"] = np.int64(CHECKPOINT_FORMAT)
         data["config_toml"] = np.array(self.config.to_toml())
-        data["seed"] = np.int64(self.seed)
+        data["seed"] = np.uint64(self.seed)  # realization seeds use all 64 bits
         data["diameters"] = self.diameters
         data["L0"] = np.float64(self.L0)
         data["center"] = np.array(self._center)
