@@ -15,6 +15,7 @@ constexpr int kAngleBins = 36;         // contact angles folded to [0, pi) (SPEC
 }  // namespace
 
 ContactList System::contacts() {
+  packKinematics();
   maybeRebuild();
   ContactList c;
   const ContactParams& cp = m_p.contact;

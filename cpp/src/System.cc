@@ -8,6 +8,10 @@
 #include "forcechain/analysis/Percolation.h"
 #include "forcechain/integrate/VelocityVerlet.h"
 
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
 namespace forcechain {
 
 namespace {
@@ -140,12 +144,17 @@ void System::rebuildNeighbors() {
     ymin = std::min(ymin, py);
     ymax = std::max(ymax, py);
   };
-  for (int i = 0; i < N; ++i) extend(m_x[i], m_y[i]);
+  std::vector<Real> px(N), py(N);
+  for (int i = 0; i < N; ++i) {
+    px[i] = m_kin[i].x;
+    py[i] = m_kin[i].y;
+    extend(px[i], py[i]);
+  }
   const int nw = wallDiskCount();
   for (int k = 0; k < nw; ++k) extend(m_wx[k], m_wy[k]);
   if (N == 0) return;
   const Real cell = std::max(dmax, 2 * kWallRadius) + skin;
-  m_cells.build(m_x.data(), m_y.data(), N, xmin, ymin, xmax, ymax, cell);
+  m_cells.build(px.data(), py.data(), N, xmin, ymin, xmax, ymax, cell);
   if (nw) m_wallCells.build(m_wx.data(), m_wy.data(), nw, xmin, ymin, xmax, ymax, cell);
 
   // The old history, looked up by (i, j) while the new rows are filled.
@@ -174,10 +183,10 @@ void System::rebuildNeighbors() {
   std::vector<int> row;
   for (int i = 0; i < N; ++i) {
     row.clear();
-    const Real xi = m_x[i], yi = m_y[i], ri = m_rad[i];
+    const Real xi = px[i], yi = py[i], ri = m_rad[i];
     m_cells.forEachNear(xi, yi, [&](int j) {
       if (j <= i) return;
-      const Real dx = xi - m_x[j], dy = yi - m_y[j], rc = ri + m_rad[j] + skin;
+      const Real dx = xi - px[j], dy = yi - py[j], rc = ri + m_rad[j] + skin;
       if (dx * dx + dy * dy < rc * rc) row.push_back(j);
     });
     std::sort(row.begin(), row.end());
@@ -217,8 +226,8 @@ void System::rebuildNeighbors() {
   m_pfy.assign(P, 0);
   m_pti.assign(P, 0);
   m_ptj.assign(P, 0);
-  m_refX = m_x;
-  m_refY = m_y;
+  m_refX = std::move(px);
+  m_refY = std::move(py);
   m_wRefX = m_wx;
   m_wRefY = m_wy;
   m_listValid = true;
@@ -232,7 +241,7 @@ void System::maybeRebuild() {
   // non-touching pairs are exact zeros, rows are sorted), only its cost.
   Real maxI = 0, maxW = 0;
   for (int i = 0; i < m_N; ++i) {
-    const Real dx = m_x[i] - m_refX[i], dy = m_y[i] - m_refY[i];
+    const Real dx = m_kin[i].x - m_refX[i], dy = m_kin[i].y - m_refY[i];
     maxI = std::max(maxI, dx * dx + dy * dy);
   }
   for (int k = 0; k < wallDiskCount(); ++k) {
@@ -262,23 +271,111 @@ void System::neighborPairs(std::vector<int>& pi, std::vector<int>& pj, std::vect
 
 // ---------------------------------------------------------------- forces (SPEC §4)
 
+// Every path sums the contributions to a disk in one fixed order: pairs (k, i) with
+// k < i in increasing k, then its own pairs (i, j) in increasing j, then its walls. So
+// the serial and the threaded paths give the same bits. Pairs that do not touch add
+// nothing (or exact zeros, which never change a sum that started at +0).
+
 void System::computeForces(bool advance) {
   maybeRebuild();
+  Real maxOverlap = 0;
+#if defined(_OPENMP)
+  const bool threaded = omp_get_max_threads() > 1;
+#else
+  const bool threaded = false;
+#endif
+  if (threaded)
+    forcesParallel(advance, maxOverlap);
+  else
+    forcesSerial(advance, maxOverlap);
+  m_maxOverlapSeen = std::max(m_maxOverlapSeen, maxOverlap);
+}
+
+namespace {
+inline Body bodyOf(const Real* k) { return Body{{k[0], k[1]}, {k[2], k[3]}, k[4], k[5]}; }
+}  // namespace
+
+void System::wallForces(int i, bool advance, Real& fx, Real& fy, Real& tq, Real& maxOverlap) {
+  const ContactParams& cp = m_p.contact;
+  const Body bi = bodyOf(&m_kin[i].x);
+  for (int k = m_wRowStart[i]; k < m_wRowStart[i + 1]; ++k) {
+    const int w = m_wNbr[k];
+    const Body bw{{m_wx[w], m_wy[w]}, {m_wvx[w], m_wvy[w]}, 0, kWallRadius};
+    ContactHistory& h = m_wHist[k];
+    ContactHistory hl = h;
+    ContactResult c;
+    if (evaluateContact(cp, bi, bw, m_wMbar[k], m_p.dt, advance, hl, c)) {
+      fx += c.forceI.x;
+      fy += c.forceI.y;
+      tq += c.torqueI;
+      maxOverlap = std::max(maxOverlap, c.overlap);
+    }
+    if (advance) h = hl;
+  }
+}
+
+void System::forcesSerial(bool advance, Real& maxOverlap) {
   const int N = m_N;
   const ContactParams cp = m_p.contact;
   const Real dt = m_p.dt;
-  Real maxOverlap = 0;
+  std::fill(m_fx.begin(), m_fx.end(), Real(0));
+  std::fill(m_fy.begin(), m_fy.end(), Real(0));
+  std::fill(m_tq.begin(), m_tq.end(), Real(0));
+  const Real* kin = &m_kin[0].x;
+  for (int i = 0; i < N; ++i) {
+    const Body bi = bodyOf(kin + 6 * i);
+    Real fx = m_fx[i], fy = m_fy[i], tq = m_tq[i];  // pairs (k, i), k < i, are already in
+    for (int k = m_rowStart[i]; k < m_rowStart[i + 1]; ++k) {
+      const int j = m_nbr[k];
+      const Real* kj = kin + 6 * j;
+      const Real dx = bi.r.x - kj[0], dy = bi.r.y - kj[1], rs = bi.radius + kj[5];
+      ContactHistory& h = m_hist[k];
+      if (dx * dx + dy * dy >= rs * rs) {  // the common case: not touching
+        if (advance && h.flags) h = ContactHistory{{0, 0}, 0};
+        continue;
+      }
+      ContactHistory hl = h;
+      ContactResult c;
+      evaluateContact(cp, bi, bodyOf(kj), m_pairMbar[k], dt, advance, hl, c);
+      if (advance) h = hl;
+      fx += c.forceI.x;
+      fy += c.forceI.y;
+      tq += c.torqueI;
+      m_fx[j] -= c.forceI.x;
+      m_fy[j] -= c.forceI.y;
+      m_tq[j] += c.torqueJ;
+      maxOverlap = std::max(maxOverlap, c.overlap);
+    }
+    if (m_wRowStart[i] != m_wRowStart[i + 1]) wallForces(i, advance, fx, fy, tq, maxOverlap);
+    m_fx[i] = fx;
+    m_fy[i] = fy;
+    m_tq[i] = tq;
+  }
+}
+
+void System::forcesParallel(bool advance, Real& maxOverlap) {
+  const int N = m_N;
+  const ContactParams cp = m_p.contact;
+  const Real dt = m_p.dt;
+  const Real* kin = &m_kin[0].x;
   // 1. interior pairs: each slot written by exactly one thread
 #pragma omp parallel for schedule(static) reduction(max : maxOverlap)
   for (int i = 0; i < N; ++i) {
-    const Body bi{{m_x[i], m_y[i]}, {m_vx[i], m_vy[i]}, m_w[i], m_rad[i]};
+    const Body bi = bodyOf(kin + 6 * i);
     for (int k = m_rowStart[i]; k < m_rowStart[i + 1]; ++k) {
       const int j = m_nbr[k];
-      const Body bj{{m_x[j], m_y[j]}, {m_vx[j], m_vy[j]}, m_w[j], m_rad[j]};
-      ContactHistory h = m_hist[k];
+      const Real* kj = kin + 6 * j;
+      const Real dx = bi.r.x - kj[0], dy = bi.r.y - kj[1], rs = bi.radius + kj[5];
+      ContactHistory& h = m_hist[k];
+      if (dx * dx + dy * dy >= rs * rs) {
+        if (advance && h.flags) h = ContactHistory{{0, 0}, 0};
+        m_pfx[k] = m_pfy[k] = m_pti[k] = m_ptj[k] = 0;
+        continue;
+      }
+      ContactHistory hl = h;
       ContactResult c;
-      evaluateContact(cp, bi, bj, m_pairMbar[k], dt, advance, h, c);
-      if (advance) m_hist[k] = h;
+      evaluateContact(cp, bi, bodyOf(kj), m_pairMbar[k], dt, advance, hl, c);
+      if (advance) h = hl;
       m_pfx[k] = c.forceI.x;
       m_pfy[k] = c.forceI.y;
       m_pti[k] = c.torqueI;
@@ -286,49 +383,38 @@ void System::computeForces(bool advance) {
       maxOverlap = std::max(maxOverlap, c.overlap);
     }
   }
-  // 2. per-disk gather in a fixed order (own row, walls, reverse row): the sums do not
-  //    depend on the thread count, so results are bit-identical for any OMP_NUM_THREADS.
+  // 2. per-disk gather in the fixed order
 #pragma omp parallel for schedule(static) reduction(max : maxOverlap)
   for (int i = 0; i < N; ++i) {
     Real fx = 0, fy = 0, tq = 0;
-    for (int k = m_rowStart[i]; k < m_rowStart[i + 1]; ++k) {
-      fx += m_pfx[k];
-      fy += m_pfy[k];
-      tq += m_pti[k];
-    }
-    if (m_wRowStart[i] != m_wRowStart[i + 1]) {
-      const Body bi{{m_x[i], m_y[i]}, {m_vx[i], m_vy[i]}, m_w[i], m_rad[i]};
-      for (int k = m_wRowStart[i]; k < m_wRowStart[i + 1]; ++k) {
-        const int w = m_wNbr[k];
-        const Body bw{{m_wx[w], m_wy[w]}, {m_wvx[w], m_wvy[w]}, 0, kWallRadius};
-        ContactHistory h = m_wHist[k];
-        ContactResult c;
-        if (evaluateContact(cp, bi, bw, m_wMbar[k], dt, advance, h, c)) {
-          fx += c.forceI.x;
-          fy += c.forceI.y;
-          tq += c.torqueI;
-          maxOverlap = std::max(maxOverlap, c.overlap);
-        }
-        if (advance) m_wHist[k] = h;
-      }
-    }
     for (int r = m_revStart[i]; r < m_revStart[i + 1]; ++r) {
       const int k = m_revPair[r];
       fx -= m_pfx[k];
       fy -= m_pfy[k];
       tq += m_ptj[k];
     }
+    for (int k = m_rowStart[i]; k < m_rowStart[i + 1]; ++k) {
+      fx += m_pfx[k];
+      fy += m_pfy[k];
+      tq += m_pti[k];
+    }
+    if (m_wRowStart[i] != m_wRowStart[i + 1]) wallForces(i, advance, fx, fy, tq, maxOverlap);
     m_fx[i] = fx;
     m_fy[i] = fy;
     m_tq[i] = tq;
   }
-  m_maxOverlapSeen = std::max(m_maxOverlapSeen, maxOverlap);
 }
 
 // ---------------------------------------------------------------- integration (SPEC §5)
 
+void System::packKinematics() {
+  m_kin.resize(m_N);
+  for (int i = 0; i < m_N; ++i) m_kin[i] = Kin{m_x[i], m_y[i], m_vx[i], m_vy[i], m_w[i], m_rad[i]};
+}
+
 void System::initIntegrator() {
   // Forces of the initial state without advancing the history (as LAMMPS's setup).
+  packKinematics();
   computeForces(false);
   if (m_p.integrator == Integrator::Gear) {
     const Real dt = m_p.dt, h2 = Real(0.5) * dt * dt;
@@ -345,50 +431,51 @@ void System::initIntegrator() {
   }
 }
 
-void System::syncGearVelocities() {
-  const Real invDt = 1 / m_p.dt;
-  for (int i = 0; i < m_N; ++i) {
-    m_vx[i] = m_gear[0][i] * invDt;
-    m_vy[i] = m_gear[4][i] * invDt;
-    m_w[i] = m_gear[8][i] * invDt;
-  }
-}
-
 std::string System::step(std::int64_t n) {
   const int N = m_N;
-  const Real dt = m_p.dt;
+  const Real dt = m_p.dt, invDt = 1 / dt;
   const Real h2 = Real(0.5) * dt * dt;
+#if defined(_OPENMP)
+  const bool threaded = omp_get_max_threads() > 1;
+#else
+  const bool threaded = false;
+#endif
+  Kin* kin = m_kin.data();
   for (std::int64_t s = 0; s < n; ++s) {
     const Real tNext = (m_step + 1) * dt;
     if (m_p.integrator == Integrator::Gear) {
       auto& G = m_gear;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (threaded)
       for (int i = 0; i < N; ++i) {
         gearPredict(m_x[i], G[0][i], G[1][i], G[2][i], G[3][i]);
         gearPredict(m_y[i], G[4][i], G[5][i], G[6][i], G[7][i]);
         gearPredict(m_th[i], G[8][i], G[9][i], G[10][i], G[11][i]);
+        // forces see the predicted positions and velocities
+        kin[i] = Kin{m_x[i], m_y[i], G[0][i] * invDt, G[4][i] * invDt, G[8][i] * invDt, m_rad[i]};
       }
-      syncGearVelocities();  // forces see the predicted velocities
       placeWalls(tNext);
       computeForces(true);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (threaded)
       for (int i = 0; i < N; ++i) {
         gearCorrect(m_gc, m_fx[i] * m_invM[i], h2, m_x[i], G[0][i], G[1][i], G[2][i], G[3][i]);
         gearCorrect(m_gc, m_fy[i] * m_invM[i], h2, m_y[i], G[4][i], G[5][i], G[6][i], G[7][i]);
         gearCorrect(m_gc, m_tq[i] * m_invI[i], h2, m_th[i], G[8][i], G[9][i], G[10][i],
                     G[11][i]);
+        m_vx[i] = G[0][i] * invDt;
+        m_vy[i] = G[4][i] * invDt;
+        m_w[i] = G[8][i] * invDt;
       }
-      syncGearVelocities();
     } else {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (threaded)
       for (int i = 0; i < N; ++i) {
         verletKickDrift(m_x[i], m_vx[i], m_fx[i] * m_invM[i], dt);
         verletKickDrift(m_y[i], m_vy[i], m_fy[i] * m_invM[i], dt);
         verletKickDrift(m_th[i], m_w[i], m_tq[i] * m_invI[i], dt);
+        kin[i] = Kin{m_x[i], m_y[i], m_vx[i], m_vy[i], m_w[i], m_rad[i]};
       }
       placeWalls(tNext);
       computeForces(true);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (threaded)
       for (int i = 0; i < N; ++i) {
         verletKick(m_vx[i], m_fx[i] * m_invM[i], dt);
         verletKick(m_vy[i], m_fy[i] * m_invM[i], dt);
@@ -398,9 +485,14 @@ std::string System::step(std::int64_t n) {
     ++m_step;
     if ((m_step % kHealthEvery) == 0 || s + 1 == n) {
       std::string err = health();
-      if (!err.empty()) return err;
+      if (!err.empty()) {
+        packKinematics();
+        return err;
+      }
     }
   }
+  // observables and contacts() evaluate the state at the end of the step
+  packKinematics();
   return {};
 }
 
@@ -472,6 +564,7 @@ void System::setState(const SystemState& s) {
     m_tq.assign(s.force.begin() + 2 * N, s.force.end());
   }
   placeWalls(time());
+  packKinematics();
   m_listValid = false;
   m_rowStart.clear();  // no history to carry: it comes from the state below
   rebuildNeighbors();

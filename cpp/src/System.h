@@ -131,8 +131,11 @@ class System {
   void placeWalls(Real t);
   void maybeRebuild();
   void computeForces(bool advance);
+  void forcesSerial(bool advance, Real& maxOverlap);
+  void forcesParallel(bool advance, Real& maxOverlap);
+  void wallForces(int i, bool advance, Real& fx, Real& fy, Real& tq, Real& maxOverlap);
+  void packKinematics();
   void initIntegrator();
-  void syncGearVelocities();
   std::string health() const;
 
   SystemParams m_p;
@@ -142,6 +145,12 @@ class System {
   GearCoefficients m_gc{};
 
   std::vector<Real> m_x, m_y, m_th, m_vx, m_vy, m_w;
+  /// What the pair kernels read, one cache line per disk: position and velocity at the
+  /// evaluation point (Gear: predicted values; Verlet: new positions, half-step velocities).
+  struct Kin {
+    Real x, y, vx, vy, w, rad;
+  };
+  std::vector<Kin> m_kin;
   std::vector<Real> m_d, m_rad, m_m, m_invM, m_invI;
   std::vector<Real> m_fx, m_fy, m_tq;
   std::vector<Real> m_gear[12];  // x1..x4, y1..y4, th1..th4
