@@ -24,13 +24,20 @@ target_include_directories(forcechain_cpu PUBLIC cpp/include cpp/src)
 set_target_properties(forcechain_cpu PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # -O3 without -ffast-math: bit-reproducibility and IEEE semantics are part of the contract.
 # -ffp-contract=off: no FMA contraction, so results do not depend on the compiler's choice.
-target_compile_options(forcechain_cpu PRIVATE -O3 -ffp-contract=off -Wall -Wextra)
+# -fno-math-errno: sqrt becomes one instruction; IEEE results are unchanged.
+target_compile_options(forcechain_cpu PRIVATE -O3 -ffp-contract=off -fno-math-errno -Wall -Wextra)
 if(FORCECHAIN_ENABLE_OPENMP)
   find_package(OpenMP REQUIRED)
   target_link_libraries(forcechain_cpu PUBLIC OpenMP::OpenMP_CXX)
 endif()
 
-nanobind_add_module(_core NB_STATIC bindings/module.cc)
+option(FORCECHAIN_PROFILE "Keep symbols in the module (for perf)" OFF)
+if(FORCECHAIN_PROFILE)
+  nanobind_add_module(_core NB_STATIC NOSTRIP bindings/module.cc)
+  target_compile_options(forcechain_cpu PRIVATE -g -fno-omit-frame-pointer)
+else()
+  nanobind_add_module(_core NB_STATIC bindings/module.cc)
+endif()
 target_compile_options(_core PRIVATE -ffp-contract=off)
 target_link_libraries(_core PRIVATE forcechain_cpu)
 install(TARGETS _core LIBRARY DESTINATION forcechain)

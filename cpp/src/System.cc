@@ -16,6 +16,20 @@ namespace forcechain {
 
 namespace {
 constexpr Real kWallRadius = 0.5;  // wall disks have diameter 1 (SPEC §3)
+
+/// Run body(i) for i in [0, n): threaded with a static schedule, or as a plain loop the
+/// compiler can optimise freely (an OpenMP region with one thread still costs a call
+/// and hides the arrays behind a shared struct). Element-wise bodies give the same bits
+/// either way.
+template <class Body>
+inline void forEachDisk(bool threaded, int n, Body&& body) {
+  if (threaded) {
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; ++i) body(i);
+  } else {
+    for (int i = 0; i < n; ++i) body(i);
+  }
+}
 constexpr std::int64_t kHealthEvery = 1024;  // steps between numerical-health checks
 }  // namespace
 
@@ -47,7 +61,7 @@ System::System(const SystemParams& params, std::vector<Real> x, std::vector<Real
   m_fx.assign(N, 0);
   m_fy.assign(N, 0);
   m_tq.assign(N, 0);
-  for (auto& g : m_gear) g.assign(N, 0);
+  m_gear.assign(N, std::array<Real, 12>{});
   m_gc = gearCoefficients(m_p.gearC0);
   m_wallMbarFactor = std::isinf(m_p.walls.mass) ? 0 : 1 / m_p.walls.mass;
   buildWalls();
@@ -419,14 +433,14 @@ void System::initIntegrator() {
   if (m_p.integrator == Integrator::Gear) {
     const Real dt = m_p.dt, h2 = Real(0.5) * dt * dt;
     for (int i = 0; i < m_N; ++i) {
-      m_gear[0][i] = m_vx[i] * dt;
-      m_gear[4][i] = m_vy[i] * dt;
-      m_gear[8][i] = m_w[i] * dt;
-      m_gear[1][i] = m_fx[i] * m_invM[i] * h2;
-      m_gear[5][i] = m_fy[i] * m_invM[i] * h2;
-      m_gear[9][i] = m_tq[i] * m_invI[i] * h2;
-      m_gear[2][i] = m_gear[3][i] = m_gear[6][i] = m_gear[7][i] = 0;
-      m_gear[10][i] = m_gear[11][i] = 0;
+      m_gear[i][0] = m_vx[i] * dt;
+      m_gear[i][4] = m_vy[i] * dt;
+      m_gear[i][8] = m_w[i] * dt;
+      m_gear[i][1] = m_fx[i] * m_invM[i] * h2;
+      m_gear[i][5] = m_fy[i] * m_invM[i] * h2;
+      m_gear[i][9] = m_tq[i] * m_invI[i] * h2;
+      m_gear[i][2] = m_gear[i][3] = m_gear[i][6] = m_gear[i][7] = 0;
+      m_gear[i][10] = m_gear[i][11] = 0;
     }
   }
 }
@@ -443,44 +457,54 @@ std::string System::step(std::int64_t n) {
   Kin* kin = m_kin.data();
   for (std::int64_t s = 0; s < n; ++s) {
     const Real tNext = (m_step + 1) * dt;
+    Real* __restrict x = m_x.data();
+    Real* __restrict y = m_y.data();
+    Real* __restrict th = m_th.data();
+    Real* __restrict vx = m_vx.data();
+    Real* __restrict vy = m_vy.data();
+    Real* __restrict w = m_w.data();
+    const Real* __restrict fx = m_fx.data();
+    const Real* __restrict fy = m_fy.data();
+    const Real* __restrict tq = m_tq.data();
+    const Real* __restrict invM = m_invM.data();
+    const Real* __restrict invI = m_invI.data();
+    const Real* __restrict rad = m_rad.data();
     if (m_p.integrator == Integrator::Gear) {
-      auto& G = m_gear;
-#pragma omp parallel for schedule(static) if (threaded)
-      for (int i = 0; i < N; ++i) {
-        gearPredict(m_x[i], G[0][i], G[1][i], G[2][i], G[3][i]);
-        gearPredict(m_y[i], G[4][i], G[5][i], G[6][i], G[7][i]);
-        gearPredict(m_th[i], G[8][i], G[9][i], G[10][i], G[11][i]);
+      std::array<Real, 12>* __restrict G = m_gear.data();
+      const GearCoefficients gc = m_gc;
+      forEachDisk(threaded, N, [&](int i) {
+        Real* g = G[i].data();
+        gearPredict(x[i], g[0], g[1], g[2], g[3]);
+        gearPredict(y[i], g[4], g[5], g[6], g[7]);
+        gearPredict(th[i], g[8], g[9], g[10], g[11]);
         // forces see the predicted positions and velocities
-        kin[i] = Kin{m_x[i], m_y[i], G[0][i] * invDt, G[4][i] * invDt, G[8][i] * invDt, m_rad[i]};
-      }
+        kin[i] = Kin{x[i], y[i], g[0] * invDt, g[4] * invDt, g[8] * invDt, rad[i]};
+      });
       placeWalls(tNext);
       computeForces(true);
-#pragma omp parallel for schedule(static) if (threaded)
-      for (int i = 0; i < N; ++i) {
-        gearCorrect(m_gc, m_fx[i] * m_invM[i], h2, m_x[i], G[0][i], G[1][i], G[2][i], G[3][i]);
-        gearCorrect(m_gc, m_fy[i] * m_invM[i], h2, m_y[i], G[4][i], G[5][i], G[6][i], G[7][i]);
-        gearCorrect(m_gc, m_tq[i] * m_invI[i], h2, m_th[i], G[8][i], G[9][i], G[10][i],
-                    G[11][i]);
-        m_vx[i] = G[0][i] * invDt;
-        m_vy[i] = G[4][i] * invDt;
-        m_w[i] = G[8][i] * invDt;
-      }
+      forEachDisk(threaded, N, [&](int i) {
+        Real* g = G[i].data();
+        gearCorrect(gc, fx[i] * invM[i], h2, x[i], g[0], g[1], g[2], g[3]);
+        gearCorrect(gc, fy[i] * invM[i], h2, y[i], g[4], g[5], g[6], g[7]);
+        gearCorrect(gc, tq[i] * invI[i], h2, th[i], g[8], g[9], g[10], g[11]);
+        vx[i] = g[0] * invDt;
+        vy[i] = g[4] * invDt;
+        w[i] = g[8] * invDt;
+      });
     } else {
-#pragma omp parallel for schedule(static) if (threaded)
-      for (int i = 0; i < N; ++i) {
-        verletKickDrift(m_x[i], m_vx[i], m_fx[i] * m_invM[i], dt);
-        verletKickDrift(m_y[i], m_vy[i], m_fy[i] * m_invM[i], dt);
-        verletKickDrift(m_th[i], m_w[i], m_tq[i] * m_invI[i], dt);
-        kin[i] = Kin{m_x[i], m_y[i], m_vx[i], m_vy[i], m_w[i], m_rad[i]};
-      }
+      forEachDisk(threaded, N, [&](int i) {
+        verletKickDrift(x[i], vx[i], fx[i] * invM[i], dt);
+        verletKickDrift(y[i], vy[i], fy[i] * invM[i], dt);
+        verletKickDrift(th[i], w[i], tq[i] * invI[i], dt);
+        kin[i] = Kin{x[i], y[i], vx[i], vy[i], w[i], rad[i]};
+      });
       placeWalls(tNext);
       computeForces(true);
-#pragma omp parallel for schedule(static) if (threaded)
-      for (int i = 0; i < N; ++i) {
-        verletKick(m_vx[i], m_fx[i] * m_invM[i], dt);
-        verletKick(m_vy[i], m_fy[i] * m_invM[i], dt);
-        verletKick(m_w[i], m_tq[i] * m_invI[i], dt);
-      }
+      forEachDisk(threaded, N, [&](int i) {
+        verletKick(vx[i], fx[i] * invM[i], dt);
+        verletKick(vy[i], fy[i] * invM[i], dt);
+        verletKick(w[i], tq[i] * invI[i], dt);
+      });
     }
     ++m_step;
     if ((m_step % kHealthEvery) == 0 || s + 1 == n) {
@@ -522,9 +546,11 @@ SystemState System::state() const {
   SystemState s;
   s.step = m_step;
   s.x = m_x; s.y = m_y; s.th = m_th; s.vx = m_vx; s.vy = m_vy; s.w = m_w;
-  if (m_p.integrator == Integrator::Gear)
-    for (const auto& g : m_gear) s.gear.insert(s.gear.end(), g.begin(), g.end());
-  else {
+  if (m_p.integrator == Integrator::Gear) {
+    s.gear.resize(12 * static_cast<size_t>(m_N));
+    for (int g = 0; g < 12; ++g)  // checkpoint layout: 12 blocks of N
+      for (int i = 0; i < m_N; ++i) s.gear[static_cast<size_t>(g) * m_N + i] = m_gear[i][g];
+  } else {
     s.force = m_fx;
     s.force.insert(s.force.end(), m_fy.begin(), m_fy.end());
     s.force.insert(s.force.end(), m_tq.begin(), m_tq.end());
@@ -556,7 +582,7 @@ void System::setState(const SystemState& s) {
   if (m_p.integrator == Integrator::Gear) {
     if (s.gear.size() != 12 * N) throw std::invalid_argument("state lacks the Gear arrays");
     for (int g = 0; g < 12; ++g)
-      m_gear[g].assign(s.gear.begin() + g * N, s.gear.begin() + (g + 1) * N);
+      for (size_t i = 0; i < N; ++i) m_gear[i][g] = s.gear[g * N + i];
   } else {
     if (s.force.size() != 3 * N) throw std::invalid_argument("state lacks the Verlet forces");
     m_fx.assign(s.force.begin(), s.force.begin() + N);

@@ -1,6 +1,7 @@
 #pragma once
 /// The CPU driver: owns the particle arrays, the walls, the neighbour list with the
 /// contact history, and the time loop. Physics comes from the header-only laws.
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -153,7 +154,8 @@ class System {
   std::vector<Kin> m_kin;
   std::vector<Real> m_d, m_rad, m_m, m_invM, m_invI;
   std::vector<Real> m_fx, m_fy, m_tq;
-  std::vector<Real> m_gear[12];  // x1..x4, y1..y4, th1..th4
+  /// Gear derivatives per disk, r1..r4 of x, y, theta (one contiguous record per disk)
+  std::vector<std::array<Real, 12>> m_gear;
 
   // walls
   std::vector<Real> m_wx0, m_wy0, m_wx, m_wy, m_wvx, m_wvy;

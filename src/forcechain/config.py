@@ -116,7 +116,7 @@ class Config:
     size_scaling: str = "fixed_speed"
     jamming_method: str = "inflection"
     # engine
-    neighbor_skin: float = 0.3
+    neighbor_skin: float = 0.15
     max_overlap: float = 0.5
 
     def __post_init__(self) -> None:
