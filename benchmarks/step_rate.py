@@ -32,18 +32,15 @@ def reference_states(n: int = 2000):
 
     cfg = fc.Config.preset("reference").replace(N=n, rho_start=0.63 if n >= 1000 else 0.6)
     dilute = fc.Simulation(cfg, fc.realization_seed(cfg.seed, 0))
-    # dense state as LAMMPS prepares it: fast compression to 0.82, relax, then v_0 walls
-    fast = fc.Simulation(cfg.replace(v_c=200 * cfg.v_c), fc.realization_seed(cfg.seed, 0))
-    grid, steps = fast.sample_grid()
-    target = int(steps[min(range(len(grid)), key=lambda k: abs(grid[k] - 0.82))])
-    fast.step(target)
-    still = fc.Simulation.from_state(cfg.replace(rho_start=fast.sample().rho, v_c=0.0),
-                                     fast.positions, fast.diameters, fast.velocities,
-                                     fast.angular_velocities, walls=True)
-    still.step(20000)
-    dense = fc.Simulation.from_state(cfg.replace(rho_start=still.sample().rho),
-                                     still.positions, still.diameters, still.velocities,
-                                     still.angular_velocities, walls=True)
+    # dense state as LAMMPS prepares it: fast compression to 0.82, walls stopped and a
+    # relaxation of 20000 steps (contact history kept), then the walls move at v_0
+    dense = fc.Simulation(cfg, fc.realization_seed(cfg.seed, 0))
+    dense.set_wall_speed(200 * cfg.v_c)
+    while dense.sample().rho < 0.82:
+        dense.step(200)
+    dense.set_wall_speed(0.0)
+    dense.step(20000)
+    dense.set_wall_speed(cfg.v_c)
     return cfg, dilute, dense
 
 

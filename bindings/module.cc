@@ -142,6 +142,10 @@ NB_MODULE(_core, m) {
       .def_prop_ro("side", &System::side)
       .def_prop_ro("rebuild_count", &System::rebuildCount)
       .def("side_at", &System::sideAt, "t"_a)
+      .def("set_wall_speed", &System::setWallSpeed, "vc"_a)
+      .def_prop_ro("wall_segment", [](const System& s) {
+        return nb::make_tuple(s.walls().L0, s.walls().t0, s.walls().vc);
+      })
       .def("x", [](const System& s) { return toNumpy(s.x()); })
       .def("y", [](const System& s) { return toNumpy(s.y()); })
       .def("theta", [](const System& s) { return toNumpy(s.theta()); })
@@ -190,6 +194,9 @@ NB_MODULE(_core, m) {
              d["hist_wall"] = toNumpy(st.histWall);
              d["hist_xi"] = toNumpy(st.histXi);
              d["hist_flags"] = toNumpy(st.histFlags);
+             d["wall_segment"] = toNumpy(std::vector<double>{st.wallL0, st.wallT0, st.wallVc});
+             d["wall_x0"] = toNumpy(st.wallX0);
+             d["wall_y0"] = toNumpy(st.wallY0);
              return d;
            })
       .def("set_state", [](System& s, std::int64_t step, Array1 x, Array1 y, Array1 th,
@@ -197,7 +204,8 @@ NB_MODULE(_core, m) {
                            nb::ndarray<const int, nb::ndim<1>, nb::c_contig> hi,
                            nb::ndarray<const int, nb::ndim<1>, nb::c_contig> hj,
                            nb::ndarray<const int, nb::ndim<1>, nb::c_contig> hw, Array1 hxi,
-                           nb::ndarray<const std::uint8_t, nb::ndim<1>, nb::c_contig> hf) {
+                           nb::ndarray<const std::uint8_t, nb::ndim<1>, nb::c_contig> hf,
+                           Array1 segment, Array1 wx0, Array1 wy0) {
         SystemState st;
         st.step = step;
         st.x = fromArray<double>(x);
@@ -213,6 +221,13 @@ NB_MODULE(_core, m) {
         st.histWall = fromArray<int>(hw);
         st.histXi = fromArray<double>(hxi);
         st.histFlags = fromArray<std::uint8_t>(hf);
+        if (segment.shape(0) == 3) {
+          st.wallL0 = segment.data()[0];
+          st.wallT0 = segment.data()[1];
+          st.wallVc = segment.data()[2];
+        }
+        st.wallX0 = fromArray<double>(wx0);
+        st.wallY0 = fromArray<double>(wy0);
         s.setState(st);
       });
 

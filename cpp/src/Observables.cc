@@ -71,19 +71,13 @@ SampleData System::sample() {
     s.area = (s.L - 1) * (s.L - 1);  // inner area, SPEC §3
     s.rhoInner = Ap / s.area;
     s.rhoCenterline = Ap / (s.L * s.L);
+    // wall centre lines: c -/+ L/2 for both motions (a rigid wall's ends cross the
+    // corners, but its centre line is where the homothetic wall's is)
     const Real h = Real(0.5) * s.L;
-    if (m_p.walls.motion == WallMotion::Homothetic) {
-      s.wallLeft = m_p.walls.cx - h;
-      s.wallRight = m_p.walls.cx + h;
-      s.wallBottom = m_p.walls.cy - h;
-      s.wallTop = m_p.walls.cy + h;
-    } else {
-      const Real h0 = Real(0.5) * m_p.walls.L0, shift = m_p.walls.vc * s.time;
-      s.wallLeft = m_p.walls.cx - h0 + shift;
-      s.wallRight = m_p.walls.cx + h0 - shift;
-      s.wallBottom = m_p.walls.cy - h0 + shift;
-      s.wallTop = m_p.walls.cy + h0 - shift;
-    }
+    s.wallLeft = m_p.walls.cx - h;
+    s.wallRight = m_p.walls.cx + h;
+    s.wallBottom = m_p.walls.cy - h;
+    s.wallTop = m_p.walls.cy + h;
   } else {
     // no walls: the area is the bounding box of the disks (documented in docs/observables.md)
     Real xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;

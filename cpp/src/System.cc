@@ -110,8 +110,8 @@ void System::wallKinematics(Real t, std::vector<Real>& wx, std::vector<Real>& wy
   wvx.resize(nw);
   wvy.resize(nw);
   if (W.motion == WallMotion::Homothetic) {
-    // r_w(t) = c + (r_w(0) - c) L(t)/L0, exact derivative for the velocity
-    const Real s = (W.L0 - 2 * W.vc * t) / W.L0;
+    // r_w(t) = c + (r_w(t0) - c) L(t)/L(t0), exact derivative for the velocity
+    const Real s = sideAt(t) / W.L0;
     const Real ds = -2 * W.vc / W.L0;
     for (size_t k = 0; k < nw; ++k) {
       const Real ox = m_wx0[k] - W.cx, oy = m_wy0[k] - W.cy;
@@ -122,7 +122,7 @@ void System::wallKinematics(Real t, std::vector<Real>& wx, std::vector<Real>& wy
     }
   } else {
     // rigid: each wall translates along its normal (corner disks go with left/right)
-    const Real shift = W.vc * t;
+    const Real shift = W.vc * (t - W.t0);
     for (size_t k = 0; k < nw; ++k) {
       Real ux = 0, uy = 0;
       switch (m_wallId[k]) {
@@ -137,6 +137,15 @@ void System::wallKinematics(Real t, std::vector<Real>& wx, std::vector<Real>& wy
       wvy[k] = uy * W.vc;
     }
   }
+}
+
+void System::setWallSpeed(Real vc) {
+  if (!m_p.walls.enabled) return;
+  wallKinematics(time(), m_wx0, m_wy0, m_wvx, m_wvy);  // rebase on the current positions
+  m_p.walls.L0 = side();
+  m_p.walls.t0 = time();
+  m_p.walls.vc = vc;
+  placeWalls(time());
 }
 
 void System::placeWalls(Real t) {
@@ -555,6 +564,11 @@ SystemState System::state() const {
     s.force.insert(s.force.end(), m_fy.begin(), m_fy.end());
     s.force.insert(s.force.end(), m_tq.begin(), m_tq.end());
   }
+  s.wallL0 = m_p.walls.L0;
+  s.wallT0 = m_p.walls.t0;
+  s.wallVc = m_p.walls.vc;
+  s.wallX0 = m_wx0;
+  s.wallY0 = m_wy0;
   auto put = [&](int i, int j, int wall, const ContactHistory& h) {
     if (!h.flags) return;
     s.histI.push_back(i);
@@ -588,6 +602,15 @@ void System::setState(const SystemState& s) {
     m_fx.assign(s.force.begin(), s.force.begin() + N);
     m_fy.assign(s.force.begin() + N, s.force.begin() + 2 * N);
     m_tq.assign(s.force.begin() + 2 * N, s.force.end());
+  }
+  if (m_p.walls.enabled) {
+    if (s.wallX0.size() != m_wx0.size() || s.wallY0.size() != m_wy0.size())
+      throw std::invalid_argument("state holds another wall geometry");
+    m_p.walls.L0 = s.wallL0;
+    m_p.walls.t0 = s.wallT0;
+    m_p.walls.vc = s.wallVc;
+    m_wx0 = s.wallX0;
+    m_wy0 = s.wallY0;
   }
   placeWalls(time());
   packKinematics();

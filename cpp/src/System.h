@@ -19,8 +19,9 @@ enum class WallMotion { Homothetic, Rigid };
 struct WallParams {
   bool enabled = false;
   WallMotion motion = WallMotion::Homothetic;
-  Real L0 = 0;        ///< initial side, centre line to centre line [d]
+  Real L0 = 0;        ///< side at time t0, centre line to centre line [d]
   Real vc = 0;        ///< normal wall speed [d / tau_c]
+  Real t0 = 0;        ///< start of the current segment of constant speed [tau_c]
   Real cx = 0, cy = 0;  ///< centre of the square [d]
   Real mass = 1;      ///< wall-disk mass for the reduced mass [m]; +inf allowed
 };
@@ -73,6 +74,9 @@ struct SystemState {
   std::vector<int> histI, histJ, histWall;  ///< histWall: 1 for a wall pair
   std::vector<Real> histXi;                  ///< 2 per entry
   std::vector<std::uint8_t> histFlags;
+  // the walls' current constant-speed segment
+  Real wallL0 = 0, wallT0 = 0, wallVc = 0;
+  std::vector<Real> wallX0, wallY0;
 };
 
 class System {
@@ -104,7 +108,11 @@ class System {
   const std::vector<Real>& torque() const { return m_tq; }
 
   // walls
-  Real sideAt(Real t) const { return m_p.walls.L0 - 2 * m_p.walls.vc * t; }
+  /// Side L(t) = L0 - 2 v_c (t - t0) of the current constant-speed segment [d].
+  Real sideAt(Real t) const { return m_p.walls.L0 - 2 * m_p.walls.vc * (t - m_p.walls.t0); }
+  /// Change the wall speed from now on; the walls continue from where they are.
+  void setWallSpeed(Real vc);
+  const WallParams& walls() const { return m_p.walls; }
   Real side() const { return sideAt(time()); }
   int wallDiskCount() const { return static_cast<int>(m_wx0.size()); }
   const std::vector<Real>& wallX() const { return m_wx; }

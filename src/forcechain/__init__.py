@@ -4,10 +4,17 @@ See SPEC.md for the model. Units: d (mean diameter), m (mean mass), tau_c (colli
 time); forces are reported in m g.
 """
 
-from .config import Config, ConfigError
-from .initial import realization_seed
-from .samples import Contacts, Sample, Snapshot
-from .simulation import NumericalFailure, Simulation
+import os as _os
+
+# One thread per realization unless the user asks for more: ensembles parallelize over
+# realizations, and on small machines a threaded force loop without pinned threads is
+# slower than the serial one (benchmarks/README.md). Results are bit-identical either way.
+_os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+from .config import Config, ConfigError  # noqa: E402
+from .initial import realization_seed  # noqa: E402
+from .samples import Contacts, Sample, Snapshot  # noqa: E402
+from .simulation import NumericalFailure, Simulation  # noqa: E402
 
 __version__ = "0.1.0"
 

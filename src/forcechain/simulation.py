@@ -204,6 +204,20 @@ class Simulation:
         u = self.config.force_unit
         return np.column_stack([self._sys.force_x(), self._sys.force_y()]) * u
 
+    def set_wall_speed(self, v_c: float) -> None:
+        """Move the walls at ``v_c`` [d / tau_c] from now on (0 stops them); they continue
+        from where they are. The continuous protocol's sample steps follow."""
+        if not self.has_walls:
+            raise ValueError("this simulation has no walls")
+        if not (v_c >= 0 and math.isfinite(v_c)):
+            raise ValueError(f"v_c must be a finite number >= 0, got {v_c!r}")
+        self._sys.set_wall_speed(float(v_c))
+
+    @property
+    def wall_speed(self) -> float:
+        """Current wall speed [d / tau_c]."""
+        return self._sys.wall_segment[2] if self.has_walls else 0.0
+
     def rho_at_step(self, step: int) -> float:
         """Packing fraction (configured area definition) the walls give at a step."""
         L = self._sys.side_at(step * self.config.dt)
@@ -276,10 +290,11 @@ class Simulation:
         count = int(math.floor((cfg.rho_end - cfg.rho_start) / cfg.d_rho_sample + 1e-9)) + 1
         grid = cfg.rho_start + cfg.d_rho_sample * np.arange(count)
         steps = np.empty(count, dtype=np.int64)
-        vc = cfg.wall_speed
+        L_seg, t_seg, vc = self._sys.wall_segment
         for k, rho in enumerate(grid):
             L_k = side_for_density(cfg, self._disk_area, float(rho))
-            n = max(0, math.ceil((self.L0 - L_k) / (2.0 * vc) / cfg.dt) - 1) if vc > 0 else 0
+            t_k = t_seg + (L_seg - L_k) / (2.0 * vc) if vc > 0 else 0.0
+            n = max(0, math.ceil(t_k / cfg.dt) - 1)
             # first step whose (floating-point) rho reaches the grid value
             while self.rho_at_step(n) < rho * (1 - 1e-12):
                 n += 1
@@ -304,7 +319,7 @@ class Simulation:
         Snapshot attached where one is due). Resumes where a restored run stopped."""
         if not self.has_walls:
             raise ValueError("compress() needs walls: use Simulation(config, seed) or walls=True")
-        if self.config.wall_speed <= 0:
+        if self.wall_speed <= 0:
             raise ConfigError("v_c", "must be > 0 for continuous compression")
         grid, steps = self.sample_grid()
         snaps = self.snapshot_indices(grid)
@@ -372,7 +387,8 @@ class Simulation:
             int(data["step"]), data["x"], data["y"], data["theta"], data["vx"], data["vy"],
             data["omega"], data["gear"], data["force"], data["hist_i"].astype(np.int32),
             data["hist_j"].astype(np.int32), data["hist_wall"].astype(np.int32),
-            data["hist_xi"], data["hist_flags"].astype(np.uint8))
+            data["hist_xi"], data["hist_flags"].astype(np.uint8), data["wall_segment"],
+            data["wall_x0"], data["wall_y0"])
         self._next_sample = int(data["next_sample"])
         self.lattice = str(data["lattice"])
         assert n == self.N

@@ -98,3 +98,29 @@ def test_pressure_of_a_disk_pressed_on_one_wall() -> None:
     assert s.Pi == pytest.approx(f / (sim.L - 1) / 2, rel=1e-9)
     assert s.n_wall_contacts == 2 and s.n_contacts == 0
     assert s.f_mean == pytest.approx(f)
+
+
+@pytest.mark.parametrize("motion", ["homothetic", "rigid"])
+def test_changing_the_wall_speed_is_continuous(motion: str, tmp_path) -> None:
+    """Stopping and restarting the walls (as the quasi-static protocol will) keeps L(t)
+    continuous and piecewise linear, and survives a checkpoint."""
+    cfg = fc.Config().replace(N=30, wall_motion=motion, v_c=0.01, rho_start=0.2, rho_end=0.3)
+    sim = fc.Simulation(cfg, 2)
+    sim.step(100)
+    L1 = sim.L
+    w1 = sim.wall_positions
+    sim.set_wall_speed(0.0)
+    np.testing.assert_array_equal(sim.wall_positions, w1)
+    sim.step(50)
+    assert sim.L == L1
+    np.testing.assert_allclose(sim.wall_positions, w1, atol=1e-14)
+    sim.set_wall_speed(0.02)
+    sim.step(10)
+    assert sim.L == pytest.approx(L1 - 2 * 0.02 * 10 * cfg.dt, rel=1e-14)
+    sim.checkpoint(tmp_path / "c.npz")
+    back = fc.Simulation.restore(tmp_path / "c.npz")
+    sim.step(40)
+    back.step(40)
+    assert back.L == sim.L and back.wall_speed == 0.02
+    np.testing.assert_array_equal(back.wall_positions, sim.wall_positions)
+    np.testing.assert_array_equal(back.positions, sim.positions)
