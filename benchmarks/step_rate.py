@@ -5,14 +5,14 @@ Usage:
                                    [--lammps ../shared/bench/lammps/run.sh | --no-lammps]
                                    [--sizes 500,2000,8000,18000]
 
-Cases (N = 2000 reference disks, walls at v_c = v_0 = 2.5e-5 d/tau_c):
-- dilute: the initial state at rho = 0.63;
-- dense: compressed at 200 v_0 to rho = 0.82, relaxed 20000 steps with the walls still,
-  then timed with the walls moving at v_0 (the LAMMPS anchor's in.prep_dense protocol).
+Cases (N = 2000 reference disks, walls at v_c = v_0 = 2.5e-5 d/tau_c), both integrators:
+- dilute: the initial state at rho = 0.63 (reference settings, homothetic walls);
+- dense: the state of the LAMMPS anchor's in.prep_dense, see ``reference_states``.
 The timed loop samples the observables as the continuous protocol does (every
-d_rho_sample = 0.001 of wall travel, ~25000 steps at rho = 0.82), plus at the end, so
-the analysis cost is inside the number. Medians of --reps runs; LAMMPS runs in the same
-invocation via ../shared/bench/lammps/run.sh, and the ratio is LAMMPS / forcechain.
+d_rho_sample = 0.001 of wall travel, ~25000 steps near rho = 0.82) and at the end of
+every chunk, so the analysis cost is inside the number. Medians of --reps runs from the
+same state; LAMMPS runs in the same invocation via ../shared/bench/lammps/run.sh, and
+the ratio is LAMMPS / forcechain.
 """
 
 from __future__ import annotations
@@ -27,14 +27,21 @@ import time
 from pathlib import Path
 
 
-def reference_states(n: int = 2000):
+def reference_states(n: int = 2000, integrator: str = "gear"):
+    """The dilute start and the dense state of the LAMMPS anchor, for ``n`` disks.
+
+    The dense state follows ``in.prep_dense``: rigid walls (LAMMPS's ``fix move linear``)
+    at 200 v_0 to rho = 0.82, walls stopped, 20000 steps of relaxation (contact history
+    kept), then the walls move at v_0. Rigid walls matter: with them the packing holds
+    Z ~ 3.3 at rho = 0.82 (LAMMPS's state: 3.36); with homothetic walls it relaxes to
+    Z ~ 1.1 (not jammed yet), an easier state that would flatter the comparison.
+    """
     import forcechain as fc
 
-    cfg = fc.Config.preset("reference").replace(N=n, rho_start=0.63 if n >= 1000 else 0.6)
-    dilute = fc.Simulation(cfg, fc.realization_seed(cfg.seed, 0))
-    # dense state as LAMMPS prepares it: fast compression to 0.82, walls stopped and a
-    # relaxation of 20000 steps (contact history kept), then the walls move at v_0
-    dense = fc.Simulation(cfg, fc.realization_seed(cfg.seed, 0))
+    cfg = fc.Config.preset("reference").replace(N=n, integrator=integrator)
+    seed = fc.realization_seed(cfg.seed, 0)
+    dilute = fc.Simulation(cfg, seed)
+    dense = fc.Simulation(cfg.replace(wall_motion="rigid"), seed)
     dense.set_wall_speed(200 * cfg.v_c)
     while dense.sample().rho < 0.82:
         dense.step(200)
@@ -46,9 +53,8 @@ def reference_states(n: int = 2000):
 
 def time_steps(sim, steps: int) -> float:
     """Seconds for ``steps`` steps with protocol-rate sampling."""
-    # steps per d_rho_sample of wall travel at this density
     rho0 = sim.rho_at_step(sim.step_count)
-    per_sample = 1
+    per_sample = 1  # steps per d_rho_sample of wall travel at this density
     while sim.rho_at_step(sim.step_count + per_sample) < rho0 + sim.config.d_rho_sample:
         per_sample *= 2
     start = time.perf_counter()
@@ -62,14 +68,13 @@ def time_steps(sim, steps: int) -> float:
 
 
 def measure(sim, steps: int, reps: int) -> float:
+    """Median ns per particle-step over ``reps`` runs, each from the same state."""
     import forcechain as fc
 
-    times = []
-    for _ in range(reps):
-        path = Path(os.environ.get("TMPDIR", "/tmp")) / "fc_bench_state.npz"
-        sim.checkpoint(path)
-        fresh = fc.Simulation.restore(path)  # the same state for every repetition
-        times.append(time_steps(fresh, steps))
+    path = Path(os.environ.get("TMPDIR", "/tmp")) / f"fc_bench_state_{os.getpid()}.npz"
+    sim.checkpoint(path)
+    times = [time_steps(fc.Simulation.restore(path), steps) for _ in range(reps)]
+    path.unlink()
     return statistics.median(times) / (steps * sim.N) * 1e9
 
 
@@ -88,7 +93,9 @@ def run_lammps(script: Path, steps: int, reps: int) -> dict[str, float]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawTextHelpFormatter
+    )
     ap.add_argument("--steps", type=int, default=20000)
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--threads", default=os.environ.get("OMP_NUM_THREADS", "1"))
@@ -103,21 +110,31 @@ def main() -> None:
 
     import forcechain as fc
 
-    print(f"forcechain {fc.__version__}, OMP_NUM_THREADS={args.threads}, "
-          f"{args.steps} steps x {args.reps} reps (median)")
-    cfg, dilute, dense = reference_states()
-    ours = {"dilute": measure(dilute, args.steps, args.reps),
-            "dense": measure(dense, args.steps, args.reps)}
+    print(
+        f"forcechain {fc.__version__}, OMP_NUM_THREADS={args.threads}, "
+        f"{args.steps} steps x {args.reps} reps (median)"
+    )
+    ours: dict[tuple[str, str], float] = {}
+    states = {}
+    for integrator in ("gear", "verlet"):
+        _, dilute, dense = reference_states(integrator=integrator)
+        for case, sim in (("dilute", dilute), ("dense", dense)):
+            ours[case, integrator] = measure(sim, args.steps, args.reps)
+            states[case] = sim.sample()
     peer = {} if args.no_lammps else run_lammps(Path(args.lammps), args.steps, args.reps)
-    print(f"{'case':8s} {'rho':>6s} {'forcechain ns':>14s} {'LAMMPS ns':>10s} {'ratio':>6s}")
-    for case, sim in (("dilute", dilute), ("dense", dense)):
+    print(
+        f"{'case':8s} {'rho':>6s} {'Z':>5s} {'integrator':>10s} {'forcechain ns':>14s} "
+        f"{'LAMMPS ns':>10s} {'ratio':>6s}"
+    )
+    for (case, integrator), ns in ours.items():
         lmp = peer.get(f"lammps_{case}")
-        ratio = f"{lmp / ours[case]:6.2f}" if lmp else "     -"
+        ratio = f"{lmp / ns:6.2f}" if lmp else "     -"
         lmp_s = f"{lmp:10.1f}" if lmp else "         -"
-        print(f"{case:8s} {sim.sample().rho:6.3f} {ours[case]:14.2f} {lmp_s} {ratio}")
+        s = states[case]
+        print(f"{case:8s} {s.rho:6.3f} {s.Z:5.2f} {integrator:>10s} {ns:14.2f} {lmp_s} {ratio}")
     if args.sizes:
-        print(f"\ndense scaling ({args.threads} thread(s)): N, ns per particle-step")
-        for n in (int(s) for s in args.sizes.split(",")):
+        print(f"\ndense scaling ({args.threads} thread(s), Gear): N, ns per particle-step")
+        for n in (int(v) for v in args.sizes.split(",")):
             _, _, d = reference_states(n)
             print(f"{n:6d} {measure(d, max(2000, args.steps * 2000 // n), args.reps):8.2f}")
 

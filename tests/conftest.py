@@ -33,8 +33,13 @@ def free_config(**changes: object) -> fc.Config:
     return fc.Config().replace(**base)
 
 
-def two_disks(config: fc.Config, gap: float, v_rel: float, v_t: float = 0.0,
-              d: tuple[float, float] = (1.0, 1.0)) -> fc.Simulation:
+def two_disks(
+    config: fc.Config,
+    gap: float,
+    v_rel: float,
+    v_t: float = 0.0,
+    d: tuple[float, float] = (1.0, 1.0),
+) -> fc.Simulation:
     """Disk 0 at the origin moving +x, disk 1 to its right moving -x; centre distance
     (d0 + d1)/2 + gap; relative normal speed v_rel, relative tangential speed v_t."""
     r = 0.5 * (d[0] + d[1]) + gap

@@ -49,8 +49,9 @@ def load_config(source: str, overrides: tuple[str, ...]) -> Config:
             raise ConfigError("file", f"no such file: {source}")
         cfg = Config.from_toml(source)
     else:
-        raise ConfigError("preset", f"unknown preset or file '{source}'; presets: "
-                          f"{', '.join(preset_names())}")
+        raise ConfigError(
+            "preset", f"unknown preset or file '{source}'; presets: {', '.join(preset_names())}"
+        )
     changes = {}
     for item in overrides:
         key, sep, value = item.partition("=")
@@ -68,12 +69,22 @@ def main() -> None:
 
 @main.command()
 @click.argument("source", default="demo")
-@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
-              help="Override a configuration key (repeatable), e.g. --set mu=0.3.")
-@click.option("--realization", default=0, show_default=True,
-              help="Which realization of the ensemble to run (its seed derives from seed).")
-@click.option("--every", default=0.01, show_default=True,
-              help="Print a table row every this much rho.")
+@click.option(
+    "--set",
+    "overrides",
+    multiple=True,
+    metavar="KEY=VALUE",
+    help="Override a configuration key (repeatable), e.g. --set mu=0.3.",
+)
+@click.option(
+    "--realization",
+    default=0,
+    show_default=True,
+    help="Which realization of the ensemble to run (its seed derives from seed).",
+)
+@click.option(
+    "--every", default=0.01, show_default=True, help="Print a table row every this much rho."
+)
 def run(source: str, overrides: tuple[str, ...], realization: int, every: float) -> None:
     """Run SOURCE (a preset name or a TOML file) and print a per-rho table."""
     try:
@@ -89,19 +100,29 @@ def run(source: str, overrides: tuple[str, ...], realization: int, every: float)
         table.add_column(name, justify="right")
     stride = max(1, round(every / cfg.d_rho_sample))
     start = time.perf_counter()
-    columns = (TextColumn("rho {task.fields[rho]:.3f}"), BarColumn(), TextColumn(
-        "{task.completed}/{task.total} samples"), TimeElapsedColumn(), TimeRemainingColumn())
+    columns = (
+        TextColumn("rho {task.fields[rho]:.3f}"),
+        BarColumn(),
+        TextColumn("{task.completed}/{task.total} samples"),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+    )
     try:
         with Progress(*columns, console=console, transient=True) as progress:
             task = progress.add_task("compress", total=len(grid), rho=cfg.rho_start)
             for k, s in enumerate(sim.compress()):
                 progress.update(task, advance=1, rho=s.rho)
                 if k % stride == 0 or k == len(grid) - 1:
-                    table.add_row(f"{s.rho:.3f}", f"{s.Z:.3f}", f"{s.Z_w:.3f}",
-                                  "yes" if s.percolates else "no",
-                                  "-" if s.F_star < 0 else f"{s.F_star:.3f}", f"{s.Pi:.4g}",
-                                  "-" if math.isnan(s.tau_a) else f"{s.tau_a:.3f}",
-                                  f"{s.E_kin:.3g}")
+                    table.add_row(
+                        f"{s.rho:.3f}",
+                        f"{s.Z:.3f}",
+                        f"{s.Z_w:.3f}",
+                        "yes" if s.percolates else "no",
+                        "-" if s.F_star < 0 else f"{s.F_star:.3f}",
+                        f"{s.Pi:.4g}",
+                        "-" if math.isnan(s.tau_a) else f"{s.tau_a:.3f}",
+                        f"{s.E_kin:.3g}",
+                    )
     except NumericalFailure as err:
         fail(str(err), code=1)
     except KeyboardInterrupt:
@@ -109,8 +130,10 @@ def run(source: str, overrides: tuple[str, ...], realization: int, every: float)
     elapsed = time.perf_counter() - start
     out.print(table)
     ns = elapsed / max(1, sim.step_count * sim.N) * 1e9
-    out.print(f"{sim.step_count} steps of {sim.N} disks in {elapsed:.1f} s "
-              f"({ns:.1f} ns per particle-step)")
+    out.print(
+        f"{sim.step_count} steps of {sim.N} disks in {elapsed:.1f} s "
+        f"({ns:.1f} ns per particle-step)"
+    )
 
 
 @main.group(invoke_without_command=True)
@@ -120,8 +143,10 @@ def presets(ctx: click.Context) -> None:
     if ctx.invoked_subcommand is None:
         for name in preset_names():
             cfg = Config.preset(name)
-            out.print(f"{name:12s} N = {cfg.n_disks:6d}  v_c = {cfg.wall_speed:.3g}  "
-                      f"protocol = {cfg.protocol}  R = {cfg.realizations}")
+            out.print(
+                f"{name:12s} N = {cfg.n_disks:6d}  v_c = {cfg.wall_speed:.3g}  "
+                f"protocol = {cfg.protocol}  R = {cfg.realizations}"
+            )
 
 
 @presets.command("show")
@@ -131,8 +156,9 @@ def presets_show(name: str) -> None:
     from importlib import resources
 
     if name not in preset_names():
-        fail(f"config key 'preset': unknown preset '{name}'; available: "
-             f"{', '.join(preset_names())}")
+        fail(
+            f"config key 'preset': unknown preset '{name}'; available: {', '.join(preset_names())}"
+        )
     click.echo(resources.files("forcechain.presets").joinpath(f"{name}.toml").read_text())
 
 

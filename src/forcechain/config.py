@@ -250,8 +250,16 @@ def _flatten(data: dict[str, Any], out: dict[str, Any], source: str) -> None:
 # ---------------------------------------------------------------------- validation
 
 
-def _number(cfg: Config, key: str, *, lo: float | None = None, hi: float | None = None,
-            lo_open: bool = False, hi_open: bool = False, allow_inf: bool = False) -> float:
+def _number(
+    cfg: Config,
+    key: str,
+    *,
+    lo: float | None = None,
+    hi: float | None = None,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    allow_inf: bool = False,
+) -> float:
     value = getattr(cfg, key)
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ConfigError(key, f"must be a number, got {value!r}")

@@ -116,7 +116,9 @@ def initial_state(config: Config, seed: int) -> InitialState:
     L0 = side_for_density(config, disk_area, config.rho_start)
     inner = L0 - 1.0
     sites, kind = lattice_sites(n, float(diameters.max()), inner)
-    chosen = rng.choice(len(sites), size=n, replace=False)
+    # Which sites is random; storing the disks in lattice (row-major) order keeps
+    # neighbours close in memory, which the force loop's cache use depends on.
+    chosen = np.sort(rng.choice(len(sites), size=n, replace=False))
     positions = sites[chosen] + 0.5  # the inner square starts at the left wall's inner edge
     velocities = rng.uniform(-config.v_init, config.v_init, size=(n, 2))
     return InitialState(positions, diameters, velocities, L0, (L0 / 2.0, L0 / 2.0), kind)

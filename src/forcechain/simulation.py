@@ -78,14 +78,28 @@ class Simulation:
     def __init__(self, config: Config, seed: int | None = None) -> None:
         seed = config.seed if seed is None else seed
         state = initial_state(config, seed)
-        self._setup(config, seed, state.positions, state.diameters, state.velocities,
-                    np.zeros(len(state.diameters)), state.L0, state.center)
+        self._setup(
+            config,
+            seed,
+            state.positions,
+            state.diameters,
+            state.velocities,
+            np.zeros(len(state.diameters)),
+            state.L0,
+            state.center,
+        )
         self.lattice = state.lattice
 
     @classmethod
-    def from_state(cls, config: Config, positions: Any, diameters: Any,
-                   velocities: Any = None, angular_velocities: Any = None,
-                   walls: bool = False) -> Simulation:
+    def from_state(
+        cls,
+        config: Config,
+        positions: Any,
+        diameters: Any,
+        velocities: Any = None,
+        angular_velocities: Any = None,
+        walls: bool = False,
+    ) -> Simulation:
         """Any set of disks. positions (N, 2) [d], diameters (N,) [d], velocities (N, 2)
         [d / tau_c], angular_velocities (N,) [1 / tau_c]. Masses follow SPEC §2 with the
         config's ``r_p``. ``walls=True`` surrounds the disks with the §3 walls at the
@@ -94,8 +108,11 @@ class Simulation:
         n = d.shape[0]
         pos = _f64(positions, (n, 2), "positions")
         vel = np.zeros((n, 2)) if velocities is None else _f64(velocities, (n, 2), "velocities")
-        om = (np.zeros(n) if angular_velocities is None
-              else _f64(angular_velocities, (n,), "angular_velocities"))
+        om = (
+            np.zeros(n)
+            if angular_velocities is None
+            else _f64(angular_velocities, (n,), "angular_velocities")
+        )
         self = cls.__new__(cls)
         L0 = None
         center = (0.0, 0.0)
@@ -110,14 +127,23 @@ class Simulation:
             if np.any(np.abs(pos - np.array(center)) >= half_inner):
                 raise ValueError(
                     f"disk centres must lie inside the inner square of walls of side "
-                    f"{L0:.4g} d (set by rho_start = {config.rho_start})")
+                    f"{L0:.4g} d (set by rho_start = {config.rho_start})"
+                )
         self._setup(config, config.seed, pos, d, vel, om, L0, center)
         self.lattice = "custom"
         return self
 
-    def _setup(self, config: Config, seed: int, positions: np.ndarray, diameters: np.ndarray,
-               velocities: np.ndarray, omega: np.ndarray, L0: float | None,
-               center: tuple[float, float]) -> None:
+    def _setup(
+        self,
+        config: Config,
+        seed: int,
+        positions: np.ndarray,
+        diameters: np.ndarray,
+        velocities: np.ndarray,
+        omega: np.ndarray,
+        L0: float | None,
+        center: tuple[float, float],
+    ) -> None:
         self.config = config
         self.seed = seed
         self._L0 = L0
@@ -127,9 +153,14 @@ class Simulation:
         m = masses(config, diameters)
         self._sys = _core.System(
             _system_params(config, _wall_params(config, L0, center)),
-            np.ascontiguousarray(positions[:, 0]), np.ascontiguousarray(positions[:, 1]),
-            diameters, m, np.ascontiguousarray(velocities[:, 0]),
-            np.ascontiguousarray(velocities[:, 1]), np.ascontiguousarray(omega))
+            np.ascontiguousarray(positions[:, 0]),
+            np.ascontiguousarray(positions[:, 1]),
+            diameters,
+            m,
+            np.ascontiguousarray(velocities[:, 0]),
+            np.ascontiguousarray(velocities[:, 1]),
+            np.ascontiguousarray(omega),
+        )
         self._disk_area = float(np.sum(math.pi * diameters**2 / 4.0))
 
     # ------------------------------------------------------------------ state
@@ -240,8 +271,15 @@ class Simulation:
         """Every contact of the current state, each once (SPEC §11), forces in m g."""
         c = self._sys.contacts()
         u = self.config.force_unit
-        return Contacts(i=c["i"], j=c["j"], fn=c["fn"] * u, ft=c["ft"] * u,
-                        overlap=c["overlap"], nx=c["nx"], ny=c["ny"])
+        return Contacts(
+            i=c["i"],
+            j=c["j"],
+            fn=c["fn"] * u,
+            ft=c["ft"] * u,
+            overlap=c["overlap"],
+            nx=c["nx"],
+            ny=c["ny"],
+        )
 
     def _raw_sample(self) -> dict[str, Any]:
         return self._sys.sample()
@@ -256,18 +294,36 @@ class Simulation:
         actual = raw["rho_inner"] if self.config.area == "inner" else raw["rho_centerline"]
         fx, fy = raw["F_star_x"], raw["F_star_y"]
         return Sample(
-            step=int(raw["step"]), t=raw["t"], rho=actual if rho is None else rho,
-            rho_inner=raw["rho_inner"], rho_centerline=raw["rho_centerline"], L=raw["L"],
-            walls=raw["walls"], n_contacts=int(raw["n_contacts"]),
-            n_wall_contacts=int(raw["n_wall_contacts"]), Z=raw["Z"], Z_w=raw["Z_w"],
+            step=int(raw["step"]),
+            t=raw["t"],
+            rho=actual if rho is None else rho,
+            rho_inner=raw["rho_inner"],
+            rho_centerline=raw["rho_centerline"],
+            L=raw["L"],
+            walls=raw["walls"],
+            n_contacts=int(raw["n_contacts"]),
+            n_wall_contacts=int(raw["n_wall_contacts"]),
+            Z=raw["Z"],
+            Z_w=raw["Z_w"],
             contact_number_histogram=raw["contact_number_histogram"],
-            n_rattlers=int(raw["n_rattlers"]), f_mean=raw["f_mean"] * u,
-            percolates_x=fx >= 0, percolates_y=fy >= 0, percolates=max(fx, fy) >= 0,
-            F_star_x=fx, F_star_y=fy, F_star=max(fx, fy), Pi=raw["Pi"] * u,
-            Pi_walls=raw["Pi_walls"] * u, stress=raw["stress"] * u,
-            principal_stress=raw["principal_stress"] * u, tau_a=raw["tau_a"],
-            pressure_stress=raw["pressure_stress"] * u, angle_histogram=raw["angle_histogram"],
-            E_kin=raw["E_kin"], E_rot=raw["E_rot"], E_el=raw["E_el"],
+            n_rattlers=int(raw["n_rattlers"]),
+            f_mean=raw["f_mean"] * u,
+            percolates_x=fx >= 0,
+            percolates_y=fy >= 0,
+            percolates=max(fx, fy) >= 0,
+            F_star_x=fx,
+            F_star_y=fy,
+            F_star=max(fx, fy),
+            Pi=raw["Pi"] * u,
+            Pi_walls=raw["Pi_walls"] * u,
+            stress=raw["stress"] * u,
+            principal_stress=raw["principal_stress"] * u,
+            tau_a=raw["tau_a"],
+            pressure_stress=raw["pressure_stress"] * u,
+            angle_histogram=raw["angle_histogram"],
+            E_kin=raw["E_kin"],
+            E_rot=raw["E_rot"],
+            E_el=raw["E_el"],
             max_overlap=raw["max_overlap"],
         )
 
@@ -276,11 +332,17 @@ class Simulation:
         raw = self._raw_sample() if raw is None else raw
         actual = raw["rho_inner"] if self.config.area == "inner" else raw["rho_centerline"]
         return Snapshot(
-            rho=actual if rho is None else rho, t=self.time, positions=self.positions,
-            diameters=self.diameters, velocities=self.velocities,
-            angular_velocities=self.angular_velocities, wall_positions=self.wall_positions,
-            wall_ids=self.wall_ids, f=raw["f"] * self.config.force_unit,
-            contacts=self.contacts())
+            rho=actual if rho is None else rho,
+            t=self.time,
+            positions=self.positions,
+            diameters=self.diameters,
+            velocities=self.velocities,
+            angular_velocities=self.angular_velocities,
+            wall_positions=self.wall_positions,
+            wall_ids=self.wall_ids,
+            f=raw["f"] * self.config.force_unit,
+            contacts=self.contacts(),
+        )
 
     # ------------------------------------------------------------------ protocol
     def sample_grid(self) -> tuple[np.ndarray, np.ndarray]:
@@ -381,14 +443,35 @@ class Simulation:
         vel = np.column_stack([data["vx"], data["vy"]])
         self = cls.__new__(cls)
         L0 = float(data["L0"])
-        self._setup(config, int(data["seed"]), pos, d, vel, data["omega"],
-                    None if math.isnan(L0) else L0, tuple(float(c) for c in data["center"]))
+        self._setup(
+            config,
+            int(data["seed"]),
+            pos,
+            d,
+            vel,
+            data["omega"],
+            None if math.isnan(L0) else L0,
+            (float(data["center"][0]), float(data["center"][1])),
+        )
         self._sys.set_state(
-            int(data["step"]), data["x"], data["y"], data["theta"], data["vx"], data["vy"],
-            data["omega"], data["gear"], data["force"], data["hist_i"].astype(np.int32),
-            data["hist_j"].astype(np.int32), data["hist_wall"].astype(np.int32),
-            data["hist_xi"], data["hist_flags"].astype(np.uint8), data["wall_segment"],
-            data["wall_x0"], data["wall_y0"])
+            int(data["step"]),
+            data["x"],
+            data["y"],
+            data["theta"],
+            data["vx"],
+            data["vy"],
+            data["omega"],
+            data["gear"],
+            data["force"],
+            data["hist_i"].astype(np.int32),
+            data["hist_j"].astype(np.int32),
+            data["hist_wall"].astype(np.int32),
+            data["hist_xi"],
+            data["hist_flags"].astype(np.uint8),
+            data["wall_segment"],
+            data["wall_x0"],
+            data["wall_y0"],
+        )
         self._next_sample = int(data["next_sample"])
         self.lattice = str(data["lattice"])
         assert n == self.N

@@ -32,12 +32,24 @@ def write_data(path: Path, sim: fc.Simulation, box: tuple[float, float]) -> tupl
     walls, ids = sim.wall_positions, sim.wall_ids
     n, nw = len(d), len(walls)
     lo, hi = box
-    lines = ["forcechain peer check", "", f"{n + nw} atoms", "5 atom types", "",
-             f"{lo} {hi} xlo xhi", f"{lo} {hi} ylo yhi", "-0.5 0.5 zlo zhi", "", "Atoms # sphere", ""]
+    lines = [
+        "forcechain peer check",
+        "",
+        f"{n + nw} atoms",
+        "5 atom types",
+        "",
+        f"{lo} {hi} xlo xhi",
+        f"{lo} {hi} ylo yhi",
+        "-0.5 0.5 zlo zhi",
+        "",
+        "Atoms # sphere",
+        "",
+    ]
     for k in range(n):
         lines.append(f"{k + 1} 1 {num(d[k])} 1.0 {num(pos[k, 0])} {num(pos[k, 1])} 0.0")
     for k in range(nw):
-        lines.append(f"{n + k + 1} {1 - int(ids[k])} 1.0 1.0 {num(walls[k, 0])} {num(walls[k, 1])} 0.0")
+        x, y = num(walls[k, 0]), num(walls[k, 1])
+        lines.append(f"{n + k + 1} {1 - int(ids[k])} 1.0 1.0 {x} {y} 0.0")
     lines += ["", "Velocities", ""]
     for k in range(n):
         lines.append(f"{k + 1} {num(vel[k, 0])} {num(vel[k, 1])} 0.0 0.0 0.0 {num(om[k])}")
@@ -60,6 +72,10 @@ def run_lammps(sim: fc.Simulation, steps: int, every: int, workdir: Path) -> dic
     n, masses = write_data(workdir / "state.data", sim, (lo, hi))
     kn = K_N_SIM
     vc = cfg.wall_speed
+    law = (
+        f"{num(kn)} {num(cfg.kt_ratio * kn)} {num(cfg.gamma_n)} "
+        f"{num(cfg.gammat_ratio * cfg.gamma_n)} {num(cfg.mu)} 1"
+    )
     script = f"""
 units lj
 dimension 2
@@ -71,7 +87,7 @@ read_data state.data
 {masses}
 group interior type 1
 group walls type 2 3 4 5
-pair_style gran/hooke/history {num(kn)} {num(cfg.kt_ratio * kn)} {num(cfg.gamma_n)} {num(cfg.gammat_ratio * cfg.gamma_n)} {num(cfg.mu)} 1
+pair_style gran/hooke/history {law}
 pair_coeff * *
 neighbor 0.3 bin
 neigh_modify delay 0 every 1 check yes exclude group walls walls
@@ -92,8 +108,13 @@ thermo {steps}
 run {steps}
 """
     (workdir / "in.peer").write_text(script)
-    subprocess.run([LMP, "-nocite", "-log", "none", "-in", "in.peer"], cwd=workdir,
-                   check=True, capture_output=True, text=True)
+    subprocess.run(
+        [LMP, "-nocite", "-log", "none", "-in", "in.peer"],
+        cwd=workdir,
+        check=True,
+        capture_output=True,
+        text=True,
+    )
     frames: dict[int, np.ndarray] = {}
     lines = (workdir / "traj.dump").read_text().splitlines()
     k = 0
@@ -101,7 +122,7 @@ run {steps}
         if lines[k].startswith("ITEM: TIMESTEP"):
             step = int(lines[k + 1])
             count = int(lines[k + 3])
-            rows = np.array([[float(v) for v in ln.split()] for ln in lines[k + 9:k + 9 + count]])
+            rows = np.array([[float(v) for v in ln.split()] for ln in lines[k + 9 : k + 9 + count]])
             frames[step] = rows[np.argsort(rows[:, 0]), 1:]
             k += 9 + count
         else:

@@ -32,8 +32,15 @@ def test_frictional_cluster_in_moving_walls_matches_lammps(tmp_path: Path) -> No
     """80 frictional, damped, polydisperse disks, hot and compressed fast by rigid walls:
     many contacts form, slide, stick and break. Positions, velocities and angular
     velocities agree with LAMMPS to round-off growth: <= 1e-9 over 1500 steps."""
-    cfg = fc.Config().replace(N=80, integrator="verlet", lever_arm="radius",
-                              wall_motion="rigid", v_c=0.02, v_init=0.3, rho_start=0.6)
+    cfg = fc.Config().replace(
+        N=80,
+        integrator="verlet",
+        lever_arm="radius",
+        wall_motion="rigid",
+        v_c=0.02,
+        v_init=0.3,
+        rho_start=0.6,
+    )
     sim = fc.Simulation(cfg, 12)
     errors = compare(sim, 1500, 100, tmp_path)
     contacts = len(sim.contacts())

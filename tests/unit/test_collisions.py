@@ -98,7 +98,8 @@ def test_elastic_collision_conserves_energy(integrator: str) -> None:
 def test_disk_wall_restitution(integrator: str, wall_mass: float) -> None:
     """A mean disk hits a wall disk of the left wall head on. The wall is prescribed and
     the damping uses mbar = m m_w/(m + m_w): x'' + gamma (mbar/m) x' + K x/m = 0."""
-    # two unit disks, L0 = 6 exactly: wall disks at integer offsets from the centre, one at the disk's y
+    # two unit disks, L0 = 6 exactly: wall disks at integer offsets from the centre,
+    # one of them at the moving disk's y
     cfg = free_config(integrator=integrator, wall_mass=wall_mass, rho_start=2 * math.pi / 100)
     v0 = 0.1
     restitution, durations = [], []
@@ -106,15 +107,19 @@ def test_disk_wall_restitution(integrator: str, wall_mass: float) -> None:
         x0 = 0.01 + phase * v0 * cfg.dt
         # a partner disk at rest on the right keeps the walls' centre at x = 0
         sim = fc.Simulation.from_state(
-            cfg, [[-2.0 + x0, 0.0], [2.0 - x0, 0.0]], [1.0, 1.0], velocities=[[-v0, 0.0], [0, 0]],
-            walls=True)
+            cfg,
+            [[-2.0 + x0, 0.0], [2.0 - x0, 0.0]],
+            [1.0, 1.0],
+            velocities=[[-v0, 0.0], [0, 0]],
+            walls=True,
+        )
         assert sim.L0 == pytest.approx(6.0)
         wall = sim.wall_positions[(sim.wall_ids == -1)]
         target = wall[np.argmin(np.abs(wall[:, 1]))]
         assert target[1] == pytest.approx(0.0, abs=1e-12)
 
-        def gap(s: fc.Simulation) -> float:
-            return float(s.positions[0, 0] - target[0] - 1.0)
+        def gap(s: fc.Simulation, wall_x: float = float(target[0])) -> float:
+            return float(s.positions[0, 0] - wall_x - 1.0)
 
         durations.append(collide(sim, gap))
         restitution.append(sim.velocities[0, 0] / v0)

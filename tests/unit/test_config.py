@@ -17,9 +17,22 @@ def test_presets_load_and_round_trip(tmp_path: Path) -> None:
     assert {"reference", "demo"} <= set(preset_names())
     ref = fc.Config.preset("reference")
     assert (ref.N, ref.r_p, ref.mu, ref.k_n, ref.e_n, ref.kt_ratio, ref.dt, ref.v_c) == (
-        2000, 0.2, 0.5, 4000.0, 0.5, 0.8, 0.02, 2.5e-5)
+        2000,
+        0.2,
+        0.5,
+        4000.0,
+        0.5,
+        0.8,
+        0.02,
+        2.5e-5,
+    )
     assert (ref.rho_start, ref.rho_end, ref.protocol, ref.integrator, ref.realizations) == (
-        0.63, 0.90, "continuous", "gear", 20)
+        0.63,
+        0.90,
+        "continuous",
+        "gear",
+        20,
+    )
     path = tmp_path / "c.toml"
     path.write_text(ref.replace(mu=0.3, wall_mass=math.inf).to_toml())
     back = fc.Config.from_toml(path)
@@ -36,29 +49,32 @@ def test_derived_quantities() -> None:
     assert cfg.replace(L=150.0).n_disks == 18000 and cfg.replace(L=150.0).wall_speed == cfg.v_c
 
 
-@pytest.mark.parametrize("changes,key", [
-    ({"N": 0}, "N"),
-    ({"N": 2.5}, "N"),
-    ({"N": True}, "N"),
-    ({"mu": -0.1}, "mu"),
-    ({"mu": "high"}, "mu"),
-    ({"e_n": 0.0}, "e_n"),
-    ({"e_n": 1.2}, "e_n"),
-    ({"rho_start": 0.8, "rho_end": 0.7}, "rho_end"),
-    ({"rho_end": 0.63}, "rho_end"),
-    ({"dt": 0.2}, "dt"),
-    ({"dt": -0.01}, "dt"),
-    ({"integrator": "euler"}, "integrator"),
-    ({"wall_motion": "spiral"}, "wall_motion"),
-    ({"area": "outer"}, "area"),
-    ({"clip_normal": 1}, "clip_normal"),
-    ({"wall_mass": 0.0}, "wall_mass"),
-    ({"r_p": 1.0}, "r_p"),
-    ({"v_c": math.nan}, "v_c"),
-    ({"snapshot_rho": [0.7, 2.0]}, "snapshot_rho"),
-    ({"protocol": "quasistatic"}, "protocol"),
-    ({"rupture_distance": 0.0028}, "rupture_distance"),
-])
+@pytest.mark.parametrize(
+    "changes,key",
+    [
+        ({"N": 0}, "N"),
+        ({"N": 2.5}, "N"),
+        ({"N": True}, "N"),
+        ({"mu": -0.1}, "mu"),
+        ({"mu": "high"}, "mu"),
+        ({"e_n": 0.0}, "e_n"),
+        ({"e_n": 1.2}, "e_n"),
+        ({"rho_start": 0.8, "rho_end": 0.7}, "rho_end"),
+        ({"rho_end": 0.63}, "rho_end"),
+        ({"dt": 0.2}, "dt"),
+        ({"dt": -0.01}, "dt"),
+        ({"integrator": "euler"}, "integrator"),
+        ({"wall_motion": "spiral"}, "wall_motion"),
+        ({"area": "outer"}, "area"),
+        ({"clip_normal": 1}, "clip_normal"),
+        ({"wall_mass": 0.0}, "wall_mass"),
+        ({"r_p": 1.0}, "r_p"),
+        ({"v_c": math.nan}, "v_c"),
+        ({"snapshot_rho": [0.7, 2.0]}, "snapshot_rho"),
+        ({"protocol": "quasistatic"}, "protocol"),
+        ({"rupture_distance": 0.0028}, "rupture_distance"),
+    ],
+)
 def test_bad_values_name_the_key(changes: dict, key: str) -> None:
     with pytest.raises(fc.ConfigError) as err:
         fc.Config().replace(**changes)
@@ -80,17 +96,21 @@ def test_unknown_keys_are_rejected_with_a_hint(tmp_path: Path) -> None:
 
 
 def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "forcechain.cli", *args],
-                          capture_output=True, text=True, cwd=cwd)
+    return subprocess.run(
+        [sys.executable, "-m", "forcechain.cli", *args], capture_output=True, text=True, cwd=cwd
+    )
 
 
-@pytest.mark.parametrize("args,needle", [
-    (["run", "no-such-preset"], "preset"),
-    (["run", "demo", "--set", "mu=-1"], "'mu'"),
-    (["run", "demo", "--set", "frobnicate=3"], "'frobnicate'"),
-    (["run", "demo", "--set", "integrator=euler"], "'integrator'"),
-    (["run", "missing.toml"], "missing.toml"),
-])
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["run", "no-such-preset"], "preset"),
+        (["run", "demo", "--set", "mu=-1"], "'mu'"),
+        (["run", "demo", "--set", "frobnicate=3"], "'frobnicate'"),
+        (["run", "demo", "--set", "integrator=euler"], "'integrator'"),
+        (["run", "missing.toml"], "missing.toml"),
+    ],
+)
 def test_cli_bad_input_exits_2_with_one_line(args: list[str], needle: str) -> None:
     res = run_cli(*args)
     assert res.returncode == 2

@@ -11,8 +11,17 @@ from tests.conftest import free_config
 
 def gas_in_box(integrator: str, dt: float, seed: int = 3) -> fc.Simulation:
     """~100 disks in static walls, no damping, no friction: a conservative system."""
-    cfg = fc.Config().replace(N=100, r_p=0.2, e_n=1.0, mu=0.0, v_c=0.0, v_init=0.5,
-                              rho_start=0.65, dt=dt, integrator=integrator)
+    cfg = fc.Config().replace(
+        N=100,
+        r_p=0.2,
+        e_n=1.0,
+        mu=0.0,
+        v_c=0.0,
+        v_init=0.5,
+        rho_start=0.65,
+        dt=dt,
+        integrator=integrator,
+    )
     return fc.Simulation(cfg, seed)
 
 
@@ -104,8 +113,9 @@ def test_two_disk_impact_torques_balance_about_contact() -> None:
     its contact point: tau_i = -a_i (n x F_t) on i and the same with a_j on j (SPEC §4)."""
     cfg = free_config(mu=0.3)
     pos = np.array([[0.0, 0.0], [0.98, 0.05]])
-    sim = fc.Simulation.from_state(cfg, pos, [1.0, 1.0], [[0.05, 0.02], [-0.05, -0.03]],
-                                   [0.3, -0.2])
+    sim = fc.Simulation.from_state(
+        cfg, pos, [1.0, 1.0], [[0.05, 0.02], [-0.05, -0.03]], [0.3, -0.2]
+    )
     sim.step(3)
     c = sim.contacts()
     assert len(c) == 1

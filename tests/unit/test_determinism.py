@@ -27,13 +27,11 @@ print(h.hexdigest())
 
 def state_bytes(sim: fc.Simulation) -> bytes:
     st = sim._sys.state()
-    return b"".join(np.ascontiguousarray(v).tobytes() for k, v in sorted(st.items())
-                    if k != "step")
+    return b"".join(np.ascontiguousarray(v).tobytes() for k, v in sorted(st.items()) if k != "step")
 
 
 def small(integrator: str = "gear", **changes: object) -> fc.Config:
-    return fc.Config().replace(N=200, v_c=0.003, integrator=integrator, rho_start=0.62,
-                               **changes)
+    return fc.Config().replace(N=200, v_c=0.003, integrator=integrator, rho_start=0.62, **changes)
 
 
 def test_same_seed_same_bits(integrator: str) -> None:
@@ -51,8 +49,13 @@ def test_thread_count_does_not_change_bits(integrator: str) -> None:
     digests = []
     for threads in ("1", "2"):
         env = dict(os.environ, OMP_NUM_THREADS=threads)
-        out = subprocess.run([sys.executable, "-c", SCRIPT, integrator], env=env,
-                             capture_output=True, text=True, check=True)
+        out = subprocess.run(
+            [sys.executable, "-c", SCRIPT, integrator],
+            env=env,
+            capture_output=True,
+            text=True,
+            check=True,
+        )
         digests.append(out.stdout.strip())
     assert digests[0] == digests[1]
 

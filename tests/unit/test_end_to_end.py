@@ -88,7 +88,8 @@ def test_snapshots(run) -> None:
 
 
 def test_listed_snapshot_rho() -> None:
-    cfg = fc.Config().replace(N=50, v_c=0.01, rho_start=0.6, rho_end=0.65,
-                              d_rho_snapshot=0.5, snapshot_rho=[0.6123])
+    cfg = fc.Config().replace(
+        N=50, v_c=0.01, rho_start=0.6, rho_end=0.65, d_rho_snapshot=0.5, snapshot_rho=[0.6123]
+    )
     snaps = [s.rho for s in fc.Simulation(cfg, 0).compress() if s.snapshot is not None]
     assert snaps == pytest.approx([0.6, 0.613])

@@ -54,8 +54,9 @@ def test_realization_seeds_are_stable_and_distinct() -> None:
     seeds = [fc.realization_seed(20260101, k) for k in range(20)]
     assert len(set(seeds)) == 20
     # NEP 19 SeedSequence derivation: pinned so results stay reproducible across versions
-    assert seeds[0] == int(np.random.SeedSequence(20260101, spawn_key=(0,))
-                           .generate_state(1, np.uint64)[0])
+    assert seeds[0] == int(
+        np.random.SeedSequence(20260101, spawn_key=(0,)).generate_state(1, np.uint64)[0]
+    )
     a = fc.Simulation(fc.Config().replace(N=50, rho_start=0.5), seeds[3])
     b = fc.Simulation(fc.Config().replace(N=50, rho_start=0.5), seeds[3])
     assert np.array_equal(a.positions, b.positions)

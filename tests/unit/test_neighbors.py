@@ -19,10 +19,16 @@ def brute_pairs(pos: np.ndarray, d: np.ndarray, skin: float) -> set[tuple[int, i
 
 
 @settings(max_examples=60, deadline=None)
-@given(n=st.integers(1, 150), box=st.floats(2.0, 30.0), r_p=st.floats(0.0, 0.8),
-       skin=st.floats(0.01, 1.0), seed=st.integers(0, 2**32 - 1))
-def test_verlet_list_equals_brute_force(n: int, box: float, r_p: float, skin: float,
-                                        seed: int) -> None:
+@given(
+    n=st.integers(1, 150),
+    box=st.floats(2.0, 30.0),
+    r_p=st.floats(0.0, 0.8),
+    skin=st.floats(0.01, 1.0),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_verlet_list_equals_brute_force(
+    n: int, box: float, r_p: float, skin: float, seed: int
+) -> None:
     rng = np.random.default_rng(seed)
     pos = rng.uniform(0, box, size=(n, 2))
     d = 1 + r_p * (rng.random(n) - 0.5)
@@ -46,7 +52,8 @@ def test_wall_pairs_equal_brute_force(seed: int, skin: float) -> None:
     dist = np.hypot(*(pos[:, None, :] - w[None, :, :]).transpose(2, 0, 1))
     i, k = np.nonzero(dist < 0.5 * d[:, None] + 0.5 + skin)
     assert set(zip(wi.tolist(), wj.tolist(), strict=True)) == set(
-        zip(i.tolist(), k.tolist(), strict=True))
+        zip(i.tolist(), k.tolist(), strict=True)
+    )
 
 
 def test_contacts_equal_brute_force_overlaps_while_moving() -> None:

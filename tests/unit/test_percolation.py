@@ -15,8 +15,9 @@ from forcechain import _core
 LEFT, RIGHT, BOTTOM, TOP = 1, 2, 4, 8
 
 
-def spans(members: np.ndarray, ci: np.ndarray, cj: np.ndarray, touch: np.ndarray,
-          a: int, b: int) -> bool:
+def spans(
+    members: np.ndarray, ci: np.ndarray, cj: np.ndarray, touch: np.ndarray, a: int, b: int
+) -> bool:
     """Does the subgraph on ``members`` connect a disk touching wall a to one touching b?"""
     n = len(members)
     keep = members[ci] & members[cj]
@@ -27,8 +28,9 @@ def spans(members: np.ndarray, ci: np.ndarray, cj: np.ndarray, touch: np.ndarray
     return bool(la & lb)
 
 
-def brute_threshold(f: np.ndarray, ci: np.ndarray, cj: np.ndarray, touch: np.ndarray,
-                    a: int, b: int) -> float:
+def brute_threshold(
+    f: np.ndarray, ci: np.ndarray, cj: np.ndarray, touch: np.ndarray, a: int, b: int
+) -> float:
     """sup{F : {f_i > F <f>} spans}, scanning every distinct level from the top."""
     fmean = f.mean()
     for level in np.unique(f[f > 0])[::-1]:
@@ -39,13 +41,21 @@ def brute_threshold(f: np.ndarray, ci: np.ndarray, cj: np.ndarray, touch: np.nda
 
 def thresholds(f, ci, cj, touch):
     return _core.percolation_thresholds(
-        np.asarray(f, float), np.asarray(ci, np.int32), np.asarray(cj, np.int32),
-        np.asarray(touch, np.uint8), float(np.mean(f)))
+        np.asarray(f, float),
+        np.asarray(ci, np.int32),
+        np.asarray(cj, np.int32),
+        np.asarray(touch, np.uint8),
+        float(np.mean(f)),
+    )
 
 
 @settings(max_examples=150, deadline=None)
-@given(n=st.integers(2, 40), density=st.floats(0.02, 0.4), levels=st.integers(1, 8),
-       seed=st.integers(0, 2**32 - 1))
+@given(
+    n=st.integers(2, 40),
+    density=st.floats(0.02, 0.4),
+    levels=st.integers(1, 8),
+    seed=st.integers(0, 2**32 - 1),
+)
 def test_thresholds_equal_brute_force_on_random_networks(n, density, levels, seed) -> None:
     rng = np.random.default_rng(seed)
     iu, ju = np.triu_indices(n, k=1)

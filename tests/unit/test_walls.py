@@ -13,8 +13,9 @@ import forcechain as fc
 @pytest.mark.parametrize("area", ["inner", "centerline"])
 @pytest.mark.parametrize("motion", ["homothetic", "rigid"])
 def test_rho_of_t_is_exact(area: str, motion: str) -> None:
-    cfg = fc.Config().replace(N=30, area=area, wall_motion=motion, v_c=0.01, v_init=0.0,
-                              rho_start=0.2, rho_end=0.3)
+    cfg = fc.Config().replace(
+        N=30, area=area, wall_motion=motion, v_c=0.01, v_init=0.0, rho_start=0.2, rho_end=0.3
+    )
     sim = fc.Simulation(cfg, 2)
     a_p = float(np.sum(math.pi * sim.diameters**2 / 4))
     L0 = sim.L0
@@ -52,8 +53,7 @@ def test_rho_of_t_is_exact(area: str, motion: str) -> None:
 
 @pytest.mark.parametrize("motion", ["homothetic", "rigid"])
 def test_wall_velocities_are_exact_derivatives(motion: str) -> None:
-    cfg = fc.Config().replace(N=20, wall_motion=motion, v_c=0.003, rho_start=0.2,
-                              rho_end=0.3)
+    cfg = fc.Config().replace(N=20, wall_motion=motion, v_c=0.003, rho_start=0.2, rho_end=0.3)
     sim = fc.Simulation(cfg, 1)
     t, h = 3.7, 1e-3
     x1, y1, _, _ = sim._sys.wall_kinematics(t - h)
@@ -84,12 +84,14 @@ def test_wall_geometry() -> None:
 def test_pressure_of_a_disk_pressed_on_one_wall() -> None:
     """A disk held against the left wall by a known overlap: Pi_left = F_n/(L-1), the other
     walls zero, Pi the mean; forces in m g."""
-    cfg = fc.Config().replace(N=1, v_c=0.0, v_init=0.0, rho_start=2 * math.pi / 100,
-                              r_p=0.0, e_n=1.0)
+    cfg = fc.Config().replace(
+        N=1, v_c=0.0, v_init=0.0, rho_start=2 * math.pi / 100, r_p=0.0, e_n=1.0
+    )
     # two unit disks -> L0 = 6, centre 0; disk 0 overlapping the wall disk at (-3, 0)
     overlap = 0.01
-    sim = fc.Simulation.from_state(cfg, [[-2.0 - overlap, 0.0], [2.0 + overlap, 0.0]],
-                                   [1.0, 1.0], walls=True)
+    sim = fc.Simulation.from_state(
+        cfg, [[-2.0 - overlap, 0.0], [2.0 + overlap, 0.0]], [1.0, 1.0], walls=True
+    )
     s = sim.sample()
     f = 2 * math.pi**2 * overlap * cfg.force_unit  # K_n x in m g
     assert s.Pi_walls[0] == pytest.approx(f / (sim.L - 1), rel=1e-9)
