@@ -1,5 +1,9 @@
 #include "System.h"
 
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -8,27 +12,58 @@
 #include "forcechain/analysis/Percolation.h"
 #include "forcechain/integrate/VelocityVerlet.h"
 
-#if defined(_OPENMP)
-#include <omp.h>
-#endif
-
 namespace forcechain {
 
 namespace {
 constexpr Real kWallRadius = 0.5;  // wall disks have diameter 1 (SPEC §3)
 
-/// Run body(i) for i in [0, n): threaded with a static schedule, or as a plain loop the
-/// compiler can optimise freely (an OpenMP region with one thread still costs a call
-/// and hides the arrays behind a shared struct). Element-wise bodies give the same bits
-/// either way.
+/// Run body(begin, end) over contiguous blocks of [0, n): one block per thread, or one
+/// block without any OpenMP region (a one-thread region still costs a call and hides
+/// the arrays from the optimiser). Element-wise bodies give the same bits either way.
 template <class Body>
-inline void forEachDisk(bool threaded, int n, Body&& body) {
+inline void forEachBlock(bool threaded, int n, Body&& body) {
   if (threaded) {
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < n; ++i) body(i);
+#pragma omp parallel
+    {
+#if defined(_OPENMP)
+      const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#else
+      const int t = 0, nt = 1;
+#endif
+      body(static_cast<int>(static_cast<long>(n) * t / nt),
+           static_cast<int>(static_cast<long>(n) * (t + 1) / nt));
+    }
   } else {
-    for (int i = 0; i < n; ++i) body(i);
+    body(0, n);
   }
+}
+
+/// Gear predictor over disks [b, e) of one coordinate (restrict: vectorisable).
+void gearPredictRange(int b, int e, Real* __restrict r0, Real* __restrict r1,
+                      Real* __restrict r2, Real* __restrict r3, const Real* __restrict r4) {
+  for (int i = b; i < e; ++i) gearPredict(r0[i], r1[i], r2[i], r3[i], r4[i]);
+}
+
+/// Gear corrector over disks [b, e) of one coordinate; also writes the velocity.
+void gearCorrectRange(int b, int e, const GearCoefficients& c, Real halfDt2, Real invDt,
+                      const Real* __restrict force, const Real* __restrict invMass,
+                      Real* __restrict r0, Real* __restrict r1, Real* __restrict r2,
+                      Real* __restrict r3, Real* __restrict r4, Real* __restrict v) {
+  for (int i = b; i < e; ++i) {
+    gearCorrect(c, force[i] * invMass[i], halfDt2, r0[i], r1[i], r2[i], r3[i], r4[i]);
+    v[i] = r1[i] * invDt;
+  }
+}
+
+void verletKickDriftRange(int b, int e, Real dt, const Real* __restrict force,
+                          const Real* __restrict invMass, Real* __restrict q,
+                          Real* __restrict v) {
+  for (int i = b; i < e; ++i) verletKickDrift(q[i], v[i], force[i] * invMass[i], dt);
+}
+
+void verletKickRange(int b, int e, Real dt, const Real* __restrict force,
+                     const Real* __restrict invMass, Real* __restrict v) {
+  for (int i = b; i < e; ++i) verletKick(v[i], force[i] * invMass[i], dt);
 }
 constexpr std::int64_t kHealthEvery = 1024;  // steps between numerical-health checks
 }  // namespace
@@ -61,7 +96,7 @@ System::System(const SystemParams& params, std::vector<Real> x, std::vector<Real
   m_fx.assign(N, 0);
   m_fy.assign(N, 0);
   m_tq.assign(N, 0);
-  m_gear.assign(N, std::array<Real, 12>{});
+  m_gear.assign(12 * N, 0);
   m_gc = gearCoefficients(m_p.gearC0);
   m_wallMbarFactor = std::isinf(m_p.walls.mass) ? 0 : 1 / m_p.walls.mass;
   buildWalls();
@@ -442,14 +477,15 @@ void System::initIntegrator() {
   if (m_p.integrator == Integrator::Gear) {
     const Real dt = m_p.dt, h2 = Real(0.5) * dt * dt;
     for (int i = 0; i < m_N; ++i) {
-      m_gear[i][0] = m_vx[i] * dt;
-      m_gear[i][4] = m_vy[i] * dt;
-      m_gear[i][8] = m_w[i] * dt;
-      m_gear[i][1] = m_fx[i] * m_invM[i] * h2;
-      m_gear[i][5] = m_fy[i] * m_invM[i] * h2;
-      m_gear[i][9] = m_tq[i] * m_invI[i] * h2;
-      m_gear[i][2] = m_gear[i][3] = m_gear[i][6] = m_gear[i][7] = 0;
-      m_gear[i][10] = m_gear[i][11] = 0;
+      Real* g = m_gear.data();
+      const size_t N = m_N;
+      g[0 * N + i] = m_vx[i] * dt;
+      g[4 * N + i] = m_vy[i] * dt;
+      g[8 * N + i] = m_w[i] * dt;
+      g[1 * N + i] = m_fx[i] * m_invM[i] * h2;
+      g[5 * N + i] = m_fy[i] * m_invM[i] * h2;
+      g[9 * N + i] = m_tq[i] * m_invI[i] * h2;
+      for (int b : {2, 3, 6, 7, 10, 11}) g[b * N + i] = 0;
     }
   }
 }
@@ -479,40 +515,44 @@ std::string System::step(std::int64_t n) {
     const Real* __restrict invI = m_invI.data();
     const Real* __restrict rad = m_rad.data();
     if (m_p.integrator == Integrator::Gear) {
-      std::array<Real, 12>* __restrict G = m_gear.data();
-      const GearCoefficients gc = m_gc;
-      forEachDisk(threaded, N, [&](int i) {
-        Real* g = G[i].data();
-        gearPredict(x[i], g[0], g[1], g[2], g[3]);
-        gearPredict(y[i], g[4], g[5], g[6], g[7]);
-        gearPredict(th[i], g[8], g[9], g[10], g[11]);
-        // forces see the predicted positions and velocities
-        kin[i] = Kin{x[i], y[i], g[0] * invDt, g[4] * invDt, g[8] * invDt, rad[i]};
+      // one coordinate at a time over contiguous arrays: these loops vectorise
+      Real* q[3] = {x, y, th};
+      const Real* a[3] = {fx, fy, tq};
+      const Real* inv[3] = {invM, invM, invI};
+      Real* G = m_gear.data();
+      const size_t n3 = m_N;
+      forEachBlock(threaded, N, [&](int b, int e) {
+        for (int c = 0; c < 3; ++c) {
+          Real* g = G + 4 * c * n3;
+          gearPredictRange(b, e, q[c], g, g + n3, g + 2 * n3, g + 3 * n3);
+        }
+        for (int i = b; i < e; ++i)  // forces see the predicted positions and velocities
+          kin[i] = Kin{x[i], y[i], G[i] * invDt, G[4 * n3 + i] * invDt, G[8 * n3 + i] * invDt,
+                       rad[i]};
       });
       placeWalls(tNext);
       computeForces(true);
-      forEachDisk(threaded, N, [&](int i) {
-        Real* g = G[i].data();
-        gearCorrect(gc, fx[i] * invM[i], h2, x[i], g[0], g[1], g[2], g[3]);
-        gearCorrect(gc, fy[i] * invM[i], h2, y[i], g[4], g[5], g[6], g[7]);
-        gearCorrect(gc, tq[i] * invI[i], h2, th[i], g[8], g[9], g[10], g[11]);
-        vx[i] = g[0] * invDt;
-        vy[i] = g[4] * invDt;
-        w[i] = g[8] * invDt;
+      forEachBlock(threaded, N, [&](int b, int e) {
+        Real* v[3] = {vx, vy, w};
+        for (int c = 0; c < 3; ++c) {
+          Real* g = G + 4 * c * n3;
+          gearCorrectRange(b, e, m_gc, h2, invDt, a[c], inv[c], q[c], g, g + n3, g + 2 * n3,
+                           g + 3 * n3, v[c]);
+        }
       });
     } else {
-      forEachDisk(threaded, N, [&](int i) {
-        verletKickDrift(x[i], vx[i], fx[i] * invM[i], dt);
-        verletKickDrift(y[i], vy[i], fy[i] * invM[i], dt);
-        verletKickDrift(th[i], w[i], tq[i] * invI[i], dt);
-        kin[i] = Kin{x[i], y[i], vx[i], vy[i], w[i], rad[i]};
+      Real* q[3] = {x, y, th};
+      Real* v[3] = {vx, vy, w};
+      const Real* a[3] = {fx, fy, tq};
+      const Real* inv[3] = {invM, invM, invI};
+      forEachBlock(threaded, N, [&](int b, int e) {
+        for (int c = 0; c < 3; ++c) verletKickDriftRange(b, e, dt, a[c], inv[c], q[c], v[c]);
+        for (int i = b; i < e; ++i) kin[i] = Kin{x[i], y[i], vx[i], vy[i], w[i], rad[i]};
       });
       placeWalls(tNext);
       computeForces(true);
-      forEachDisk(threaded, N, [&](int i) {
-        verletKick(vx[i], fx[i] * invM[i], dt);
-        verletKick(vy[i], fy[i] * invM[i], dt);
-        verletKick(w[i], tq[i] * invI[i], dt);
+      forEachBlock(threaded, N, [&](int b, int e) {
+        for (int c = 0; c < 3; ++c) verletKickRange(b, e, dt, a[c], inv[c], v[c]);
       });
     }
     ++m_step;
@@ -558,7 +598,7 @@ SystemState System::state() const {
   if (m_p.integrator == Integrator::Gear) {
     s.gear.resize(12 * static_cast<size_t>(m_N));
     for (int g = 0; g < 12; ++g)  // checkpoint layout: 12 blocks of N
-      for (int i = 0; i < m_N; ++i) s.gear[static_cast<size_t>(g) * m_N + i] = m_gear[i][g];
+      for (int i = 0; i < m_N; ++i) s.gear[static_cast<size_t>(g) * m_N + i] = m_gear[g * m_N + i];
   } else {
     s.force = m_fx;
     s.force.insert(s.force.end(), m_fy.begin(), m_fy.end());
@@ -596,7 +636,7 @@ void System::setState(const SystemState& s) {
   if (m_p.integrator == Integrator::Gear) {
     if (s.gear.size() != 12 * N) throw std::invalid_argument("state lacks the Gear arrays");
     for (int g = 0; g < 12; ++g)
-      for (size_t i = 0; i < N; ++i) m_gear[i][g] = s.gear[g * N + i];
+      for (size_t i = 0; i < N; ++i) m_gear[g * N + i] = s.gear[g * N + i];
   } else {
     if (s.force.size() != 3 * N) throw std::invalid_argument("state lacks the Verlet forces");
     m_fx.assign(s.force.begin(), s.force.begin() + N);

@@ -162,8 +162,9 @@ class System {
   std::vector<Kin> m_kin;
   std::vector<Real> m_d, m_rad, m_m, m_invM, m_invI;
   std::vector<Real> m_fx, m_fy, m_tq;
-  /// Gear derivatives per disk, r1..r4 of x, y, theta (one contiguous record per disk)
-  std::vector<std::array<Real, 12>> m_gear;
+  /// Gear derivatives r1..r4 of x, y, theta: 12 blocks of N (block 4c + k - 1 holds
+  /// r_k of coordinate c)
+  std::vector<Real> m_gear;
 
   // walls
   std::vector<Real> m_wx0, m_wy0, m_wx, m_wy, m_wvx, m_wvy;
