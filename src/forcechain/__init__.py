@@ -11,15 +11,22 @@ import os as _os
 # slower than the serial one (benchmarks/README.md). Results are bit-identical either way.
 _os.environ.setdefault("OMP_NUM_THREADS", "1")
 
+from ._version import __version__  # noqa: E402
 from .config import Config, ConfigError  # noqa: E402
 from .initial import realization_seed  # noqa: E402
+from .runner import Ensemble, RunSummary, open_run, run  # noqa: E402
 from .samples import Contacts, Sample, Snapshot  # noqa: E402
 from .simulation import NumericalFailure, Simulation  # noqa: E402
 
-__version__ = "0.1.0"
+open = open_run  # noqa: A001 - forcechain.open(out), as the API promises
 
 __all__ = [
     "Config",
+    "Ensemble",
+    "RunSummary",
+    "open",
+    "open_run",
+    "run",
     "ConfigError",
     "Contacts",
     "NumericalFailure",

@@ -1,27 +1,33 @@
 """The ``forcechain`` command line (SPEC §11).
 
-User errors (bad key, bad value, unreadable file) exit with code 2 and one line on
-stderr; numerical failures exit 1 with the reason and the path of the saved state.
+User errors (bad key, bad value, unreadable or wrong file) exit with code 2 and one line
+on stderr; a numerical failure exits 1; Ctrl-C exits 130 and leaves a resumable
+directory.
 """
 
 from __future__ import annotations
 
 import math
 import sys
-import time
 import tomllib
 from pathlib import Path
 from typing import Any
 
 import click
+import numpy as np
 from rich.console import Console
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
 from rich.table import Table
 
-from . import __version__
+from ._version import __version__
 from .config import Config, ConfigError, preset_names
-from .initial import realization_seed
-from .simulation import NumericalFailure, Simulation
 
 console = Console(stderr=True)
 out = Console()
@@ -40,6 +46,16 @@ def parse_value(text: str) -> Any:
         return text
 
 
+def parse_overrides(overrides: tuple[str, ...]) -> dict[str, Any]:
+    changes = {}
+    for item in overrides:
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise ConfigError(key, "--set needs key=value")
+        changes[key.strip()] = parse_value(value.strip())
+    return changes
+
+
 def load_config(source: str, overrides: tuple[str, ...]) -> Config:
     """A preset name or a TOML path, then ``key=value`` overrides."""
     if source in preset_names():
@@ -52,13 +68,101 @@ def load_config(source: str, overrides: tuple[str, ...]) -> Config:
         raise ConfigError(
             "preset", f"unknown preset or file '{source}'; presets: {', '.join(preset_names())}"
         )
-    changes = {}
-    for item in overrides:
-        key, sep, value = item.partition("=")
-        if not sep:
-            raise ConfigError(key, "--set needs key=value")
-        changes[key.strip()] = parse_value(value.strip())
+    changes = parse_overrides(overrides)
     return cfg.replace(**changes) if changes else cfg
+
+
+def progress_bar() -> Progress:
+    return Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+        console=console,
+        transient=True,
+    )
+
+
+def summary_table(ensemble: Any, every: float) -> Table:
+    """Ensemble means at every ``every`` in rho."""
+    rho = ensemble.samples("rho")[0]
+    Z = ensemble.samples("Z")
+    perc = ensemble.samples("percolates")
+    fstar = ensemble.samples("F_star")
+    Pi = ensemble.samples("Pi")
+    tau = ensemble.samples("tau_a")
+    R = Z.shape[0]
+    table = Table(title=f"{ensemble.out}: R = {R}, N = {ensemble.config.n_disks}")
+    for name in ("rho", "Z", "± sem", "P_c", "median F*", "Pi [m g/d]", "tau_a"):
+        table.add_column(name, justify="right")
+    stride = max(1, round(every / ensemble.config.d_rho_sample))
+    for k in list(range(0, len(rho), stride)) + ([len(rho) - 1] if (len(rho) - 1) % stride else []):
+        sem = Z[:, k].std(ddof=1) / math.sqrt(R) if R > 1 else float("nan")
+        pc = perc[:, k].mean()
+        f = fstar[:, k]
+        fmed = np.median(f) if pc >= 0.5 else float("nan")
+        t = tau[:, k][np.isfinite(tau[:, k])]
+        table.add_row(
+            f"{rho[k]:.3f}",
+            f"{Z[:, k].mean():.3f}",
+            "-" if math.isnan(sem) else f"{sem:.3f}",
+            f"{pc:.2f}",
+            "-" if math.isnan(fmed) else f"{fmed:.3f}",
+            f"{Pi[:, k].mean():.4g}",
+            f"{t.mean():.3f}" if t.size else "-",
+        )
+    return table
+
+
+def execute(
+    points: list[tuple[Config, Path]],
+    jobs: int | None,
+    scheduler: str | None,
+    force: bool,
+    checkpoint_every: int = 20,
+) -> list[Any]:
+    from .runner import run_many
+
+    total = sum(c.realizations for c, _ in points)
+    with progress_bar() as progress:
+        task = progress.add_task("realizations", total=total)
+
+        def on_progress(kind: str, done: int, count: int) -> None:
+            progress.update(task, completed=total - count + done)
+
+        return run_many(
+            points,
+            jobs=jobs,
+            executor=scheduler,
+            force=force,
+            on_progress=on_progress,
+            checkpoint_every=checkpoint_every,
+        )
+
+
+def report(summaries: list[Any], every: float, show_table: bool = True) -> None:
+    from .runner import open_run
+
+    failed = False
+    for s in summaries:
+        ens = open_run(s.out)
+        if show_table and ens.R:
+            out.print(summary_table(ens, every))
+        out.print(
+            f"{s.out}: {len(s.completed)} realizations run, {len(s.skipped)} already done, "
+            f"{len(s.failed)} failed"
+        )
+        for k, reason in s.failed.items():
+            out.print(f"  realization {k} failed: {reason}")
+            failed = True
+        if s.engine_seconds:
+            out.print(
+                f"  wall {s.wall_seconds:.1f} s on {s.workers} worker(s), engine "
+                f"{s.engine_seconds:.1f} s summed: runner overhead {100 * s.overhead:+.0f} %"
+            )
+    if failed:
+        sys.exit(1)
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -76,64 +180,155 @@ def main() -> None:
     metavar="KEY=VALUE",
     help="Override a configuration key (repeatable), e.g. --set mu=0.3.",
 )
+@click.option("--realizations", "-R", type=int, default=None, help="Ensemble size R.")
 @click.option(
-    "--realization",
-    default=0,
+    "--jobs", "-j", type=int, default=None, help="Worker processes (default: one per core)."
+)
+@click.option(
+    "--out",
+    "-o",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Result directory (default: runs/SOURCE).",
+)
+@click.option(
+    "--scheduler",
+    default=None,
+    metavar="ADDRESS",
+    help="Run on a Dask cluster, e.g. tcp://host:8786 (needs forcechain[dask]).",
+)
+@click.option("--force", is_flag=True, help="Start over in a directory of another config.")
+@click.option(
+    "--every", default=0.01, show_default=True, help="Print a summary row every this much rho."
+)
+@click.option(
+    "--checkpoint-every",
+    default=20,
     show_default=True,
-    help="Which realization of the ensemble to run (its seed derives from seed).",
+    help="Checkpoint each realization every this many samples.",
 )
-@click.option(
-    "--every", default=0.01, show_default=True, help="Print a table row every this much rho."
-)
-def run(source: str, overrides: tuple[str, ...], realization: int, every: float) -> None:
-    """Run SOURCE (a preset name or a TOML file) and print a per-rho table."""
+def run(
+    source: str,
+    overrides: tuple[str, ...],
+    realizations: int | None,
+    jobs: int | None,
+    out: Path | None,
+    scheduler: str | None,
+    force: bool,
+    every: float,
+    checkpoint_every: int,
+) -> None:
+    """Run the ensemble of SOURCE (a preset name or a TOML file) into a directory.
+
+    Rerunning the same command resumes an interrupted directory."""
     try:
         cfg = load_config(source, overrides)
-        seed = realization_seed(cfg.seed, realization)
-        sim = Simulation(cfg, seed)
+        if realizations is not None:
+            cfg = cfg.replace(realizations=realizations)
+        if jobs is not None and jobs < 1:
+            raise ConfigError("jobs", f"must be >= 1, got {jobs}")
+        if checkpoint_every < 1:
+            raise ConfigError("checkpoint-every", f"must be >= 1, got {checkpoint_every}")
+        target = out or Path("runs") / Path(source).stem
+        summaries = execute([(cfg, target)], jobs, scheduler, force, checkpoint_every)
     except ConfigError as err:
         fail(str(err))
         return
-    grid, _ = sim.sample_grid()
-    table = Table(title=f"{source}: N = {sim.N}, realization {realization} (seed {seed})")
-    for name in ("rho", "Z", "Z_w", "percolates", "F*", "Pi [m g/d]", "tau_a", "E_kin"):
-        table.add_column(name, justify="right")
-    stride = max(1, round(every / cfg.d_rho_sample))
-    start = time.perf_counter()
-    columns = (
-        TextColumn("rho {task.fields[rho]:.3f}"),
-        BarColumn(),
-        TextColumn("{task.completed}/{task.total} samples"),
-        TimeElapsedColumn(),
-        TimeRemainingColumn(),
-    )
-    try:
-        with Progress(*columns, console=console, transient=True) as progress:
-            task = progress.add_task("compress", total=len(grid), rho=cfg.rho_start)
-            for k, s in enumerate(sim.compress()):
-                progress.update(task, advance=1, rho=s.rho)
-                if k % stride == 0 or k == len(grid) - 1:
-                    table.add_row(
-                        f"{s.rho:.3f}",
-                        f"{s.Z:.3f}",
-                        f"{s.Z_w:.3f}",
-                        "yes" if s.percolates else "no",
-                        "-" if s.F_star < 0 else f"{s.F_star:.3f}",
-                        f"{s.Pi:.4g}",
-                        "-" if math.isnan(s.tau_a) else f"{s.tau_a:.3f}",
-                        f"{s.E_kin:.3g}",
-                    )
-    except NumericalFailure as err:
-        fail(str(err), code=1)
     except KeyboardInterrupt:
-        fail("interrupted", code=130)
-    elapsed = time.perf_counter() - start
-    out.print(table)
-    ns = elapsed / max(1, sim.step_count * sim.N) * 1e9
-    out.print(
-        f"{sim.step_count} steps of {sim.N} disks in {elapsed:.1f} s "
-        f"({ns:.1f} ns per particle-step)"
-    )
+        fail("interrupted; rerun the same command to resume", code=130)
+        return
+    report(summaries, every)
+
+
+@main.command()
+@click.argument("source")
+@click.option(
+    "--set",
+    "overrides",
+    multiple=True,
+    metavar="KEY=VALUE",
+    help="Override a key at every point (repeatable).",
+)
+@click.option("--realizations", "-R", type=int, default=None, help="Ensemble size per point.")
+@click.option("--jobs", "-j", type=int, default=None, help="Worker processes for the sweep.")
+@click.option(
+    "--out",
+    "-o",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Sweep directory (default: runs/sweep-NAME).",
+)
+@click.option("--scheduler", default=None, metavar="ADDRESS", help="Dask scheduler address.")
+@click.option("--force", is_flag=True, help="Start over where a point's config changed.")
+def sweep(
+    source: str,
+    overrides: tuple[str, ...],
+    realizations: int | None,
+    jobs: int | None,
+    out: Path | None,
+    scheduler: str | None,
+    force: bool,
+) -> None:
+    """Run a parameter sweep (a sweep preset or file): one ensemble per point, all
+    points through one pool of workers."""
+    from .sweep import load_sweep
+
+    try:
+        name, points = load_sweep(source)
+        changes = parse_overrides(overrides)
+        if realizations is not None:
+            changes["realizations"] = realizations
+        target = out or Path("runs") / f"sweep-{name}"
+        plan = [
+            (p.config.replace(**changes) if changes else p.config, target / p.name) for p in points
+        ]
+        summaries = execute(plan, jobs, scheduler, force)
+    except ConfigError as err:
+        fail(str(err))
+        return
+    except KeyboardInterrupt:
+        fail("interrupted; rerun the same command to resume", code=130)
+        return
+    report(summaries, 0.01, show_table=False)
+
+
+@main.command()
+@click.argument("directory", type=click.Path(path_type=Path))
+@click.option("--realization", "-k", type=int, default=0, show_default=True)
+@click.option(
+    "--out",
+    "-o",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Output file (default: DIRECTORY/realization_K.xyz).",
+)
+def export(directory: Path, realization: int, out: Path | None) -> None:
+    """Export a realization's snapshots to extended XYZ (OVITO opens it)."""
+    from .io.export import write_xyz
+    from .io.hdf5 import read_realization
+    from .runner import realization_path
+
+    path = realization_path(directory, realization)
+    if not path.is_file():
+        fail(f"config key 'file': no complete realization {realization} in {directory}")
+    try:
+        data = read_realization(path)
+    except (OSError, ValueError) as err:
+        fail(f"config key 'file': cannot read {path}: {err}")
+        return
+    target = out or directory / f"realization_{realization:04d}.xyz"
+    frames = write_xyz(target, data["snapshots"])
+    out_console = Console()
+    out_console.print(f"{frames} frames written to {target}")
+
+
+@main.command(context_settings={"ignore_unknown_options": True})
+@click.argument("args", nargs=-1, type=click.UNPROCESSED)
+def bench(args: tuple[str, ...]) -> None:
+    """Step-rate benchmark beside LAMMPS (options: forcechain bench --help)."""
+    from .bench import main as bench_main
+
+    bench_main(list(args))
 
 
 @main.group(invoke_without_command=True)
@@ -141,12 +336,16 @@ def run(source: str, overrides: tuple[str, ...], realization: int, every: float)
 def presets(ctx: click.Context) -> None:
     """List the presets (``presets show NAME`` prints one)."""
     if ctx.invoked_subcommand is None:
+        from .sweep import sweep_preset_names
+
         for name in preset_names():
             cfg = Config.preset(name)
             out.print(
-                f"{name:12s} N = {cfg.n_disks:6d}  v_c = {cfg.wall_speed:.3g}  "
+                f"{name:16s} N = {cfg.n_disks:6d}  v_c = {cfg.wall_speed:.3g}  "
                 f"protocol = {cfg.protocol}  R = {cfg.realizations}"
             )
+        for name in sweep_preset_names():
+            out.print(f"{name:16s} (sweep: forcechain sweep {name})")
 
 
 @presets.command("show")
@@ -155,11 +354,19 @@ def presets_show(name: str) -> None:
     """Print the TOML of preset NAME (copy it to edit)."""
     from importlib import resources
 
-    if name not in preset_names():
-        fail(
-            f"config key 'preset': unknown preset '{name}'; available: {', '.join(preset_names())}"
+    from .sweep import sweep_preset_names
+
+    if name in preset_names():
+        click.echo(resources.files("forcechain.presets").joinpath(f"{name}.toml").read_text())
+    elif name in sweep_preset_names():
+        click.echo(
+            resources.files("forcechain.presets.sweeps").joinpath(f"{name}.toml").read_text()
         )
-    click.echo(resources.files("forcechain.presets").joinpath(f"{name}.toml").read_text())
+    else:
+        fail(
+            f"config key 'preset': unknown preset '{name}'; available: "
+            f"{', '.join(preset_names() + sweep_preset_names())}"
+        )
 
 
 if __name__ == "__main__":

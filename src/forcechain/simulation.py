@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import os
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -14,9 +13,18 @@ import numpy as np
 from . import _core
 from .config import K_N_SIM, Config, ConfigError
 from .initial import initial_state, masses, side_for_density
+from .io.atomic import atomic_path
 from .samples import Contacts, Sample, Snapshot
 
 CHECKPOINT_FORMAT = 1
+EXTRA_PREFIX = "extra__"
+
+
+def checkpoint_extra(path: str | Path) -> dict[str, np.ndarray]:
+    """The ``extra`` arrays stored with a checkpoint."""
+    with np.load(path) as z:
+        n = len(EXTRA_PREFIX)
+        return {k[n:]: z[k] for k in z.files if k.startswith(EXTRA_PREFIX)}
 
 
 class NumericalFailure(RuntimeError):
@@ -402,11 +410,14 @@ class Simulation:
         return self._next_sample
 
     # ------------------------------------------------------------------ checkpoints
-    def checkpoint(self, path: str | Path) -> None:
-        """Write the full state atomically (temporary file, fsync, rename)."""
+    def checkpoint(self, path: str | Path, extra: dict[str, np.ndarray] | None = None) -> None:
+        """Write the full state atomically (temporary file, fsync, rename). ``extra``
+        arrays travel in the same file (``checkpoint_extra`` reads them back)."""
         path = Path(path)
         st = self._sys.state()
         data = {k: v for k, v in st.items() if k != "step"}
+        for key, value in (extra or {}).items():
+            data[EXTRA_PREFIX + key] = np.asarray(value)
         data["step"] = np.int64(st["step"])
         data["format"] = np.int64(CHECKPOINT_FORMAT)
         data["config_toml"] = np.array(self.config.to_toml())
@@ -416,16 +427,8 @@ class Simulation:
         data["center"] = np.array(self._center)
         data["next_sample"] = np.int64(self._next_sample)
         data["lattice"] = np.array(self.lattice)
-        fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, **data)
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+            np.savez(fh, **data)
 
     @classmethod
     def restore(cls, path: str | Path) -> Simulation:

@@ -1,0 +1,119 @@
+"""Per-realization HDF5 files (layout: docs/file-format.md).
+
+A realization file is written once, when the realization is complete, to a temporary
+name and renamed into place: a reader never sees a half-written file. Progress before
+that lives in the realization's checkpoint (see ``runner``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import fields
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from ..samples import Contacts, Sample, Snapshot
+from .atomic import atomic_path
+
+#: Units of the sample fields (SPEC §1, §8); fields not listed are dimensionless.
+SAMPLE_UNITS = {
+    "t": "tau_c",
+    "L": "d",
+    "walls": "d",
+    "f_mean": "m g",
+    "Pi": "m g / d",
+    "Pi_walls": "m g / d",
+    "stress": "m g / d",
+    "principal_stress": "m g / d",
+    "pressure_stress": "m g / d",
+    "E_kin": "m d^2 / tau_c^2",
+    "E_rot": "m d^2 / tau_c^2",
+    "E_el": "m d^2 / tau_c^2",
+    "max_overlap": "d",
+    "F_star": "<f>",
+    "F_star_x": "<f>",
+    "F_star_y": "<f>",
+}
+SNAPSHOT_UNITS = {
+    "positions": "d",
+    "diameters": "d",
+    "velocities": "d / tau_c",
+    "angular_velocities": "1 / tau_c",
+    "wall_positions": "d",
+    "f": "m g",
+}
+CONTACT_UNITS = {"fn": "m g", "ft": "m g", "overlap": "d"}
+FORMAT = "forcechain-realization-1"
+
+
+def samples_to_arrays(samples: list[Sample]) -> dict[str, np.ndarray]:
+    """Stack samples along a leading sample axis: scalars -> (S,), arrays -> (S, k)."""
+    out: dict[str, np.ndarray] = {}
+    for name in Sample.field_names():
+        values = [getattr(s, name) for s in samples]
+        out[name] = np.asarray(values)
+    return out
+
+
+def snapshot_to_arrays(snap: Snapshot) -> dict[str, np.ndarray]:
+    out = {
+        f.name: np.asarray(getattr(snap, f.name)) for f in fields(Snapshot) if f.name != "contacts"
+    }
+    for f in fields(Contacts):
+        out[f"contacts/{f.name}"] = np.asarray(getattr(snap.contacts, f.name))
+    return out
+
+
+def write_realization(
+    path: Path,
+    samples: dict[str, np.ndarray],
+    snapshots: list[dict[str, np.ndarray]],
+    attrs: dict[str, Any],
+) -> None:
+    """Write one complete realization atomically (temporary file, fsync, rename)."""
+    with atomic_path(path) as tmp, h5py.File(tmp, "w") as h5:
+        h5.attrs["format"] = FORMAT
+        for key, value in attrs.items():
+            h5.attrs[key] = value
+        grp = h5.create_group("samples")
+        for name, data in samples.items():
+            ds = grp.create_dataset(name, data=data)
+            ds.attrs["units"] = SAMPLE_UNITS.get(name, "1")
+        sgrp = h5.create_group("snapshots")
+        for k, snap in enumerate(snapshots):
+            g = sgrp.create_group(f"{k:04d}")
+            g.attrs["rho"] = float(snap["rho"])
+            g.attrs["t"] = float(snap["t"])
+            for name, data in snap.items():
+                if name in ("rho", "t"):
+                    continue
+                ds = g.create_dataset(
+                    name, data=data, compression="gzip", compression_opts=4, shuffle=True
+                )
+                short = name.split("/")[-1]
+                ds.attrs["units"] = (
+                    CONTACT_UNITS.get(short, "1") if "/" in name else SNAPSHOT_UNITS.get(name, "1")
+                )
+
+
+def read_realization(path: Path) -> dict[str, Any]:
+    """The stored realization as NumPy arrays: {"attrs", "samples", "snapshots"}."""
+    with h5py.File(path, "r") as h5:
+        if h5.attrs.get("format") != FORMAT:
+            raise ValueError(f"{path} is not a forcechain realization file")
+        attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in h5.attrs.items()}
+        samples = {k: ds[()] for k, ds in h5["samples"].items()}
+        snaps = []
+        for name in sorted(h5["snapshots"]):
+            g = h5["snapshots"][name]
+            snap: dict[str, Any] = {"rho": g.attrs["rho"], "t": g.attrs["t"]}
+            for key, ds in g.items():
+                if isinstance(ds, h5py.Group):
+                    for sub, d2 in ds.items():
+                        snap[f"{key}/{sub}"] = d2[()]
+                else:
+                    snap[key] = ds[()]
+            snaps.append(snap)
+    return {"attrs": attrs, "samples": samples, "snapshots": snaps}

@@ -1,0 +1,372 @@
+"""Ensembles on disk: realizations in parallel, checkpointed, resumable (SPEC §11-§12).
+
+Directory layout (docs/file-format.md)::
+
+    OUT/config.toml                 resolved configuration (+ version and hash comment)
+    OUT/run.json                    manifest: version, identity hash, R, progress, timings
+    OUT/realization_0007.h5         a complete realization (written atomically)
+    OUT/realization_0007.ckpt.npz   an unfinished one: engine state + samples so far
+    OUT/realization_0007.snap_0003.npz   its snapshots taken so far
+    OUT/realization_0007.failed.json     why it stopped (numerical failure)
+
+Realization ``k`` uses ``realization_seed(config.seed, k)``, so results do not depend on
+which executor ran it, in which order, or how often it was interrupted.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+import shutil
+import time
+import tomllib
+from collections.abc import Callable
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ._version import __version__
+from .config import Config, ConfigError
+from .initial import realization_seed
+from .io.atomic import atomic_path
+from .io.hdf5 import read_realization, snapshot_to_arrays, write_realization
+from .samples import Sample
+from .simulation import NumericalFailure, Simulation, checkpoint_extra
+
+
+class RunDirectoryError(ConfigError):
+    """The output directory cannot be used (other config, not writable)."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__("out", message)
+
+
+def identity_hash(config: Config) -> str:
+    """What makes two runs the same ensemble: every key but ``realizations`` (so an
+    ensemble can be extended later)."""
+    return config.replace(realizations=1).hash()
+
+
+def _atomic_write_text(path: Path, text: str) -> None:
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
+
+
+def _atomic_savez(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, **arrays)
+
+
+def realization_path(out: Path, k: int, kind: str = "h5") -> Path:
+    return out / f"realization_{k:04d}.{kind}"
+
+
+# ---------------------------------------------------------------------- one realization
+
+
+def run_realization(
+    config_toml: str,
+    out: str,
+    k: int,
+    checkpoint_every: int = 20,
+    checkpoint_seconds: float = 60.0,
+    report: Callable[[int, int, int], None] | None = None,
+) -> dict[str, Any]:
+    """Run (or resume) realization ``k`` of the ensemble in ``out``. Top-level and
+    picklable: this is what the executor's workers run. Returns its timings."""
+    config = Config.from_dict(tomllib.loads(config_toml))
+    outdir = Path(out)
+    final = realization_path(outdir, k)
+    if final.exists():
+        return {"k": k, "status": "done", "engine_seconds": 0.0, "steps": 0}
+    ckpt = realization_path(outdir, k, "ckpt.npz")
+    records: dict[str, list[Any]] = {name: [] for name in Sample.field_names()}
+    seconds_before = 0.0
+    if ckpt.exists():
+        sim = Simulation.restore(ckpt)
+        extra = checkpoint_extra(ckpt)
+        for name in records:
+            records[name] = list(extra[f"sample__{name}"])
+        n_snapshots = int(extra["n_snapshots"])
+        seconds_before = float(extra["engine_seconds"])
+    else:
+        sim = Simulation(config, realization_seed(config.seed, k))
+        n_snapshots = 0
+    total = len(sim.sample_grid()[0])
+    start = last = time.perf_counter()
+
+    def save_progress() -> None:
+        extra = {f"sample__{n}": np.asarray(v) for n, v in records.items()}
+        extra["n_snapshots"] = np.int64(n_snapshots)
+        extra["engine_seconds"] = np.float64(seconds_before + time.perf_counter() - start)
+        sim.checkpoint(ckpt, extra)
+
+    try:
+        for s in sim.compress():
+            for name in records:
+                records[name].append(getattr(s, name))
+            if s.snapshot is not None:
+                arrays = snapshot_to_arrays(s.snapshot)
+                _atomic_savez(realization_path(outdir, k, f"snap_{n_snapshots:04d}.npz"), arrays)
+                n_snapshots += 1
+            done = len(records["t"])
+            now = time.perf_counter()
+            if done % checkpoint_every == 0 or now - last > checkpoint_seconds:
+                save_progress()
+                last = now
+            if report is not None:
+                report(k, done, total)
+    except NumericalFailure as err:
+        _atomic_write_text(
+            realization_path(outdir, k, "failed.json"),
+            json.dumps({"k": k, "reason": err.reason, "state": str(err.state_path)}, indent=1),
+        )
+        return {"k": k, "status": "failed", "reason": err.reason}
+    engine_seconds = seconds_before + time.perf_counter() - start
+    snapshots = []
+    for n in range(n_snapshots):
+        path = realization_path(outdir, k, f"snap_{n:04d}.npz")
+        with np.load(path) as z:
+            snapshots.append({key: z[key] for key in z.files})
+    attrs = {
+        "realization": k,
+        "seed": str(realization_seed(config.seed, k)),
+        "version": __version__,
+        "status": "complete",
+        "config_toml": config_toml,
+        "config_hash": identity_hash(config),
+        "N": sim.N,
+        "steps": sim.step_count,
+        "engine_seconds": engine_seconds,
+        "force_unit": "m g",
+        "length_unit": "d",
+        "time_unit": "tau_c",
+        "lattice": sim.lattice,
+    }
+    samples = {name: np.asarray(values) for name, values in records.items()}
+    write_realization(final, samples, snapshots, attrs)
+    for n in range(n_snapshots):
+        realization_path(outdir, k, f"snap_{n:04d}.npz").unlink(missing_ok=True)
+    ckpt.unlink(missing_ok=True)
+    return {"k": k, "status": "complete", "engine_seconds": engine_seconds, "steps": sim.step_count}
+
+
+# ---------------------------------------------------------------------- ensembles
+
+
+@dataclass
+class RunSummary:
+    """What ``run`` did. Times in seconds."""
+
+    out: Path
+    R: int
+    completed: list[int] = field(default_factory=list)
+    skipped: list[int] = field(default_factory=list)
+    failed: dict[int, str] = field(default_factory=dict)
+    wall_seconds: float = 0.0
+    engine_seconds: float = 0.0
+    workers: int = 1
+
+    @property
+    def overhead(self) -> float:
+        """wall x workers / summed engine time - 1: the runner's cost (start-up, files,
+        idle workers at the end), as a fraction of the engine's."""
+        return (
+            self.wall_seconds * self.workers / self.engine_seconds - 1
+            if self.engine_seconds
+            else float("nan")
+        )
+
+
+def prepare_directory(config: Config, out: Path, force: bool = False) -> None:
+    """Create or check ``out``: a different configuration is refused unless ``force``."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".forcechain-write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as err:
+        raise RunDirectoryError(f"cannot write to {out}: {err.strerror}") from None
+    cfg_path = out / "config.toml"
+    if force:  # start over, whatever was there
+        for p in out.glob("realization_*"):
+            p.unlink()
+    elif cfg_path.exists():
+        try:
+            old = Config.from_toml(cfg_path)
+        except ConfigError:
+            old = None
+        if old is None or identity_hash(old) != identity_hash(config):
+            raise RunDirectoryError(
+                f"{out} holds a run of another configuration; choose another --out "
+                "or use --force to start over"
+            )
+    header = f"# forcechain {__version__}; identity hash {identity_hash(config)}\n"
+    _atomic_write_text(cfg_path, header + config.to_toml())
+
+
+def executor_workers(pool: Executor, jobs: int | None) -> int:
+    return int(getattr(pool, "_max_workers", 0) or jobs or 1)
+
+
+def make_executor(jobs: int | None, executor: Any) -> tuple[Executor, bool]:
+    """The executor to use and whether ``run`` owns it (and must shut it down).
+    ``executor`` may be an Executor, a ``dask.distributed.Client`` or a scheduler
+    address ``tcp://host:port``."""
+    if executor is None:
+        workers = jobs or os.cpu_count() or 1
+        ctx = multiprocessing.get_context("spawn")  # no fork after OpenMP initialised
+        return ProcessPoolExecutor(max_workers=workers, mp_context=ctx), True
+    if isinstance(executor, str):
+        try:
+            from dask.distributed import Client
+        except ImportError:
+            raise ConfigError("scheduler", "needs Dask: pip install 'forcechain[dask]'") from None
+        try:
+            client = Client(executor, timeout=10)
+        except OSError as err:
+            raise ConfigError("scheduler", f"cannot reach {executor}: {err}") from None
+        return client.get_executor(), True
+    if hasattr(executor, "get_executor"):  # a dask.distributed.Client
+        return executor.get_executor(), False
+    return executor, False
+
+
+def run(
+    config: Config,
+    out: str | Path,
+    jobs: int | None = None,
+    executor: Any = None,
+    force: bool = False,
+    on_progress: Callable[[str, int, int], None] | None = None,
+    checkpoint_every: int = 20,
+) -> RunSummary:
+    """Run the ensemble of ``config`` (``config.realizations`` realizations) into ``out``.
+
+    Finished realizations are skipped and unfinished ones resume from their checkpoint,
+    so the same call after a crash or Ctrl-C completes the directory. ``on_progress``
+    gets ("realization", done, R) as realizations finish.
+    """
+    return run_many([(config, Path(out))], jobs, executor, force, on_progress, checkpoint_every)[0]
+
+
+def run_many(
+    points: list[tuple[Config, Path]],
+    jobs: int | None = None,
+    executor: Any = None,
+    force: bool = False,
+    on_progress: Callable[[str, int, int], None] | None = None,
+    checkpoint_every: int = 20,
+) -> list[RunSummary]:
+    """Several ensembles through one pool of workers (a sweep)."""
+    start = time.perf_counter()
+    summaries = []
+    tasks: list[tuple[int, int, str, Path]] = []
+    for index, (config, out) in enumerate(points):
+        prepare_directory(config, out, force)
+        summary = RunSummary(out=out, R=config.realizations)
+        summaries.append(summary)
+        toml = config.to_toml()
+        for k in range(config.realizations):
+            if realization_path(out, k).exists():
+                summary.skipped.append(k)
+            else:
+                realization_path(out, k, "failed.json").unlink(missing_ok=True)
+                tasks.append((index, k, toml, out))
+    pool, owned = make_executor(jobs, executor)
+    total = len(tasks)
+    try:
+        futures: dict[Future[dict[str, Any]], tuple[int, int]] = {
+            pool.submit(run_realization, toml, str(out), k, checkpoint_every): (index, k)
+            for index, k, toml, out in tasks
+        }
+        done = 0
+        for fut in as_completed(futures):
+            index, k = futures[fut]
+            try:
+                result = fut.result()
+            except Exception as err:  # a crashed worker: report it, keep the others
+                result = {"status": "failed", "reason": f"{type(err).__name__}: {err}"}
+            summary = summaries[index]
+            if result["status"] == "failed":
+                summary.failed[k] = result["reason"]
+            else:
+                summary.completed.append(k)
+                summary.engine_seconds += result["engine_seconds"]
+            done += 1
+            if on_progress is not None:
+                on_progress("realization", done, total)
+    except KeyboardInterrupt:
+        if owned:  # workers got the signal too; their last checkpoints stand
+            pool.shutdown(wait=False, cancel_futures=True)
+            owned = False
+        raise
+    finally:
+        if owned:
+            pool.shutdown(wait=True, cancel_futures=True)
+    wall = time.perf_counter() - start
+    workers = min(executor_workers(pool, jobs), max(1, total))
+    for summary, (config, out) in zip(summaries, points, strict=True):
+        summary.wall_seconds = wall
+        summary.workers = workers
+        summary.completed.sort()
+        manifest = {
+            "version": __version__,
+            "identity_hash": identity_hash(config),
+            "R": config.realizations,
+            "complete": sorted(summary.completed + summary.skipped),
+            "failed": {str(k): v for k, v in summary.failed.items()},
+            "last_wall_seconds": wall,
+            "last_engine_seconds": summary.engine_seconds,
+        }
+        _atomic_write_text(out / "run.json", json.dumps(manifest, indent=1))
+    return summaries
+
+
+# ---------------------------------------------------------------------- reading back
+
+
+@dataclass
+class Ensemble:
+    """A run directory read back: config, and per complete realization its samples
+    (dict of arrays with a leading sample axis), snapshots and metadata."""
+
+    out: Path
+    config: Config
+    realizations: dict[int, dict[str, Any]]
+
+    @property
+    def R(self) -> int:
+        return len(self.realizations)
+
+    def samples(self, name: str) -> np.ndarray:
+        """One sample field of every complete realization, shape (R, S, ...)."""
+        return np.stack([r["samples"][name] for _, r in sorted(self.realizations.items())])
+
+
+def open_run(out: str | Path) -> Ensemble:
+    """Read a run directory (complete realizations only)."""
+    out = Path(out)
+    cfg_path = out / "config.toml"
+    if not cfg_path.exists():
+        raise RunDirectoryError(f"{out} is not a forcechain run directory (no config.toml)")
+    config = Config.from_toml(cfg_path)
+    reals = {}
+    for path in sorted(out.glob("realization_*.h5")):
+        k = int(path.stem.split("_")[1])
+        reals[k] = read_realization(path)
+    return Ensemble(out=out, config=config, realizations=reals)
+
+
+def remove_run(out: Path) -> None:
+    """Delete a run directory's forcechain files (used by --force)."""
+    for p in out.glob("realization_*"):
+        p.unlink()
+    for name in ("config.toml", "run.json"):
+        (out / name).unlink(missing_ok=True)
+    if out.exists() and not any(out.iterdir()):
+        shutil.rmtree(out)
