@@ -127,9 +127,17 @@ def execute(
     total = sum(c.realizations for c, _ in points)
     with progress_bar() as progress:
         task = progress.add_task("realizations", total=total)
+        running: dict[str, Any] = {}
 
         def on_progress(kind: str, done: int, count: int) -> None:
-            progress.update(task, completed=total - count + done)
+            if kind == "realization":
+                progress.update(task, completed=total - count + done)
+                return
+            if kind not in running:  # a realization's samples ("sample:K")
+                running[kind] = progress.add_task(f"  realization {kind[7:]}", total=count)
+            progress.update(running[kind], completed=done)
+            if done >= count:
+                progress.remove_task(running.pop(kind))
 
         return run_many(
             points,

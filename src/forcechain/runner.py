@@ -19,11 +19,14 @@ import json
 import multiprocessing
 import os
 import shutil
+import signal
+import threading
 import time
 import tomllib
 from collections.abc import Callable
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
+from multiprocessing.managers import SyncManager
 from pathlib import Path
 from typing import Any
 
@@ -82,7 +85,13 @@ def run_realization(
     outdir = Path(out)
     final = realization_path(outdir, k)
     if final.exists():
-        return {"k": k, "status": "done", "engine_seconds": 0.0, "steps": 0}
+        return {
+            "k": k,
+            "status": "done",
+            "engine_seconds": 0.0,
+            "engine_seconds_now": 0.0,
+            "steps": 0,
+        }
     ckpt = realization_path(outdir, k, "ckpt.npz")
     records: dict[str, list[Any]] = {name: [] for name in Sample.field_names()}
     seconds_before = 0.0
@@ -126,7 +135,8 @@ def run_realization(
             json.dumps({"k": k, "reason": err.reason, "state": str(err.state_path)}, indent=1),
         )
         return {"k": k, "status": "failed", "reason": err.reason}
-    engine_seconds = seconds_before + time.perf_counter() - start
+    engine_seconds_now = time.perf_counter() - start
+    engine_seconds = seconds_before + engine_seconds_now
     snapshots = []
     for n in range(n_snapshots):
         path = realization_path(outdir, k, f"snap_{n:04d}.npz")
@@ -152,10 +162,40 @@ def run_realization(
     for n in range(n_snapshots):
         realization_path(outdir, k, f"snap_{n:04d}.npz").unlink(missing_ok=True)
     ckpt.unlink(missing_ok=True)
-    return {"k": k, "status": "complete", "engine_seconds": engine_seconds, "steps": sim.step_count}
+    return {
+        "k": k,
+        "status": "complete",
+        "engine_seconds": engine_seconds,
+        "engine_seconds_now": engine_seconds_now,
+        "steps": sim.step_count,
+    }
 
 
 # ---------------------------------------------------------------------- ensembles
+
+
+class QueueReporter:
+    """Picklable progress callback for worker processes: puts (k, done, total)."""
+
+    def __init__(self, queue: Any) -> None:
+        self.queue = queue
+
+    def __call__(self, k: int, done: int, total: int) -> None:
+        try:
+            self.queue.put((k, done, total))
+        except Exception:  # progress is best effort (the manager may be gone on Ctrl-C)
+            self.queue = _NullQueue()
+
+
+class _NullQueue:
+    def put(self, item: Any) -> None:
+        pass
+
+
+def _ignore_sigint() -> None:
+    """Worker and manager processes leave Ctrl-C to the main process, which stops them
+    (their last checkpoints stand) and exits cleanly."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 @dataclass
@@ -220,7 +260,8 @@ def make_executor(jobs: int | None, executor: Any) -> tuple[Executor, bool]:
     if executor is None:
         workers = jobs or os.cpu_count() or 1
         ctx = multiprocessing.get_context("spawn")  # no fork after OpenMP initialised
-        return ProcessPoolExecutor(max_workers=workers, mp_context=ctx), True
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_ignore_sigint)
+        return pool, True
     if isinstance(executor, str):
         try:
             from dask.distributed import Client
@@ -249,7 +290,8 @@ def run(
 
     Finished realizations are skipped and unfinished ones resume from their checkpoint,
     so the same call after a crash or Ctrl-C completes the directory. ``on_progress``
-    gets ("realization", done, R) as realizations finish.
+    gets ("realization", done, count) as realizations finish and, with the default local
+    processes, ("sample:K", samples done, samples) as realization K advances.
     """
     return run_many([(config, Path(out))], jobs, executor, force, on_progress, checkpoint_every)[0]
 
@@ -279,9 +321,30 @@ def run_many(
                 tasks.append((index, k, toml, out))
     pool, owned = make_executor(jobs, executor)
     total = len(tasks)
+    # per-sample progress from local worker processes through a managed queue
+    manager = queue = drain = None
+    if on_progress is not None and owned and isinstance(pool, ProcessPoolExecutor):
+        manager = SyncManager(ctx=multiprocessing.get_context("spawn"))
+        manager.start(_ignore_sigint)
+        queue = manager.Queue()
+
+        def pump() -> None:
+            while True:
+                item = queue.get()
+                if item is None:
+                    return
+                k, done_samples, count = item
+                on_progress(f"sample:{k}", done_samples, count)
+
+        drain = threading.Thread(target=pump, daemon=True)
+        drain.start()
+    reporter = QueueReporter(queue) if queue is not None else None
     try:
         futures: dict[Future[dict[str, Any]], tuple[int, int]] = {
-            pool.submit(run_realization, toml, str(out), k, checkpoint_every): (index, k)
+            pool.submit(run_realization, toml, str(out), k, checkpoint_every, 60.0, reporter): (
+                index,
+                k,
+            )
             for index, k, toml, out in tasks
         }
         done = 0
@@ -296,18 +359,24 @@ def run_many(
                 summary.failed[k] = result["reason"]
             else:
                 summary.completed.append(k)
-                summary.engine_seconds += result["engine_seconds"]
+                summary.engine_seconds += result["engine_seconds_now"]
             done += 1
             if on_progress is not None:
                 on_progress("realization", done, total)
     except KeyboardInterrupt:
-        if owned:  # workers got the signal too; their last checkpoints stand
+        if owned:  # stop the workers now; their last checkpoints stand
+            for proc in list(getattr(pool, "_processes", {}).values()):
+                proc.kill()
             pool.shutdown(wait=False, cancel_futures=True)
             owned = False
         raise
     finally:
         if owned:
             pool.shutdown(wait=True, cancel_futures=True)
+        if queue is not None:
+            queue.put(None)
+            drain.join(timeout=5)  # type: ignore[union-attr]
+            manager.shutdown()  # type: ignore[union-attr]
     wall = time.perf_counter() - start
     workers = min(executor_workers(pool, jobs), max(1, total))
     for summary, (config, out) in zip(summaries, points, strict=True):

@@ -136,22 +136,35 @@ def write_config(path: Path, cfg: fc.Config) -> Path:
 
 
 def test_sigkill_at_random_moments_then_resume_is_bit_identical(tmp_path: Path) -> None:
-    """The whole process group is killed (SIGKILL) three times at random moments; each
-    rerun resumes. Files are never half-written, and the result equals the
-    uninterrupted run bit for bit."""
-    cfg = small_ensemble(v_c=0.001)  # ~1.5 s per realization: kills land mid-run
+    """Interrupted once by Ctrl-C, then the whole process group is killed (SIGKILL)
+    three times at random moments; each rerun resumes. Files are never half-written,
+    and the result equals the uninterrupted run bit for bit."""
+    cfg = small_ensemble(N=400, v_c=0.001)  # ~3 s per realization: kills land mid-run
     reference_run = tmp_path / "uninterrupted"
     fc.run(cfg, reference_run, jobs=2)
     cfg_file = write_config(tmp_path / "c.toml", cfg)
     out = tmp_path / "killed"
     cmd = [*CLI, "run", str(cfg_file), "--out", str(out), "--jobs", "2", "--checkpoint-every", "2"]
     rng = random.Random(7)
+    # Ctrl-C first: a clean stop with one line on stderr and exit code 130
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True
+    )
+    time.sleep(1.5)
+    interrupted = proc.poll() is None
+    if interrupted:
+        os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    if interrupted:
+        assert proc.returncode == 130
+        expected = "forcechain: error: interrupted; rerun the same command to resume"
+        assert err.strip().splitlines() == [expected]
     kills = 0
     for _ in range(3):
         proc = subprocess.Popen(
             cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
         )
-        time.sleep(rng.uniform(1.0, 2.5))
+        time.sleep(rng.uniform(1.0, 2.0))
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             kills += 1
