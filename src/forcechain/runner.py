@@ -231,6 +231,9 @@ def prepare_directory(config: Config, out: Path, force: bool = False) -> None:
         probe.unlink()
     except OSError as err:
         raise RunDirectoryError(f"cannot write to {out}: {err.strerror}") from None
+    # temporaries of writes that a killed run never finished (one run per directory)
+    for stale in out.glob("*.tmp"):
+        stale.unlink(missing_ok=True)
     cfg_path = out / "config.toml"
     if force:  # start over, whatever was there
         for p in out.glob("realization_*"):
