@@ -20,7 +20,20 @@ from .simulation import NumericalFailure, Simulation  # noqa: E402
 
 open = open_run  # noqa: A001 - forcechain.open(out), as the API promises
 
+
+def __getattr__(name: str) -> object:
+    """``analyze`` and ``Analysis`` load SciPy's optimiser: imported on first use, so
+    worker processes (which never analyse) start fast."""
+    if name in ("analyze", "Analysis"):
+        from . import analysis
+
+        return getattr(analysis, name)
+    raise AttributeError(f"module 'forcechain' has no attribute {name!r}")
+
+
 __all__ = [
+    "Analysis",
+    "analyze",
     "Config",
     "Ensemble",
     "RunSummary",

@@ -149,6 +149,36 @@ def execute(
         )
 
 
+def analyze_and_plot(
+    directory: Path,
+    formats: tuple[str, ...] = ("png",),
+    rho_network: tuple[float, ...] = (),
+    threshold: float = 1.0,
+    plot: bool = True,
+) -> Any:
+    """Analysis (saved to ensemble.h5 and summary.json) and, if asked, the figures."""
+    from .analysis import analyze
+    from .runner import open_run
+
+    result = analyze(directory)
+    if plot:
+        from .plot import plot_run
+
+        plot_run(open_run(directory), result, rho_network, threshold, formats)
+    return result
+
+
+def print_analysis(result: Any) -> None:
+    lo, hi = result.rho_p_range
+    out.print(
+        f"  rho_J = {result.rho_J:.4f} ± {result.rho_J_err:.4f} ({result.jamming_method}; "
+        f"ensemble-mean curve {result.rho_J_ensemble:.4f}), rho_p = {result.rho_p:.4f} "
+        f"[{lo:.4f}, {hi:.4f}], max of F_p at rho = {result.rho_Fp_max:.3f}; "
+        f"R = {result.R}"
+        + (f" ({result.unfinished} unfinished not used)" if result.unfinished else "")
+    )
+
+
 def report(summaries: list[Any], every: float, show_table: bool = True) -> None:
     from .runner import open_run
 
@@ -328,6 +358,105 @@ def export(directory: Path, realization: int, out: Path | None) -> None:
     frames = write_xyz(target, data["snapshots"])
     out_console = Console()
     out_console.print(f"{frames} frames written to {target}")
+
+
+def run_directories(paths: tuple[Path, ...]) -> list[Path]:
+    """Run directories among ``paths``: each itself, or (a sweep) its sub-directories."""
+    found = []
+    for p in paths:
+        if (p / "config.toml").is_file():
+            found.append(p)
+        elif p.is_dir():
+            found += sorted(q for q in p.iterdir() if (q / "config.toml").is_file())
+        else:
+            fail(f"config key 'file': no such directory: {p}")
+    if not found:
+        fail(
+            "config key 'file': no run directory (with config.toml) in "
+            + ", ".join(str(p) for p in paths)
+        )
+    return found
+
+
+@main.command()
+@click.argument("directories", nargs=-1, required=True, type=click.Path(path_type=Path))
+def analyze(directories: tuple[Path, ...]) -> None:
+    """Ensemble analysis (SPEC §9) of run or sweep directories: writes ensemble.h5 and
+    summary.json in each and prints rho_J and rho_p."""
+    for d in run_directories(directories):
+        try:
+            result = analyze_and_plot(d, plot=False)
+        except ValueError as err:
+            fail(f"config key 'file': {err}")
+            return
+        out.print(str(d))
+        print_analysis(result)
+
+
+@main.command()
+@click.argument("directories", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option(
+    "--csv",
+    "csv_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="CSV file (default: table.csv in the first directory).",
+)
+def table(directories: tuple[Path, ...], csv_path: Path | None) -> None:
+    """A table of rho_J ± err and rho_p [range] per configuration, Markdown and CSV."""
+    from .analysis.table import make_table
+
+    dirs = run_directories(directories)
+    try:
+        markdown, csv_text = make_table(dirs)
+    except ValueError as err:
+        fail(f"config key 'file': {err}")
+        return
+    target = csv_path or directories[0] / "table.csv"
+    target.write_text(csv_text)
+    target.with_suffix(".md").write_text(markdown)
+    click.echo(markdown)
+    click.echo(f"written: {target}, {target.with_suffix('.md')}", err=True)
+
+
+@main.command()
+@click.argument("directories", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option("--pdf", is_flag=True, help="Also write PDF files.")
+@click.option(
+    "--rho",
+    "rho_network",
+    multiple=True,
+    type=float,
+    help="Packing fraction of a force-network figure (repeatable).",
+)
+@click.option(
+    "--threshold",
+    default=1.0,
+    show_default=True,
+    help="Force threshold F [<f>] of the second force-network panel.",
+)
+def plot(
+    directories: tuple[Path, ...], pdf: bool, rho_network: tuple[float, ...], threshold: float
+) -> None:
+    """Figures of run or sweep directories into DIR/figures/ (PNG, PDF on request)."""
+    from .plot import plot_sweep_sizes
+    from .runner import open_run
+
+    formats = ("png", "pdf") if pdf else ("png",)
+    sizes = []
+    for d in run_directories(directories):
+        try:
+            result = analyze_and_plot(d, formats, rho_network, threshold)
+        except ValueError as err:
+            fail(f"config key 'file': {err}")
+            return
+        out.print(f"{d}/figures/")
+        cfg = open_run(d).config
+        if cfg.L is not None:
+            sizes.append((cfg.L, cfg.size_scaling, result))
+    if len({p[0] for p in sizes}) > 1:
+        for f in plot_sweep_sizes(sizes, directories[0] / "figures", formats):
+            out.print(str(f))
 
 
 @main.command(context_settings={"ignore_unknown_options": True})

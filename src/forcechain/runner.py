@@ -322,7 +322,14 @@ def run_many(
             else:
                 realization_path(out, k, "failed.json").unlink(missing_ok=True)
                 tasks.append((index, k, toml, out))
-    pool, owned = make_executor(jobs, executor)
+    # Workers and the progress manager are spawned with SIGINT ignored (a child inherits
+    # that through exec), so Ctrl-C reaches only this process, which stops them cleanly.
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        pool, owned = make_executor(jobs, executor)
+    except BaseException:
+        signal.signal(signal.SIGINT, previous)
+        raise
     total = len(tasks)
     # per-sample progress from local worker processes through a managed queue
     manager = queue = drain = None
@@ -350,6 +357,7 @@ def run_many(
             )
             for index, k, toml, out in tasks
         }
+        signal.signal(signal.SIGINT, previous)
         done = 0
         for fut in as_completed(futures):
             index, k = futures[fut]
@@ -374,6 +382,7 @@ def run_many(
             owned = False
         raise
     finally:
+        signal.signal(signal.SIGINT, previous)
         if owned:
             pool.shutdown(wait=True, cancel_futures=True)
         if queue is not None:

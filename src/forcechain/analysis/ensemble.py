@@ -1,0 +1,186 @@
+"""Ensemble results of a run directory (SPEC §9): curves, transition points, files."""
+
+from __future__ import annotations
+
+import json
+import math
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from ..io.atomic import atomic_path
+from ..runner import Ensemble, identity_hash, open_run
+from .transitions import inflection_point, kink_point, percolation_point
+
+#: Sample fields summarised as mean and standard error at every rho.
+MEAN_FIELDS = (
+    "Z",
+    "Z_w",
+    "Pi",
+    "tau_a",
+    "E_kin",
+    "E_rot",
+    "E_el",
+    "f_mean",
+    "n_rattlers",
+    "pressure_stress",
+)
+
+
+def percolation_probability(F_star: np.ndarray, F: float | np.ndarray) -> np.ndarray:
+    """``P(rho, F)``: the fraction of realizations with ``F*(rho) > F``.
+    F_star: (R, S); F a scalar or (M,) -> (S,) or (M, S)."""
+    F_star = np.asarray(F_star, float)
+    F_arr = np.atleast_1d(np.asarray(F, float))
+    P = (F_star[None, :, :] > F_arr[:, None, None]).mean(axis=1)
+    return P[0] if np.ndim(F) == 0 else P
+
+
+def _mean_sem(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and standard error over axis 0, ignoring NaN (tau_a without contacts)."""
+    n = np.sum(np.isfinite(x), axis=0)
+    with warnings.catch_warnings():  # all-NaN columns give NaN, which is the answer
+        warnings.simplefilter("ignore", RuntimeWarning)
+        mean = np.nanmean(x, axis=0)
+        sd = np.nanstd(x, axis=0, ddof=1) if x.shape[0] > 1 else np.full(x.shape[1:], np.nan)
+    return mean, sd / np.sqrt(np.maximum(n, 1))
+
+
+def median_threshold(F_star: np.ndarray, P_c: np.ndarray) -> np.ndarray:
+    """``F_p(rho) = sup{F : P(rho, F) >= 0.5}``: the ceil(R/2)-th largest F* (the median;
+    for even R the upper middle value, so no -1 sentinel is averaged in); NaN where
+    P_c < 0.5. F_star: (R, S)."""
+    R = F_star.shape[0]
+    ranked = -np.sort(-F_star, axis=0)  # descending per sample
+    upper_median = ranked[(R + 1) // 2 - 1]
+    return np.where(P_c >= 0.5, upper_median, np.nan)
+
+
+@dataclass
+class Curves:
+    """Ensemble curves on the sample grid ``rho`` (S,). ``mean``/``sem``: field -> (S,)
+    (histograms (S, bins)); ``F_star`` (R, S) for ``P(rho, F)``."""
+
+    rho: np.ndarray
+    P_c: np.ndarray
+    F_p: np.ndarray
+    F_star: np.ndarray
+    mean: dict[str, np.ndarray] = field(default_factory=dict)
+    sem: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def P(self, F: float | np.ndarray) -> np.ndarray:
+        return percolation_probability(self.F_star, F)
+
+
+@dataclass
+class Analysis:
+    """SPEC §9 results of one ensemble. Packing fractions in the run's area definition."""
+
+    out: Path
+    R: int
+    unfinished: int
+    rho_J: float
+    rho_J_err: float
+    rho_J_ensemble: float
+    rho_J_realizations: np.ndarray
+    rho_p: float
+    rho_p_range: tuple[float, float]
+    rho_Fp_max: float
+    jamming_method: str
+    curves: Curves
+    config_hash: str
+    rho_p_realizations: np.ndarray | None = None  # quasi-static runs only
+    rho_p_mean: float | None = None
+    rho_p_err: float | None = None
+
+    def summary(self) -> dict[str, Any]:
+        return {
+            "rho_J": self.rho_J,
+            "rho_J_err": self.rho_J_err,
+            "rho_J_ensemble": self.rho_J_ensemble,
+            "rho_p": self.rho_p,
+            "rho_p_range": list(self.rho_p_range),
+            "rho_Fp_max": self.rho_Fp_max,
+            "R": self.R,
+            "unfinished": self.unfinished,
+            "jamming_method": self.jamming_method,
+            "config_hash": self.config_hash,
+            "rho_p_mean": self.rho_p_mean,
+            "rho_p_err": self.rho_p_err,
+        }
+
+
+def _jamming(method: str, rho: np.ndarray, Z: np.ndarray) -> float:
+    return inflection_point(rho, Z) if method == "inflection" else kink_point(rho, Z)
+
+
+def analyze_ensemble(ens: Ensemble) -> Analysis:
+    """SPEC §9 on the complete realizations of a run."""
+    cfg = ens.config
+    if ens.R == 0:
+        raise ValueError(f"{ens.out} has no complete realization yet")
+    rho = ens.samples("rho")[0]
+    F_star = ens.samples("F_star")
+    P_c = percolation_probability(F_star, 0.0)
+    F_p = median_threshold(F_star, P_c)
+    curves = Curves(rho=rho, P_c=P_c, F_p=F_p, F_star=F_star)
+    for name in MEAN_FIELDS + ("contact_number_histogram", "angle_histogram", "Pi_walls"):
+        curves.mean[name], curves.sem[name] = _mean_sem(ens.samples(name).astype(float))
+    Z = ens.samples("Z")
+    method = cfg.jamming_method
+    per = np.array([_jamming(method, rho, z) for z in Z])
+    finite = per[np.isfinite(per)]
+    rho_J = float(finite.mean()) if finite.size else math.nan
+    err = float(finite.std(ddof=1) / math.sqrt(finite.size)) if finite.size > 1 else math.nan
+    rho_p, rho_p_range = percolation_point(rho, P_c)
+    rho_Fp_max = float(rho[np.nanargmax(F_p)]) if np.any(np.isfinite(F_p)) else math.nan
+    unfinished = cfg.realizations - ens.R
+    return Analysis(
+        out=ens.out,
+        R=ens.R,
+        unfinished=max(0, unfinished),
+        rho_J=rho_J,
+        rho_J_err=err,
+        rho_J_ensemble=_jamming(method, rho, Z.mean(axis=0)),
+        rho_J_realizations=per,
+        rho_p=rho_p,
+        rho_p_range=rho_p_range,
+        rho_Fp_max=rho_Fp_max,
+        jamming_method=method,
+        curves=curves,
+        config_hash=identity_hash(cfg),
+    )
+
+
+def save_analysis(result: Analysis) -> None:
+    """Write DIR/ensemble.h5 and DIR/summary.json (atomically)."""
+    out = result.out
+    with atomic_path(out / "ensemble.h5") as tmp, h5py.File(tmp, "w") as h5:
+        h5.attrs["format"] = "forcechain-ensemble-1"
+        for key, value in result.summary().items():
+            h5.attrs[key] = "none" if value is None else value
+        c = result.curves
+        for name in ("rho", "P_c", "F_p", "F_star"):
+            h5.create_dataset(f"curves/{name}", data=getattr(c, name))
+        for name, data in c.mean.items():
+            h5.create_dataset(f"curves/mean/{name}", data=data)
+            h5.create_dataset(f"curves/sem/{name}", data=c.sem[name])
+        h5.create_dataset("rho_J_realizations", data=result.rho_J_realizations)
+    with atomic_path(out / "summary.json") as tmp:
+        tmp.write_text(json.dumps(result.summary(), indent=1, allow_nan=True))
+
+
+def analyze(out: str | Path, save: bool = True) -> Analysis:
+    """Analyse a run directory (complete realizations only; ``unfinished`` says how many
+    are missing) and, by default, save ``ensemble.h5`` and ``summary.json``."""
+    result = analyze_ensemble(open_run(out))
+    if save:
+        save_analysis(result)
+    return result
+
+
+__all__ = ["Analysis", "Curves", "analyze", "percolation_probability"]

@@ -1,0 +1,5 @@
+"""Figures (SPEC §11); they only read results."""
+
+from .figures import plot_run, plot_sweep_sizes
+
+__all__ = ["plot_run", "plot_sweep_sizes"]

@@ -1,0 +1,329 @@
+"""Figures of one run directory (SPEC §11), written to DIR/figures/.
+
+Every figure stands on its own: axes with units, a legend, and a caption line with the
+configuration (N, R, mu, r_p, v_c, protocol).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only, no display
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import LineCollection, PatchCollection  # noqa: E402
+from matplotlib.colors import Normalize  # noqa: E402
+from matplotlib.patches import Circle  # noqa: E402
+
+from ..analysis.ensemble import Analysis  # noqa: E402
+from ..runner import Ensemble  # noqa: E402
+
+
+def caption(ens: Ensemble, result: Analysis) -> str:
+    c = ens.config
+    return (
+        f"N = {c.n_disks}, R = {result.R}, mu = {c.mu}, r_p = {c.r_p}, "
+        f"v_c = {c.wall_speed:.3g} d/tau_c, {c.protocol}, {c.integrator}, area = {c.area}"
+    )
+
+
+def _finish(
+    fig: Any, ens: Ensemble, result: Analysis, path: Path, formats: tuple[str, ...]
+) -> list[Path]:
+    fig.text(0.01, 0.005, caption(ens, result), fontsize=7, color="0.35", ha="left", va="bottom")
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    written = []
+    for ext in formats:
+        target = path.parent / f"{path.name}.{ext}"
+        fig.savefig(target, dpi=150)
+        written.append(target)
+    plt.close(fig)
+    return written
+
+
+def _mark(ax: Any, result: Analysis) -> None:
+    if math.isfinite(result.rho_p):
+        ax.axvline(
+            result.rho_p, color="tab:red", ls="--", lw=1, label=f"rho_p = {result.rho_p:.4f}"
+        )
+        lo, hi = result.rho_p_range
+        if math.isfinite(lo) and math.isfinite(hi):
+            ax.axvspan(lo, hi, color="tab:red", alpha=0.12)
+    if math.isfinite(result.rho_J):
+        ax.axvline(
+            result.rho_J,
+            color="tab:blue",
+            ls=":",
+            lw=1.2,
+            label=f"rho_J = {result.rho_J:.4f} ± {result.rho_J_err:.4f}",
+        )
+
+
+def spanning_disks(members: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """Disks of the clusters (contacts among ``members``) that join left to right or
+    bottom to top; i, j the contacts (j < 0: walls -1..-4)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    n = len(members)
+    inner = (j >= 0) & members[i] & members[np.maximum(j, 0)]
+    graph = coo_matrix((np.ones(inner.sum()), (i[inner], j[inner])), shape=(n, n))
+    _, label = connected_components(graph, directed=False)
+    touching = {w: set(label[i[(j == w) & members[i]]].tolist()) for w in (-1, -2, -3, -4)}
+    span = (touching[-1] & touching[-2]) | (touching[-3] & touching[-4])
+    return members & np.isin(label, list(span))
+
+
+def force_network(
+    ens: Ensemble,
+    result: Analysis,
+    snap: dict[str, Any],
+    threshold: float,
+    path: Path,
+    formats: tuple[str, ...],
+) -> list[Path]:
+    """Disks coloured by f_i/<f>; contacts with width proportional to |F_n|: all contacts,
+    and the disks above ``threshold`` <f> with their spanning cluster highlighted."""
+    pos, d, f = snap["positions"], snap["diameters"], snap["f"]
+    i, j, fn = snap["contacts/i"], snap["contacts/j"], snap["contacts/fn"]
+    fmean = f.mean() if f.mean() > 0 else 1.0
+    rel = f / fmean
+    walls = snap["wall_positions"]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5.6))
+    norm = Normalize(0, max(2.5, float(np.percentile(rel, 99))))
+    for ax, F in zip(axes, (0.0, threshold), strict=True):
+        keep = rel > F
+        patches = [Circle(p, r / 2) for p, r in zip(pos, d, strict=True)]
+        coll = PatchCollection(patches, cmap="viridis", norm=norm, linewidths=0)
+        coll.set_array(np.where(keep, rel, np.nan))
+        coll.set_edgecolor("none")
+        ax.add_collection(coll)
+        ghost = PatchCollection(
+            [Circle(p, r / 2) for p, r, k in zip(pos, d, keep, strict=True) if not k],
+            facecolor="0.92",
+            edgecolor="none",
+        )
+        ax.add_collection(ghost)
+        ax.add_collection(
+            PatchCollection([Circle(w, 0.5) for w in walls], facecolor="0.55", edgecolor="none")
+        )
+        inner = (j >= 0) & keep[i] & keep[np.maximum(j, 0)]
+        segs = np.stack([pos[i[inner]], pos[j[inner]]], axis=1)
+        widths = 0.3 + 2.5 * np.abs(fn[inner]) / max(np.abs(fn).max(), 1e-300)
+        spanning = spanning_disks(keep, i, j)
+        colors = np.where(spanning[i[inner]], "tab:red", "k")
+        ax.add_collection(LineCollection(segs, linewidths=widths, colors=colors, alpha=0.75))
+        if F > 0:
+            ax.plot(
+                [],
+                [],
+                color="tab:red",
+                label="spanning cluster" if spanning.any() else "no spanning cluster",
+            )
+            ax.legend(loc="upper right", fontsize=7, framealpha=0.9)
+        lo, hi = walls.min(axis=0) - 0.6, walls.max(axis=0) + 0.6
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [d]")
+        ax.set_ylabel("y [d]")
+        title = "all contacts" if F == 0 else f"disks with f_i > {F:g} <f>"
+        ax.set_title(f"rho = {snap['rho']:.3f}: {title}")
+    fig.colorbar(coll, ax=axes, shrink=0.8, label="f_i / <f>")
+    fig.text(0.01, 0.005, caption(ens, result), fontsize=7, color="0.35")
+    written = []
+    for ext in formats:
+        target = path.parent / f"{path.name}.{ext}"
+        fig.savefig(target, dpi=150)
+        written.append(target)
+    plt.close(fig)
+    return written
+
+
+def plot_run(
+    ens: Ensemble,
+    result: Analysis,
+    rho_network: tuple[float, ...] = (),
+    threshold: float = 1.0,
+    formats: tuple[str, ...] = ("png",),
+    realization: int | None = None,
+) -> list[Path]:
+    """Write every figure of one ensemble into DIR/figures/; returns the files."""
+    figdir = ens.out / "figures"
+    figdir.mkdir(exist_ok=True)
+    c = result.curves
+    rho = c.rho
+    written: list[Path] = []
+
+    # P(rho, F) map with F_p
+    top = float(np.nanpercentile(c.F_star[c.F_star > 0], 99)) if np.any(c.F_star > 0) else 3.0
+    F_grid = np.linspace(0, max(2.0, 1.1 * top), 200)
+    P = c.P(F_grid)
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    mesh = ax.pcolormesh(rho, F_grid, P, shading="auto", cmap="magma", vmin=0, vmax=1)
+    ax.plot(rho, c.F_p, color="tab:cyan", lw=1.5, label="F_p (P = 0.5)")
+    fig.colorbar(mesh, ax=ax, label="P(rho, F): fraction of realizations spanning")
+    ax.set_xlabel("packing fraction rho")
+    ax.set_ylabel("force threshold F [<f>]")
+    ax.set_ylim(0, F_grid[-1])
+    ax.set_title("Force percolation probability")
+    ax.legend(loc="upper left")
+    written += _finish(fig, ens, result, figdir / "P_rho_F", formats)
+
+    def twin(
+        left: tuple[np.ndarray, str, str],
+        title: str,
+        name: str,
+        left_err: np.ndarray | None = None,
+        marks: bool = True,
+    ) -> None:
+        fig, ax = plt.subplots(figsize=(6.4, 4.4))
+        y, label, color = left
+        ax.plot(rho, y, color=color, label=label)
+        if left_err is not None:
+            ax.fill_between(rho, y - left_err, y + left_err, color=color, alpha=0.25)
+        ax.set_xlabel("packing fraction rho")
+        ax.set_ylabel(label, color=color)
+        ax2 = ax.twinx()
+        z, zs = c.mean["Z"], c.sem["Z"]
+        ax2.plot(rho, z, color="k", lw=1, label="Z (mean ± s.e.)")
+        ax2.fill_between(rho, z - zs, z + zs, color="k", alpha=0.15)
+        ax2.set_ylabel("coordination number Z")
+        if marks:
+            _mark(ax, result)
+        lines = ax.get_legend_handles_labels()
+        lines2 = ax2.get_legend_handles_labels()
+        ax.legend(lines[0] + lines2[0], lines[1] + lines2[1], loc="upper left", fontsize=8)
+        ax.set_title(title)
+        written.extend(_finish(fig, ens, result, figdir / name, formats))
+
+    twin((c.F_p, "F_p [<f>]", "tab:purple"), "Percolation force threshold and Z", "Fp_Z")
+    twin((c.P_c, "P_c (contact percolation)", "tab:red"), "Contact percolation and Z", "Pc_Z")
+    twin(
+        (c.mean["Pi"], "wall pressure Pi [m g / d]", "tab:green"),
+        "Wall pressure and Z",
+        "Pi_Z",
+        c.sem["Pi"],
+    )
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    ax.plot(rho, c.mean["tau_a"], color="tab:orange", label="tau_a (mean ± s.e.)")
+    ax.fill_between(
+        rho,
+        c.mean["tau_a"] - c.sem["tau_a"],
+        c.mean["tau_a"] + c.sem["tau_a"],
+        color="tab:orange",
+        alpha=0.25,
+    )
+    _mark(ax, result)
+    ax.set_xlabel("packing fraction rho")
+    ax.set_ylabel("stress anisotropy tau_a = (s1 - s2)/(s1 + s2)")
+    ax.set_ylim(0, 1)
+    ax.set_title("Stress anisotropy")
+    ax.legend(fontsize=8)
+    written += _finish(fig, ens, result, figdir / "tau_a", formats)
+
+    # polar contact-angle distributions at two rho: at rho_p (or mid) and at the end
+    hist = c.mean["angle_histogram"]
+    picks = [
+        int(
+            np.argmin(
+                np.abs(rho - (result.rho_p if math.isfinite(result.rho_p) else rho[len(rho) // 2]))
+            )
+        ),
+        len(rho) - 1,
+    ]
+    fig, axes = plt.subplots(1, 2, subplot_kw={"projection": "polar"}, figsize=(9, 4.6))
+    edges = np.linspace(0, 2 * np.pi, 73)
+    for ax, k in zip(axes, picks, strict=True):
+        h = hist[k]
+        total = h.sum()
+        p = np.concatenate([h, h]) / (2 * total) if total > 0 else np.zeros(72)
+        ax.bar(
+            edges[:-1],
+            p,
+            width=np.diff(edges),
+            align="edge",
+            color="tab:blue",
+            alpha=0.7,
+            edgecolor="white",
+            lw=0.3,
+        )
+        ax.set_rlabel_position(100)
+        ax.tick_params(axis="y", labelsize=7)
+        ax.set_title(f"rho = {rho[k]:.3f}: fraction of contacts per 5° of phi", fontsize=10, pad=16)
+    written += _finish(fig, ens, result, figdir / "contact_angles", formats)
+
+    # contact-number curves: fraction of disks with cn interior contacts
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    h = c.mean["contact_number_histogram"]
+    frac = h / np.maximum(h.sum(axis=1, keepdims=True), 1)
+    for cn in range(2, 7):
+        ax.plot(rho, frac[:, cn], label=f"cn = {cn}")
+    _mark(ax, result)
+    ax.set_xlabel("packing fraction rho")
+    ax.set_ylabel("fraction of disks with cn interior contacts")
+    ax.set_title("Contact-number distribution")
+    ax.legend(fontsize=8, ncol=2)
+    written += _finish(fig, ens, result, figdir / "contact_numbers", formats)
+
+    # force networks of one realization at chosen rho (default: near rho_p and the end)
+    k = realization if realization is not None else min(ens.realizations)
+    snaps = ens.realizations[k]["snapshots"]
+    if snaps:
+        srho = np.array([s["rho"] for s in snaps])
+        wanted = list(rho_network) or [
+            result.rho_p if math.isfinite(result.rho_p) else srho[len(srho) // 2],
+            srho[-1],
+        ]
+        for target in wanted:
+            snap = snaps[int(np.argmin(np.abs(srho - target)))]
+            name = f"force_network_r{k}_rho{snap['rho']:.3f}"
+            written += force_network(ens, result, snap, threshold, figdir / name, formats)
+    return written
+
+
+def plot_sweep_sizes(
+    points: list[tuple[float, str, Analysis]], out: Path, formats: tuple[str, ...] = ("png",)
+) -> list[Path]:
+    """rho_p and rho_J vs L for a size sweep: points (L, scaling label, analysis)."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for label in sorted({p[1] for p in points}):
+        sel = sorted((p for p in points if p[1] == label), key=lambda p: p[0])
+        L = [p[0] for p in sel]
+        ax.errorbar(
+            L,
+            [p[2].rho_J for p in sel],
+            yerr=[p[2].rho_J_err for p in sel],
+            marker="o",
+            capsize=3,
+            label=f"rho_J ({label})",
+        )
+        lo = [p[2].rho_p - p[2].rho_p_range[0] for p in sel]
+        hi = [p[2].rho_p_range[1] - p[2].rho_p for p in sel]
+        ax.errorbar(
+            L,
+            [p[2].rho_p for p in sel],
+            yerr=[lo, hi],
+            marker="s",
+            capsize=3,
+            ls="--",
+            label=f"rho_p ({label})",
+        )
+    ax.set_xlabel("system size L [d]")
+    ax.set_ylabel("packing fraction")
+    ax.set_title("Transition points vs system size")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for ext in formats:
+        target = out / f"size_scaling.{ext}"
+        fig.savefig(target, dpi=150)
+        written.append(target)
+    plt.close(fig)
+    return written
