@@ -59,9 +59,9 @@ def _atomic_write_text(path: Path, text: str) -> None:
         tmp.write_text(text)
 
 
-def _atomic_savez(path: Path, arrays: dict[str, np.ndarray]) -> None:
+def _atomic_savez(path: Path, arrays: dict[str, Any]) -> None:
     with atomic_path(path) as tmp, open(tmp, "wb") as fh:
-        np.savez(fh, **arrays)
+        np.savez(fh, **arrays)  # type: ignore[arg-type]  # numpy's stub types **kwds badly
 
 
 def realization_path(out: Path, k: int, kind: str = "h5") -> Path:
@@ -110,8 +110,8 @@ def run_realization(
 
     def save_progress() -> None:
         extra = {f"sample__{n}": np.asarray(v) for n, v in records.items()}
-        extra["n_snapshots"] = np.int64(n_snapshots)
-        extra["engine_seconds"] = np.float64(seconds_before + time.perf_counter() - start)
+        extra["n_snapshots"] = np.asarray(n_snapshots, dtype=np.int64)
+        extra["engine_seconds"] = np.asarray(seconds_before + time.perf_counter() - start)
         sim.checkpoint(ckpt, extra)
 
     try:

@@ -116,7 +116,7 @@ def force_network(
         widths = 0.3 + 2.5 * np.abs(fn[inner]) / max(np.abs(fn).max(), 1e-300)
         spanning = spanning_disks(keep, i, j)
         colors = np.where(spanning[i[inner]], "tab:red", "k")
-        ax.add_collection(LineCollection(segs, linewidths=widths, colors=colors, alpha=0.75))
+        ax.add_collection(LineCollection(list(segs), linewidths=widths, colors=colors, alpha=0.75))
         if F > 0:
             ax.plot(
                 [],
