@@ -62,6 +62,7 @@ nb::dict sampleDict(const SampleData& s) {
   d["n_contacts"] = s.nContacts;
   d["n_wall_contacts"] = s.nWallContacts;
   d["n_rattlers"] = s.nRattlers;
+  d["n_bridges"] = s.nBridges;
   d["Z"] = s.Z;
   d["Z_w"] = s.Zw;
   d["f_mean"] = s.fMean;
@@ -103,6 +104,18 @@ NB_MODULE(_core, m) {
       .def_rw("clip_normal", &ContactParams::clipNormal)
       .def_rw("lever_contact", &ContactParams::leverContact);
 
+  nb::class_<BridgeParams>(m, "BridgeParams")
+      .def(nb::init<>())
+      .def_rw("enabled", &BridgeParams::enabled)
+      .def_rw("prefactor", &BridgeParams::prefactor)
+      .def_rw("volume", &BridgeParams::volume)
+      .def_rw("rupture", &BridgeParams::rupture)
+      .def_rw("theta", &BridgeParams::theta)
+      .def_rw("willett", &BridgeParams::willett);
+  m.def("bridge_force", [](const BridgeParams& b, double R, double s) { return bridgeForce(b, R, s); });
+  m.def("bridge_radius", [](const BridgeParams& b, double ri, double rj) { return bridgeRadius(b, ri, rj); });
+  m.def("rupture_distance", [](const BridgeParams& b, double R) { return ruptureDistance(b, R); });
+
   nb::class_<WallParams>(m, "WallParams")
       .def(nb::init<>())
       .def_rw("enabled", &WallParams::enabled)
@@ -116,6 +129,8 @@ NB_MODULE(_core, m) {
   nb::class_<SystemParams>(m, "SystemParams")
       .def(nb::init<>())
       .def_rw("contact", &SystemParams::contact)
+      .def_rw("bridge", &SystemParams::bridge)
+      .def_rw("bridge_range", &SystemParams::bridgeRange)
       .def_rw("dt", &SystemParams::dt)
       .def_rw("integrator", &SystemParams::integrator)
       .def_rw("gear_c0", &SystemParams::gearC0)

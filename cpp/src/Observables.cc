@@ -43,16 +43,18 @@ ContactList System::contacts() {
       const Body bj{{m_x[j], m_y[j]}, {m_vx[j], m_vy[j]}, m_w[j], m_rad[j]};
       ContactHistory h = m_hist[k];
       ContactResult r;
-      if (evaluateContact(cp, bi, bj, m_pairMbar[k], m_p.dt, false, h, r))
-        push(i, j, -1, r, h, bi.radius + bj.radius);
+      const bool acts = evaluatePair(cp, m_p.bridge, bi, bj, m_pairMbar[k], m_p.dt, false, h, r);
+      if (acts && r.fb > 0) ++c.bridges;
+      if (acts && r.touching) push(i, j, -1, r, h, bi.radius + bj.radius);
     }
     for (int k = m_wRowStart[i]; k < m_wRowStart[i + 1]; ++k) {
       const int w = m_wNbr[k];
       const Body bw{{m_wx[w], m_wy[w]}, {m_wvx[w], m_wvy[w]}, 0, Real(0.5)};
       ContactHistory h = m_wHist[k];
       ContactResult r;
-      if (evaluateContact(cp, bi, bw, m_wMbar[k], m_p.dt, false, h, r))
-        push(i, m_wallId[w], w, r, h, bi.radius + bw.radius);
+      const bool acts = evaluatePair(cp, m_p.bridge, bi, bw, m_wMbar[k], m_p.dt, false, h, r);
+      if (acts && r.fb > 0) ++c.bridges;
+      if (acts && r.touching) push(i, m_wallId[w], w, r, h, bi.radius + bw.radius);
     }
   }
   return c;
@@ -62,6 +64,7 @@ SampleData System::sample() {
   const ContactList c = contacts();
   const int N = m_N;
   SampleData s{};
+  s.nBridges = c.bridges;
   s.step = m_step;
   s.time = time();
   Real Ap = 0;

@@ -308,7 +308,9 @@ void System::maybeRebuild() {
   }
   maxI = std::sqrt(maxI);
   maxW = std::sqrt(maxW);
-  if (2 * maxI >= m_p.skin || maxI + maxW >= m_p.skin) rebuildNeighbors();
+  // bridges act up to s_c beyond touching: that much of the skin is not free
+  const Real room = m_p.skin - m_p.bridgeRange;
+  if (2 * maxI >= room || maxI + maxW >= room) rebuildNeighbors();
 }
 
 void System::neighborPairs(std::vector<int>& pi, std::vector<int>& pj, std::vector<int>& wi,
@@ -362,7 +364,7 @@ void System::wallForces(int i, bool advance, Real& fx, Real& fy, Real& tq, Real&
     ContactHistory& h = m_wHist[k];
     ContactHistory hl = h;
     ContactResult c;
-    if (evaluateContact(cp, bi, bw, m_wMbar[k], m_p.dt, advance, hl, c)) {
+    if (evaluatePair(cp, m_p.bridge, bi, bw, m_wMbar[k], m_p.dt, advance, hl, c)) {
       fx += c.forceI.x;
       fy += c.forceI.y;
       tq += c.torqueI;
@@ -375,6 +377,7 @@ void System::wallForces(int i, bool advance, Real& fx, Real& fy, Real& tq, Real&
 void System::forcesSerial(bool advance, Real& maxOverlap) {
   const int N = m_N;
   const ContactParams cp = m_p.contact;
+  const BridgeParams bridge = m_p.bridge;
   const Real dt = m_p.dt;
   std::fill(m_fx.begin(), m_fx.end(), Real(0));
   std::fill(m_fy.begin(), m_fy.end(), Real(0));
@@ -388,14 +391,17 @@ void System::forcesSerial(bool advance, Real& maxOverlap) {
       const Real* kj = kin + 6 * j;
       const Real dx = bi.r.x - kj[0], dy = bi.r.y - kj[1], rs = bi.radius + kj[5];
       ContactHistory& h = m_hist[k];
-      if (dx * dx + dy * dy >= rs * rs) {  // the common case: not touching
+      // the common case: not touching and no bridge
+      if (dx * dx + dy * dy >= rs * rs && !(h.flags & kBridge)) {
         if (advance && h.flags) h = ContactHistory{{0, 0}, 0};
         continue;
       }
       ContactHistory hl = h;
       ContactResult c;
-      evaluateContact(cp, bi, bodyOf(kj), m_pairMbar[k], dt, advance, hl, c);
+      const bool acts =
+          evaluatePair(cp, bridge, bi, bodyOf(kj), m_pairMbar[k], dt, advance, hl, c);
       if (advance) h = hl;
+      if (!acts) continue;
       fx += c.forceI.x;
       fy += c.forceI.y;
       tq += c.torqueI;
@@ -414,6 +420,7 @@ void System::forcesSerial(bool advance, Real& maxOverlap) {
 void System::forcesParallel(bool advance, Real& maxOverlap) {
   const int N = m_N;
   const ContactParams cp = m_p.contact;
+  const BridgeParams bridge = m_p.bridge;
   const Real dt = m_p.dt;
   const Real* kin = &m_kin[0].x;
   // 1. interior pairs: each slot written by exactly one thread
@@ -425,14 +432,14 @@ void System::forcesParallel(bool advance, Real& maxOverlap) {
       const Real* kj = kin + 6 * j;
       const Real dx = bi.r.x - kj[0], dy = bi.r.y - kj[1], rs = bi.radius + kj[5];
       ContactHistory& h = m_hist[k];
-      if (dx * dx + dy * dy >= rs * rs) {
+      if (dx * dx + dy * dy >= rs * rs && !(h.flags & kBridge)) {
         if (advance && h.flags) h = ContactHistory{{0, 0}, 0};
         m_pfx[k] = m_pfy[k] = m_pti[k] = m_ptj[k] = 0;
         continue;
       }
       ContactHistory hl = h;
       ContactResult c;
-      evaluateContact(cp, bi, bodyOf(kj), m_pairMbar[k], dt, advance, hl, c);
+      evaluatePair(cp, bridge, bi, bodyOf(kj), m_pairMbar[k], dt, advance, hl, c);
       if (advance) h = hl;
       m_pfx[k] = c.forceI.x;
       m_pfy[k] = c.forceI.y;

@@ -28,6 +28,8 @@ struct WallParams {
 
 struct SystemParams {
   ContactParams contact{};
+  BridgeParams bridge{};
+  Real bridgeRange = 0;           ///< largest rupture distance s_c of any pair [d]
   Real dt = 0.02;                 ///< [tau_c]
   Integrator integrator = Integrator::Gear;
   Real gearC0 = Real(19) / 90;
@@ -39,6 +41,7 @@ struct SystemParams {
 /// Every contact of the current state (read-only evaluation), each once.
 /// j >= 0: interior disk; j in -1..-4: left, right, bottom, top wall (wallDisk >= 0).
 struct ContactList {
+  std::int64_t bridges = 0;  ///< pairs joined by a capillary bridge (touching or not)
   std::vector<int> i, j, wallDisk;
   std::vector<Real> fn, ft, overlap, nx, ny, fx, fy, distance, springEnergy;
   size_t size() const { return i.size(); }
@@ -49,7 +52,7 @@ struct SampleData {
   std::int64_t step;
   Real time, L, rhoInner, rhoCenterline, area;
   Real wallLeft, wallRight, wallBottom, wallTop;
-  std::int64_t nContacts, nWallContacts, nRattlers;
+  std::int64_t nContacts, nWallContacts, nRattlers, nBridges;
   Real Z, Zw, fMean;
   Real FStarX, FStarY;
   Real Pi;

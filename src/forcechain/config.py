@@ -44,8 +44,6 @@ _CHOICES: dict[str, tuple[str, ...]] = {
     "jamming_method": ("inflection", "kink"),
 }
 
-_IMPLEMENTED_PROTOCOLS = ("continuous",)
-
 
 @dataclass(frozen=True)
 class Config:
@@ -65,7 +63,7 @@ class Config:
         lever_arm: ``radius`` or ``contact``.
         v_c: wall speed [d / tau_c].
         rho_start, rho_end: packing fractions where compression starts and stops.
-        protocol: ``continuous`` (``quasistatic`` comes with cohesion, issue 5).
+        protocol: ``continuous`` or ``quasistatic`` (SPEC §7).
         wall_motion: ``homothetic`` or ``rigid``. wall_mass: wall-disk mass [m] (inf ok).
         area: packing-fraction area, ``inner`` ``(L-1)^2`` or ``centerline`` ``L^2``.
         clip_normal: clip tensile normal forces to zero.
@@ -103,13 +101,15 @@ class Config:
     snapshot_rho: tuple[float, ...] = field(default_factory=tuple)
     realizations: int = 20
     seed: int = 20260101
-    # cohesion (SPEC §4; implemented with issue 5)
+    # cohesion (SPEC §4): on when bridge_volume is set; surface_tension [m g / d],
+    # contact_angle [deg], bridge_volume [d^3], rupture_distance [d]
     surface_tension: float = 0.25
     contact_angle: float = 12.0
     bridge_volume: float | None = None
     rupture_distance: float | None = None
     bridge_radius: str = "paper"
-    # quasi-static protocol (SPEC §7; implemented with issue 5)
+    # quasi-static protocol (SPEC §7): rest_energy [m d^2 / tau_c^2 per disk],
+    # max_relax_time [tau_c], relax_check_every [steps]
     rest_energy: float = 1e-12
     max_relax_time: float = 2000.0
     relax_check_every: int = 50
@@ -225,6 +225,37 @@ class Config:
         """``m_i = d_i^2 / (1 + r_p^2/12)`` (SPEC §2)."""
         return 1.0 + self.r_p**2 / 12.0
 
+    @property
+    def cohesive(self) -> bool:
+        """Capillary bridges are on when a bridge volume is configured (SPEC §4)."""
+        return self.bridge_volume is not None
+
+    def bridge_radius_of(self, d_i: float, d_j: float) -> float:
+        """R [d] of the bridge between disks of diameters d_i, d_j (SPEC §4)."""
+        if self.bridge_radius == "willett":
+            r_i, r_j = d_i / 2, d_j / 2
+            return 2 * r_i * r_j / (r_i + r_j)
+        return 2.0 / (1.0 / d_i + 1.0 / d_j)
+
+    def rupture_distance_of(self, R: float) -> float:
+        """s_c [d]: given, or Willett's (1 + theta/2)(V^(1/3)/R + 0.1 V^(2/3)/R^2)."""
+        if self.rupture_distance is not None:
+            return self.rupture_distance
+        assert self.bridge_volume is not None
+        theta = math.radians(self.contact_angle)
+        v13 = self.bridge_volume ** (1 / 3)
+        return (1 + theta / 2) * (v13 / R + 0.1 * v13**2 / R**2)
+
+    @property
+    def bridge_range(self) -> float:
+        """Largest rupture distance of any pair [d] (the smallest R: two smallest disks,
+        or the smallest disk and a wall disk); 0 without cohesion."""
+        if not self.cohesive:
+            return 0.0
+        d_min = 1.0 - self.r_p / 2
+        R_min = min(self.bridge_radius_of(d_min, d_min), self.bridge_radius_of(d_min, 1.0))
+        return self.rupture_distance_of(R_min)
+
     def contact_duration(self, mbar: float) -> float:
         """Duration of a linear spring-dashpot contact of reduced mass ``mbar`` [tau_c]."""
         omega0_sq = K_N_SIM / mbar
@@ -327,13 +358,21 @@ def _validate(cfg: Config) -> None:
         )
     if cfg.d_rho_sample > cfg.rho_end - cfg.rho_start:
         raise ConfigError("d_rho_sample", "is larger than the range rho_end - rho_start")
-    if cfg.protocol not in _IMPLEMENTED_PROTOCOLS:
+    if cfg.bridge_volume is not None:
+        _number(cfg, "bridge_volume", lo=0, lo_open=True)
+    if cfg.rupture_distance is not None:
+        _number(cfg, "rupture_distance", lo=0, lo_open=True)
+        if cfg.bridge_volume is None:
+            raise ConfigError(
+                "rupture_distance",
+                "needs bridge_volume too: the bridge force's s_hat = s sqrt(R/V) uses V",
+            )
+    if cfg.cohesive and 2 * cfg.bridge_range > cfg.neighbor_skin:
         raise ConfigError(
-            "protocol", f"'{cfg.protocol}' is not implemented yet; available: continuous"
+            "neighbor_skin",
+            f"{cfg.neighbor_skin} d must exceed twice the largest rupture distance "
+            f"({cfg.bridge_range:.3g} d)",
         )
-    if cfg.bridge_volume is not None or cfg.rupture_distance is not None:
-        key = "bridge_volume" if cfg.bridge_volume is not None else "rupture_distance"
-        raise ConfigError(key, "capillary cohesion is not implemented yet (planned, SPEC §4)")
     # the time step must resolve the shortest contact: >= 10 steps per collision of the
     # two lightest disks (reference: 0.02 vs ~0.46 tau_c, i.e. ~23 steps)
     d_min = 1.0 - cfg.r_p / 2.0

@@ -155,6 +155,7 @@ def run_realization(
         "force_unit": "m g",
         "length_unit": "d",
         "time_unit": "tau_c",
+        "rho_p": sim.qs_rho_p,  # quasi-static protocol only (NaN otherwise)
         "lattice": sim.lattice,
     }
     samples = {name: np.asarray(values) for name, values in records.items()}

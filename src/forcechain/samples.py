@@ -50,6 +50,10 @@ class Snapshot:
     contacts: Contacts
 
 
+#: Codes of Sample.relax_reason (quasi-static protocol, SPEC §7).
+RELAX_REASONS = {0: "none", 1: "unspanned", 2: "rest", 3: "time_limit"}
+
+
 @dataclass
 class Sample:
     """The observables of SPEC §8 at one instant (interior disks unless stated).
@@ -79,6 +83,10 @@ class Sample:
         angle_histogram: (36,) contact angles folded to [0, pi).
         E_kin, E_rot, E_el: translational, rotational kinetic and elastic energy.
         max_overlap: largest overlap [d].
+        n_bridges: pairs (interior and wall) joined by a capillary bridge.
+        relax_reason: quasi-static protocol: why the relaxation before this sample
+            stopped (RELAX_REASONS: 0 none, 1 unspanned, 2 rest, 3 time_limit).
+        relax_time: duration of that relaxation [tau_c]; relax_steps: its steps.
     """
 
     step: int
@@ -112,6 +120,10 @@ class Sample:
     E_rot: float
     E_el: float
     max_overlap: float
+    n_bridges: int = 0
+    relax_reason: int = 0
+    relax_time: float = 0.0
+    relax_steps: int = 0
     snapshot: Snapshot | None = None
 
     @classmethod

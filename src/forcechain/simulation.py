@@ -48,6 +48,24 @@ def _system_params(config: Config, walls: _core.WallParams) -> _core.SystemParam
     c.clip_normal = config.clip_normal
     c.lever_contact = config.lever_arm == "contact"
     p.contact = c
+    b = _core.BridgeParams()
+    b.enabled = config.cohesive
+    if config.cohesive:
+        assert config.bridge_volume is not None
+        # 2 pi gamma cos(theta) with gamma converted from m g / d to simulation units
+        b.prefactor = (
+            2
+            * math.pi
+            * config.surface_tension
+            * math.cos(math.radians(config.contact_angle))
+            / config.force_unit
+        )
+        b.volume = config.bridge_volume
+        b.rupture = -1.0 if config.rupture_distance is None else config.rupture_distance
+        b.theta = math.radians(config.contact_angle)
+        b.willett = config.bridge_radius == "willett"
+    p.bridge = b
+    p.bridge_range = config.bridge_range
     p.dt = config.dt
     p.integrator = getattr(_core.Integrator, config.integrator)
     p.gear_c0 = config.gear_c0
@@ -157,6 +175,8 @@ class Simulation:
         self._L0 = L0
         self._center = center
         self._next_sample = 0
+        #: quasi-static protocol: this realization's rho_p (NaN until found), SPEC §7
+        self.qs_rho_p = math.nan
         self.failure_dir: Path | None = None
         m = masses(config, diameters)
         self._sys = _core.System(
@@ -333,6 +353,7 @@ class Simulation:
             E_rot=raw["E_rot"],
             E_el=raw["E_el"],
             max_overlap=raw["max_overlap"],
+            n_bridges=int(raw["n_bridges"]),
         )
 
     def snapshot(self, rho: float | None = None, raw: dict[str, Any] | None = None) -> Snapshot:
@@ -387,6 +408,9 @@ class Simulation:
     def compress(self) -> Iterator[Sample]:
         """Run the configured protocol, yielding a Sample at every grid point (with a
         Snapshot attached where one is due). Resumes where a restored run stopped."""
+        if self.config.protocol == "quasistatic":
+            yield from self._quasistatic()
+            return
         if not self.has_walls:
             raise ValueError("compress() needs walls: use Simulation(config, seed) or walls=True")
         if self.wall_speed <= 0:
@@ -399,6 +423,61 @@ class Simulation:
                 self.step(int(steps[k] - self.step_count))
             raw = self._raw_sample()
             sample = self._make_sample(raw, float(grid[k]))
+            if k in snaps:
+                sample.snapshot = self.snapshot(float(grid[k]), raw)
+            self._next_sample = k + 1
+            yield sample
+
+    def _relax(self, check_spanning: bool) -> tuple[int, int]:
+        """Walls stopped: step until the network stops spanning (if checked), the disks
+        are at rest, or max_relax_time passes; test every relax_check_every steps.
+        Returns (reason code, steps)."""
+        cfg = self.config
+        every = cfg.relax_check_every
+        limit = int(math.ceil(cfg.max_relax_time / cfg.dt))
+        done = 0
+        while True:
+            n = min(every, limit - done)
+            self.step(n)
+            done += n
+            raw = self._raw_sample()
+            if check_spanning and max(raw["F_star_x"], raw["F_star_y"]) < 0:
+                return 1, done
+            if (raw["E_kin"] + raw["E_rot"]) / self.N < cfg.rest_energy:
+                return 2, done
+            if done >= limit:
+                return 3, done
+
+    def _quasistatic(self) -> Iterator[Sample]:
+        """SPEC §7 quasi-static protocol: compress by d_rho_sample at v_c, then, if the
+        contact network spans (or once rho_p is known: always), stop the walls and relax;
+        sample at the end of every increment."""
+        if not self.has_walls:
+            raise ValueError("compress() needs walls: use Simulation(config, seed) or walls=True")
+        cfg = self.config
+        if cfg.wall_speed <= 0:
+            raise ConfigError("v_c", "must be > 0 for the quasi-static protocol")
+        grid, _ = self.sample_grid()
+        snaps = self.snapshot_indices(grid)
+        while self._next_sample < len(grid):
+            k = self._next_sample
+            self.set_wall_speed(cfg.wall_speed)
+            target = int(self.sample_grid()[1][k])  # steps of the current wall segment
+            if target > self.step_count:
+                self.step(target - self.step_count)
+            self.set_wall_speed(0.0)
+            reason, steps = 0, 0
+            known = not math.isnan(self.qs_rho_p)
+            raw = self._raw_sample()
+            if known or max(raw["F_star_x"], raw["F_star_y"]) >= 0:
+                reason, steps = self._relax(check_spanning=not known)
+                raw = self._raw_sample()
+                spans = max(raw["F_star_x"], raw["F_star_y"]) >= 0
+                if not known and spans and reason in (2, 3):
+                    self.qs_rho_p = float(grid[k])
+            sample = self._make_sample(raw, float(grid[k]))
+            sample.relax_reason, sample.relax_steps = reason, steps
+            sample.relax_time = steps * cfg.dt
             if k in snaps:
                 sample.snapshot = self.snapshot(float(grid[k]), raw)
             self._next_sample = k + 1
@@ -426,6 +505,7 @@ class Simulation:
         data["L0"] = np.float64(self.L0)
         data["center"] = np.array(self._center)
         data["next_sample"] = np.int64(self._next_sample)
+        data["qs_rho_p"] = np.float64(self.qs_rho_p)
         data["lattice"] = np.array(self.lattice)
         with atomic_path(path) as tmp, open(tmp, "wb") as fh:
             np.savez(fh, **data)
@@ -476,6 +556,7 @@ class Simulation:
             data["wall_y0"],
         )
         self._next_sample = int(data["next_sample"])
+        self.qs_rho_p = float(data["qs_rho_p"]) if "qs_rho_p" in data else math.nan
         self.lattice = str(data["lattice"])
         assert n == self.N
         return self

@@ -71,7 +71,9 @@ def test_derived_quantities() -> None:
         ({"r_p": 1.0}, "r_p"),
         ({"v_c": math.nan}, "v_c"),
         ({"snapshot_rho": [0.7, 2.0]}, "snapshot_rho"),
-        ({"protocol": "quasistatic"}, "protocol"),
+        ({"protocol": "static"}, "protocol"),
+        ({"bridge_volume": -1e-8}, "bridge_volume"),
+        ({"bridge_volume": 1.6e-8, "neighbor_skin": 0.004}, "neighbor_skin"),
         ({"rupture_distance": 0.0028}, "rupture_distance"),
     ],
 )

@@ -139,7 +139,13 @@ def analyze_ensemble(ens: Ensemble) -> Analysis:
     rho_p, rho_p_range = percolation_point(rho, P_c)
     rho_Fp_max = float(rho[np.nanargmax(F_p)]) if np.any(np.isfinite(F_p)) else math.nan
     unfinished = cfg.realizations - ens.R
-    return Analysis(
+    qs = None
+    if cfg.protocol == "quasistatic":
+        qs = np.array(
+            [float(r["attrs"].get("rho_p", math.nan)) for _, r in sorted(ens.realizations.items())]
+        )
+        found = qs[np.isfinite(qs)]
+    result = Analysis(
         out=ens.out,
         R=ens.R,
         unfinished=max(0, unfinished),
@@ -154,6 +160,13 @@ def analyze_ensemble(ens: Ensemble) -> Analysis:
         curves=curves,
         config_hash=identity_hash(cfg),
     )
+    if qs is not None:
+        result.rho_p_realizations = qs
+        result.rho_p_mean = float(found.mean()) if found.size else math.nan
+        result.rho_p_err = (
+            float(found.std(ddof=1) / math.sqrt(found.size)) if found.size > 1 else math.nan
+        )
+    return result
 
 
 def save_analysis(result: Analysis) -> None:

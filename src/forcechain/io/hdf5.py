@@ -35,6 +35,7 @@ SAMPLE_UNITS = {
     "F_star": "<f>",
     "F_star_x": "<f>",
     "F_star_y": "<f>",
+    "relax_time": "tau_c",
 }
 SNAPSHOT_UNITS = {
     "positions": "d",

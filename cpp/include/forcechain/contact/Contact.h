@@ -22,6 +22,7 @@ struct ContactParams {
 /// History flags (one byte per pair). Cohesion will add a bridge bit.
 enum ContactFlag : std::uint8_t {
   kTouching = 1u,  ///< the pair overlapped at its last history-advancing evaluation
+  kBridge = 2u,    ///< a capillary bridge joins the pair (SPEC §4)
 };
 
 /// Per-contact state carried between steps: the Cundall-Strack spring xi [d].
@@ -47,6 +48,8 @@ struct ContactResult {
   Real ft;        ///< tangential force component along t
   Real overlap;   ///< x = (d_i + d_j)/2 - r [d]
   Vec2 n;         ///< unit normal from j to i
+  Real fb;        ///< capillary attraction magnitude (0 without a bridge)
+  bool touching;  ///< x > 0
 };
 
 }  // namespace forcechain

@@ -2,6 +2,7 @@
 /// The full pair law of SPEC §4 (without cohesion): geometry, relative velocity at the
 /// contact point, normal spring-dashpot, Cundall-Strack friction, torques.
 /// Stateless apart from the history passed by reference; no arrays, no allocation.
+#include "forcechain/contact/CapillaryBridge.h"
 #include "forcechain/contact/CundallStrack.h"
 #include "forcechain/contact/NormalSpringDashpot.h"
 
@@ -19,7 +20,7 @@ FC_HOSTDEV inline bool evaluateContact(const ContactParams& p, const Body& bi, c
   const Real r2 = norm2(rij);
   const Real rsum = bi.radius + bj.radius;
   if (!(r2 < rsum * rsum)) {
-    out = ContactResult{{0, 0}, 0, 0, 0, 0, 0, {0, 0}};
+    out = ContactResult{{0, 0}, 0, 0, 0, 0, 0, {0, 0}, 0, false};
     if (advance) h = ContactHistory{{0, 0}, 0};  // a broken contact loses its spring
     return false;
   }
@@ -52,6 +53,43 @@ FC_HOSTDEV inline bool evaluateContact(const ContactParams& p, const Body& bi, c
   out.ft = dot(ft, t);
   out.overlap = overlap;
   out.n = n;
+  out.fb = 0;
+  out.touching = true;
+  return true;
+}
+
+/// Contact law plus capillary bridge (SPEC §4). A bridge forms at a touch, acts while
+/// s <= s_c (also when the disks do not overlap) and breaks beyond; it re-forms only at
+/// a new touch. Returns true when any force acts.
+FC_HOSTDEV inline bool evaluatePair(const ContactParams& p, const BridgeParams& b,
+                                    const Body& bi, const Body& bj, Real mbar, Real dt,
+                                    bool advance, ContactHistory& h, ContactResult& out) {
+  const std::uint8_t bridged = h.flags & kBridge;
+  const bool touching = evaluateContact(p, bi, bj, mbar, dt, advance, h, out);
+  if (!b.enabled) return touching;
+  if (touching) {
+    if (advance) h.flags |= kBridge;  // a touch forms (or keeps) the bridge
+  } else if (!bridged) {
+    return false;
+  }
+  const Real R = bridgeRadius(b, bi.radius, bj.radius);
+  Vec2 n = out.n;
+  Real s = -out.overlap;
+  if (!touching) {
+    const Vec2 rij = bi.r - bj.r;
+    const Real r = std::sqrt(norm2(rij));
+    n = (Real(1) / r) * rij;
+    s = r - (bi.radius + bj.radius);
+    if (s > ruptureDistance(b, R)) {  // rupture; the history is already cleared
+      return false;
+    }
+    if (advance) h.flags = kBridge;  // the bridge survives the end of the contact
+    out.n = n;
+    out.overlap = -s;
+  }
+  const Real fb = bridgeForce(b, R, s);
+  out.fb = fb;
+  out.forceI = out.forceI - fb * n;  // pulls i toward j
   return true;
 }
 

@@ -1,0 +1,37 @@
+#pragma once
+/// Capillary bridge between two wetted disks, SPEC §4: forms at a touch (x > 0), pulls
+/// the disks together with F_b = 2 pi R gamma cos(theta) / (1 + 1.05 s_hat + 2.5 s_hat^2),
+/// s_hat = max(s, 0) sqrt(R / V), and ruptures when the separation s exceeds s_c.
+#include "forcechain/contact/Contact.h"
+
+namespace forcechain {
+
+/// Plain parameters (simulation units), built from the validated Config.
+struct BridgeParams {
+  bool enabled = false;
+  Real prefactor = 0;   ///< 2 pi gamma cos(theta) [force / length]
+  Real volume = 0;      ///< bridge volume V [d^3]
+  Real rupture = -1;    ///< s_c if given directly [d]; < 0: Willett's expression
+  Real theta = 0;       ///< contact angle [rad]
+  bool willett = false; ///< R = 2 r_i r_j / (r_i + r_j) (radii); else 1/R = (1/d_i + 1/d_j)/2
+};
+
+/// Bridge radius R [d] of disks with radii ri, rj.
+FC_HOSTDEV inline Real bridgeRadius(const BridgeParams& b, Real ri, Real rj) {
+  return b.willett ? 2 * ri * rj / (ri + rj) : 4 * ri * rj / (ri + rj);
+}
+
+/// Rupture distance s_c [d]: given, or (1 + theta/2)(V^(1/3)/R + 0.1 V^(2/3)/R^2).
+FC_HOSTDEV inline Real ruptureDistance(const BridgeParams& b, Real R) {
+  if (b.rupture >= 0) return b.rupture;
+  const Real v13 = std::cbrt(b.volume);
+  return (1 + Real(0.5) * b.theta) * (v13 / R + Real(0.1) * v13 * v13 / (R * R));
+}
+
+/// Magnitude of the attraction at separation s [d] (constant while the disks overlap).
+FC_HOSTDEV inline Real bridgeForce(const BridgeParams& b, Real R, Real s) {
+  const Real sHat = (s > 0 ? s : Real(0)) * std::sqrt(R / b.volume);
+  return b.prefactor * R / (1 + Real(1.05) * sHat + Real(2.5) * sHat * sHat);
+}
+
+}  // namespace forcechain
