@@ -183,6 +183,12 @@ NB_MODULE(_core, m) {
              return nb::make_tuple(toNumpy(x), toNumpy(y), toNumpy(vx), toNumpy(vy));
            })
       .def("contacts", [](System& s) { return contactsDict(s.contacts()); })
+      .def("current_forces",
+           [](System& s) {
+             std::vector<double> fx, fy, tq;
+             s.currentForces(fx, fy, tq);
+             return nb::make_tuple(toNumpy(fx), toNumpy(fy), toNumpy(tq));
+           })
       .def("sample", [](System& s) { return sampleDict(s.sample()); })
       .def("rebuild_neighbors", &System::rebuildNeighbors)
       .def("neighbor_pairs",

@@ -470,6 +470,20 @@ void System::forcesParallel(bool advance, Real& maxOverlap) {
   }
 }
 
+void System::currentForces(std::vector<Real>& fx, std::vector<Real>& fy, std::vector<Real>& tq) {
+  std::vector<Real> keepX = m_fx, keepY = m_fy, keepT = m_tq;
+  const Real keepOverlap = m_maxOverlapSeen;
+  packKinematics();
+  computeForces(false);
+  fx.swap(m_fx);
+  fy.swap(m_fy);
+  tq.swap(m_tq);
+  m_fx = std::move(keepX);
+  m_fy = std::move(keepY);
+  m_tq = std::move(keepT);
+  m_maxOverlapSeen = keepOverlap;
+}
+
 // ---------------------------------------------------------------- integration (SPEC §5)
 
 void System::packKinematics() {

@@ -128,6 +128,9 @@ class System {
 
   ContactList contacts();
   SampleData sample();
+  /// Total force and torque on every disk in the current state, history untouched
+  /// (a read-only evaluation; the integrator's stored forces are kept).
+  void currentForces(std::vector<Real>& fx, std::vector<Real>& fy, std::vector<Real>& tq);
 
   SystemState state() const;
   void setState(const SystemState& s);

@@ -105,7 +105,7 @@ def run_realization(
     else:
         sim = Simulation(config, realization_seed(config.seed, k))
         n_snapshots = 0
-    total = len(sim.sample_grid()[0])
+    total = len(sim.rho_grid())
     start = last = time.perf_counter()
 
     def save_progress() -> None:

@@ -277,6 +277,42 @@ class Simulation:
         """Current wall speed [d / tau_c]."""
         return self._sys.wall_segment[2] if self.has_walls else 0.0
 
+    def current_forces(self) -> np.ndarray:
+        """(N, 2) total force on each disk in the current state [m g], bridges included,
+        from a read-only evaluation (springs and bridges are not advanced)."""
+        fx, fy, _ = self._sys.current_forces()
+        return np.column_stack([fx, fy]) * self.config.force_unit
+
+    def move_disks(self, positions: Any, velocities: Any = None) -> None:
+        """Put the disks at new positions (N, 2) [d] (and velocities [d / tau_c]) keeping
+        the contact history and bridges: for controlled set-ups in tests and scripts."""
+        st = self._sys.state()
+        pos = _f64(positions, (self.N, 2), "positions")
+        vel = self.velocities if velocities is None else _f64(velocities, (self.N, 2), "velocities")
+        if self.config.integrator == "gear" and velocities is not None:
+            g = st["gear"].reshape(12, self.N).copy()
+            g[0], g[4] = vel[:, 0] * self.config.dt, vel[:, 1] * self.config.dt
+            st["gear"] = g.ravel()
+        self._sys.set_state(
+            int(st["step"]),
+            np.ascontiguousarray(pos[:, 0]),
+            np.ascontiguousarray(pos[:, 1]),
+            st["theta"],
+            np.ascontiguousarray(vel[:, 0]),
+            np.ascontiguousarray(vel[:, 1]),
+            st["omega"],
+            st["gear"],
+            st["force"],
+            st["hist_i"],
+            st["hist_j"],
+            st["hist_wall"],
+            st["hist_xi"],
+            st["hist_flags"],
+            st["wall_segment"],
+            st["wall_x0"],
+            st["wall_y0"],
+        )
+
     def rho_at_step(self, step: int) -> float:
         """Packing fraction (configured area definition) the walls give at a step."""
         L = self._sys.side_at(step * self.config.dt)
@@ -374,17 +410,29 @@ class Simulation:
         )
 
     # ------------------------------------------------------------------ protocol
-    def sample_grid(self) -> tuple[np.ndarray, np.ndarray]:
-        """The continuous protocol's sample packing fractions ``rho_start + k d_rho`` and,
-        for each, the first step at which the walls reach it (SPEC §7)."""
+    def rho_grid(self) -> np.ndarray:
+        """The protocol's sample packing fractions ``rho_start + k d_rho_sample``."""
         cfg = self.config
         count = int(math.floor((cfg.rho_end - cfg.rho_start) / cfg.d_rho_sample + 1e-9)) + 1
-        grid = cfg.rho_start + cfg.d_rho_sample * np.arange(count)
-        steps = np.empty(count, dtype=np.int64)
+        return cfg.rho_start + cfg.d_rho_sample * np.arange(count)
+
+    def sample_grid(self) -> tuple[np.ndarray, np.ndarray]:
+        """The sample packing fractions and, for each, the first step at which the walls
+        of the current constant-speed segment reach it (SPEC §7); -1 for grid points the
+        walls never reach because they stand still."""
+        cfg = self.config
+        grid = self.rho_grid()
+        steps = np.full(grid.size, -1, dtype=np.int64)
         L_seg, t_seg, vc = self._sys.wall_segment
         for k, rho in enumerate(grid):
+            if self.rho_at_step(self.step_count) >= rho * (1 - 1e-12):
+                if vc <= 0:
+                    steps[k] = self.step_count
+                    continue
+            elif vc <= 0:
+                continue
             L_k = side_for_density(cfg, self._disk_area, float(rho))
-            t_k = t_seg + (L_seg - L_k) / (2.0 * vc) if vc > 0 else 0.0
+            t_k = t_seg + (L_seg - L_k) / (2.0 * vc)
             n = max(0, math.ceil(t_k / cfg.dt) - 1)
             # first step whose (floating-point) rho reaches the grid value
             while self.rho_at_step(n) < rho * (1 - 1e-12):
@@ -457,7 +505,7 @@ class Simulation:
         cfg = self.config
         if cfg.wall_speed <= 0:
             raise ConfigError("v_c", "must be > 0 for the quasi-static protocol")
-        grid, _ = self.sample_grid()
+        grid = self.rho_grid()
         snaps = self.snapshot_indices(grid)
         while self._next_sample < len(grid):
             k = self._next_sample

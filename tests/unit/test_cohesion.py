@@ -1,0 +1,148 @@
+"""Capillary bridges (SPEC §4, §13): force curve, rupture at s_c, re-formation."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import forcechain as fc
+from tests.conftest import free_config
+
+WET = dict(bridge_volume=1.6e-8, rupture_distance=0.0028, surface_tension=0.25,
+           contact_angle=12.0)
+
+
+def expected_force(cfg: fc.Config, d_i: float, d_j: float, s: float) -> float:
+    """SPEC §4: F_b = 2 pi R gamma cos(theta) / (1 + 1.05 s_hat + 2.5 s_hat^2) [m g]."""
+    R = cfg.bridge_radius_of(d_i, d_j)
+    s_hat = max(s, 0.0) * math.sqrt(R / cfg.bridge_volume)
+    return (2 * math.pi * R * cfg.surface_tension * math.cos(math.radians(cfg.contact_angle))
+            / (1 + 1.05 * s_hat + 2.5 * s_hat**2))
+
+
+def wet_pair(cfg: fc.Config, d: tuple[float, float]) -> fc.Simulation:
+    """Two disks that touched once (the bridge formed), at rest."""
+    r = 0.5 * (d[0] + d[1])
+    sim = fc.Simulation.from_state(cfg, [[0.0, 0.0], [r - 1e-4, 0.0]], list(d))
+    sim.step(1)
+    return sim
+
+
+def place(sim: fc.Simulation, s: float) -> None:
+    r = 0.5 * float(sim.diameters.sum()) + s
+    sim.move_disks([[0.0, 0.0], [r, 0.0]], np.zeros((2, 2)))
+
+
+@pytest.mark.parametrize("convention", ["paper", "willett"])
+def test_force_curve_for_both_radius_conventions(convention: str) -> None:
+    wet = {**WET, "rupture_distance": None}  # Willett's s_c, which depends on R
+    cfg = free_config(r_p=0.2, e_n=1.0, **wet, bridge_radius=convention)
+    d = (0.9, 1.1)
+    sim = wet_pair(cfg, d)
+    s_c = cfg.rupture_distance_of(cfg.bridge_radius_of(*d))
+    R = cfg.bridge_radius_of(*d)
+    assert R == pytest.approx(2 * 0.9 * 1.1 / 2.0 if convention == "paper" else 0.495)
+    for s in np.linspace(0, s_c * 0.999, 7):
+        place(sim, float(s))
+        f = sim.current_forces()
+        # pure attraction along the line of centres: disk 0 pulled toward +x
+        assert f[0, 0] == pytest.approx(expected_force(cfg, *d, float(s)), rel=1e-12)
+        assert f[0, 1] == pytest.approx(0.0, abs=1e-15)
+        np.testing.assert_allclose(f[1], -f[0], rtol=1e-15)
+        assert sim.sample().n_bridges == 1
+
+
+def test_force_is_constant_while_overlapping() -> None:
+    cfg = free_config(e_n=1.0, **WET)
+    sim = wet_pair(cfg, (1.0, 1.0))
+    k_n_mg = 2 * math.pi**2 * cfg.force_unit  # K_n in m g per d
+    for x in (1e-5, 1e-4, 1e-3):
+        place(sim, -x)
+        f = sim.current_forces()[0, 0]
+        # total = -elastic repulsion + constant bridge force at s_hat = 0
+        assert -f + expected_force(cfg, 1, 1, 0.0) == pytest.approx(k_n_mg * x, rel=1e-9)
+
+
+def test_no_force_beyond_rupture_and_none_until_a_new_touch() -> None:
+    cfg = free_config(e_n=1.0, integrator="verlet", **WET)
+    sim = wet_pair(cfg, (1.0, 1.0))
+    place(sim, 0.0028 * 1.01)  # beyond s_c: the next advancing evaluation breaks it
+    sim.step(1)
+    assert sim.sample().n_bridges == 0
+    np.testing.assert_array_equal(sim.current_forces(), 0.0)
+    place(sim, 0.001)  # back within s_c without touching: still no bridge
+    sim.step(1)
+    assert sim.sample().n_bridges == 0
+    assert np.all(sim.current_forces() == 0)
+    place(sim, -1e-5)  # a new touch re-forms it
+    sim.step(1)
+    place(sim, 0.001)
+    assert sim.sample().n_bridges == 1
+    assert sim.current_forces()[0, 0] == pytest.approx(expected_force(cfg, 1, 1, 0.001))
+
+
+def test_released_wet_disks_are_pulled_together_and_stay_bound() -> None:
+    cfg = free_config(**WET)
+    sim = wet_pair(cfg, (1.0, 1.0))
+    place(sim, 0.0015)  # inside s_c, at rest
+    gaps = []
+    for _ in range(400):
+        sim.step(5)
+        p = sim.positions
+        gaps.append(float(np.hypot(*(p[1] - p[0])) - 1.0))
+    gaps = np.array(gaps)
+    assert gaps.max() <= 0.0028 and gaps.min() < 0  # bound, and pulled into contact
+    assert sim.sample().n_bridges == 1 and gaps[-1] < 0  # ends in contact (damped)
+
+
+def test_slow_separation_breaks_when_s_first_exceeds_s_c() -> None:
+    """Pulled apart at 0.05 d/tau_c (faster than the bridge can hold them): the bridge
+    lives at every step with s <= s_c and is gone at the first step with s > s_c."""
+    cfg = free_config(integrator="verlet", **WET)
+    sim = wet_pair(cfg, (1.0, 1.0))
+    sim.move_disks([[0.0, 0.0], [1.0, 0.0]], [[-0.025, 0], [0.025, 0]])
+    seen_bridge_after_rupture = False
+    broke = None
+    for n in range(400):
+        sim.step(1)
+        p = sim.positions
+        s = float(np.hypot(*(p[1] - p[0])) - 1.0)
+        bridged = sim.sample().n_bridges == 1
+        if broke is None:
+            assert bridged == (s <= 0.0028), (n, s)
+            if not bridged:
+                broke = s
+        elif bridged:
+            seen_bridge_after_rupture = True
+    assert broke is not None and broke > 0.0028 and broke < 0.0028 + 0.05 * cfg.dt * 1.1
+    assert not seen_bridge_after_rupture
+
+
+def test_checkpoint_with_live_bridges_is_bit_identical(tmp_path: Path) -> None:
+    cfg = fc.Config().replace(N=150, v_c=0.003, rho_start=0.6, **WET)
+    ref = fc.Simulation(cfg, 3)
+    ref.step(3000)
+    sim = fc.Simulation(cfg, 3)
+    sim.step(1700)
+    assert sim.sample().n_bridges > 0
+    sim.checkpoint(tmp_path / "wet.npz")
+    back = fc.Simulation.restore(tmp_path / "wet.npz")
+    back.step(1300)
+    np.testing.assert_array_equal(back.positions, ref.positions)
+    np.testing.assert_array_equal(back.velocities, ref.velocities)
+    assert back.sample().n_bridges == ref.sample().n_bridges > 0
+
+
+def first_spanning(cfg: fc.Config, seed: int) -> float:
+    return next(s.rho for s in fc.Simulation(cfg, seed).compress() if s.percolates)
+
+
+def test_cohesion_makes_the_contact_network_span_earlier() -> None:
+    dry = fc.Config().replace(N=200, v_c=0.001, d_rho_sample=0.002, rho_end=0.86,
+                              d_rho_snapshot=0.5)
+    wet = dry.replace(**WET)
+    for seed in (1, 2):
+        assert first_spanning(wet, seed) < first_spanning(dry, seed) - 0.02

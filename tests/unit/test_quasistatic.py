@@ -1,0 +1,77 @@
+"""The quasi-static protocol (SPEC §7) on a small system."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import forcechain as fc
+
+QS = dict(N=100, protocol="quasistatic", v_c=0.005, rho_start=0.6, rho_end=0.86,
+          d_rho_sample=0.005, d_rho_snapshot=0.5, rest_energy=1e-7, max_relax_time=60.0,
+          relax_check_every=50)
+
+
+@pytest.fixture(scope="module")
+def qs_run() -> tuple[fc.Simulation, list[fc.Sample]]:
+    sim = fc.Simulation(fc.Config().replace(**QS), 2)
+    return sim, list(sim.compress())
+
+
+def test_relaxations_are_consistent_with_the_samples(qs_run) -> None:
+    sim, samples = qs_run
+    cfg = sim.config
+    assert np.isfinite(sim.qs_rho_p)
+    reached = False
+    for s in samples:
+        reached = reached or s.rho >= sim.qs_rho_p
+        assert s.relax_time == pytest.approx(s.relax_steps * cfg.dt)
+        if s.relax_reason == 0:  # no relaxation: the network did not span
+            assert s.relax_steps == 0 and not s.percolates and not reached
+        elif s.relax_reason == 1:  # stopped as soon as spanning was lost (checked every 50)
+            assert not s.percolates and not reached
+            assert s.relax_steps % cfg.relax_check_every == 0
+        elif s.relax_reason == 2:  # at rest
+            assert (s.E_kin + s.E_rot) / sim.N < cfg.rest_energy
+        else:
+            assert s.relax_reason == 3
+            assert s.relax_steps == int(np.ceil(cfg.max_relax_time / cfg.dt))
+        if reached:  # from rho_p on every increment relaxes to rest or the time limit
+            assert s.relax_reason in (2, 3) and s.percolates
+    # rho_p is the first increment whose relaxation ended at rest/time with spanning
+    first = next(s for s in samples if s.relax_reason in (2, 3) and s.percolates)
+    assert first.rho == sim.qs_rho_p
+    assert {s.relax_reason for s in samples} >= {0, 2} or {s.relax_reason for s in samples} >= {0, 3}
+
+
+def test_samples_sit_on_the_grid_with_walls_stopped(qs_run) -> None:
+    sim, samples = qs_run
+    grid = 0.6 + 0.005 * np.arange(len(samples))
+    np.testing.assert_allclose([s.rho for s in samples], grid, atol=1e-12)
+    assert all(s.rho_inner >= s.rho * (1 - 1e-12) for s in samples)
+    assert all(s.rho_inner < s.rho + 0.001 for s in samples)  # walls stopped at the grid
+
+
+def test_quasistatic_resumes_bit_identically(qs_run, tmp_path: Path) -> None:
+    ref_sim, ref = qs_run
+    sim = fc.Simulation(fc.Config().replace(**QS), 2)
+    gen = sim.compress()
+    first = [next(gen) for _ in range(30)]
+    sim.checkpoint(tmp_path / "qs.npz")
+    rest = list(fc.Simulation.restore(tmp_path / "qs.npz").compress())
+    got = first + rest
+    assert [s.Z for s in got] == [s.Z for s in ref]
+    assert [s.relax_steps for s in got] == [s.relax_steps for s in ref]
+
+
+def test_quasistatic_ensemble_reports_rho_p_mean(tmp_path: Path) -> None:
+    cfg = fc.Config().replace(**QS, realizations=2)
+    fc.run(cfg, tmp_path / "qs", jobs=2)
+    result = fc.analyze(tmp_path / "qs")
+    per = result.rho_p_realizations
+    assert per is not None and per.shape == (2,) and np.all(np.isfinite(per))
+    assert result.rho_p_mean == pytest.approx(per.mean())
+    ens = fc.open(tmp_path / "qs")
+    assert ens.samples("relax_reason").shape == (2, 53)
