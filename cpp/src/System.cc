@@ -344,17 +344,39 @@ void System::computeForces(bool advance) {
 #else
   const bool threaded = false;
 #endif
+  const bool wet = m_p.bridge.enabled;
   if (threaded)
-    forcesParallel(advance, maxOverlap);
+    wet ? forcesParallel<true>(advance, maxOverlap) : forcesParallel<false>(advance, maxOverlap);
   else
-    forcesSerial(advance, maxOverlap);
+    wet ? forcesSerial<true>(advance, maxOverlap) : forcesSerial<false>(advance, maxOverlap);
   m_maxOverlapSeen = std::max(m_maxOverlapSeen, maxOverlap);
 }
 
 namespace {
 inline Body bodyOf(const Real* k) { return Body{{k[0], k[1]}, {k[2], k[3]}, k[4], k[5]}; }
+
+/// The pair law: with bridges (Wet) or the plain contact law.
+template <bool Wet>
+FC_INLINE bool pairLaw(const ContactParams& cp, const BridgeParams& bp, const Body& bi,
+                       const Body& bj, Real mbar, Real dt, bool advance, ContactHistory& h,
+                       ContactResult& c) {
+  if constexpr (Wet)
+    return evaluatePair(cp, bp, bi, bj, mbar, dt, advance, h, c);
+  else
+    return evaluateContact(cp, bi, bj, mbar, dt, advance, h, c);
+}
+
+/// Can the pair act? Touching, or (Wet) joined by a bridge.
+template <bool Wet>
+FC_INLINE bool mayAct(Real r2, Real rs, const ContactHistory& h) {
+  if constexpr (Wet)
+    return r2 < rs * rs || (h.flags & kBridge);
+  else
+    return r2 < rs * rs;
+}
 }  // namespace
 
+template <bool Wet>
 void System::wallForces(int i, bool advance, Real& fx, Real& fy, Real& tq, Real& maxOverlap) {
   const ContactParams& cp = m_p.contact;
   const Body bi = bodyOf(&m_kin[i].x);
@@ -364,7 +386,7 @@ void System::wallForces(int i, bool advance, Real& fx, Real& fy, Real& tq, Real&
     ContactHistory& h = m_wHist[k];
     ContactHistory hl = h;
     ContactResult c;
-    if (evaluatePair(cp, m_p.bridge, bi, bw, m_wMbar[k], m_p.dt, advance, hl, c)) {
+    if (pairLaw<Wet>(cp, m_p.bridge, bi, bw, m_wMbar[k], m_p.dt, advance, hl, c)) {
       fx += c.forceI.x;
       fy += c.forceI.y;
       tq += c.torqueI;
@@ -374,6 +396,7 @@ void System::wallForces(int i, bool advance, Real& fx, Real& fy, Real& tq, Real&
   }
 }
 
+template <bool Wet>
 void System::forcesSerial(bool advance, Real& maxOverlap) {
   const int N = m_N;
   const ContactParams cp = m_p.contact;
@@ -391,17 +414,15 @@ void System::forcesSerial(bool advance, Real& maxOverlap) {
       const Real* kj = kin + 6 * j;
       const Real dx = bi.r.x - kj[0], dy = bi.r.y - kj[1], rs = bi.radius + kj[5];
       ContactHistory& h = m_hist[k];
-      // the common case: not touching and no bridge
-      if (dx * dx + dy * dy >= rs * rs && !(h.flags & kBridge)) {
+      if (!mayAct<Wet>(dx * dx + dy * dy, rs, h)) {  // the common case
         if (advance && h.flags) h = ContactHistory{{0, 0}, 0};
         continue;
       }
       ContactHistory hl = h;
       ContactResult c;
-      const bool acts =
-          evaluatePair(cp, bridge, bi, bodyOf(kj), m_pairMbar[k], dt, advance, hl, c);
+      const bool acts = pairLaw<Wet>(cp, bridge, bi, bodyOf(kj), m_pairMbar[k], dt, advance, hl, c);
       if (advance) h = hl;
-      if (!acts) continue;
+      if (Wet && !acts) continue;
       fx += c.forceI.x;
       fy += c.forceI.y;
       tq += c.torqueI;
@@ -410,13 +431,14 @@ void System::forcesSerial(bool advance, Real& maxOverlap) {
       m_tq[j] += c.torqueJ;
       maxOverlap = std::max(maxOverlap, c.overlap);
     }
-    if (m_wRowStart[i] != m_wRowStart[i + 1]) wallForces(i, advance, fx, fy, tq, maxOverlap);
+    if (m_wRowStart[i] != m_wRowStart[i + 1]) wallForces<Wet>(i, advance, fx, fy, tq, maxOverlap);
     m_fx[i] = fx;
     m_fy[i] = fy;
     m_tq[i] = tq;
   }
 }
 
+template <bool Wet>
 void System::forcesParallel(bool advance, Real& maxOverlap) {
   const int N = m_N;
   const ContactParams cp = m_p.contact;
@@ -432,14 +454,14 @@ void System::forcesParallel(bool advance, Real& maxOverlap) {
       const Real* kj = kin + 6 * j;
       const Real dx = bi.r.x - kj[0], dy = bi.r.y - kj[1], rs = bi.radius + kj[5];
       ContactHistory& h = m_hist[k];
-      if (dx * dx + dy * dy >= rs * rs && !(h.flags & kBridge)) {
+      if (!mayAct<Wet>(dx * dx + dy * dy, rs, h)) {
         if (advance && h.flags) h = ContactHistory{{0, 0}, 0};
         m_pfx[k] = m_pfy[k] = m_pti[k] = m_ptj[k] = 0;
         continue;
       }
       ContactHistory hl = h;
       ContactResult c;
-      evaluatePair(cp, bridge, bi, bodyOf(kj), m_pairMbar[k], dt, advance, hl, c);
+      pairLaw<Wet>(cp, bridge, bi, bodyOf(kj), m_pairMbar[k], dt, advance, hl, c);
       if (advance) h = hl;
       m_pfx[k] = c.forceI.x;
       m_pfy[k] = c.forceI.y;
@@ -463,7 +485,7 @@ void System::forcesParallel(bool advance, Real& maxOverlap) {
       fy += m_pfy[k];
       tq += m_pti[k];
     }
-    if (m_wRowStart[i] != m_wRowStart[i + 1]) wallForces(i, advance, fx, fy, tq, maxOverlap);
+    if (m_wRowStart[i] != m_wRowStart[i + 1]) wallForces<Wet>(i, advance, fx, fy, tq, maxOverlap);
     m_fx[i] = fx;
     m_fy[i] = fy;
     m_tq[i] = tq;

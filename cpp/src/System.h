@@ -146,8 +146,12 @@ class System {
   void placeWalls(Real t);
   void maybeRebuild();
   void computeForces(bool advance);
+  // Wet: capillary bridges on. A compile-time switch, so dry runs keep the plain law.
+  template <bool Wet>
   void forcesSerial(bool advance, Real& maxOverlap);
+  template <bool Wet>
   void forcesParallel(bool advance, Real& maxOverlap);
+  template <bool Wet>
   void wallForces(int i, bool advance, Real& fx, Real& fy, Real& tq, Real& maxOverlap);
   void packKinematics();
   void initIntegrator();

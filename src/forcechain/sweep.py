@@ -7,6 +7,8 @@ A sweep file::
     realizations = 4
     [sweep]                     # every combination of these lists is one ensemble
     mu = [0.0, 0.1, 0.2]
+    [[point]]                   # or explicit points (combined with [sweep] if both)
+    protocol = "quasistatic"
 
 Each point runs in the sub-directory ``key=value[_key=value]`` of the sweep directory.
 """
@@ -56,10 +58,11 @@ def load_sweep(source: str) -> tuple[str, list[SweepPoint]]:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise ConfigError("file", f"{source} is not valid TOML: {err}") from None
-    unknown = set(data) - {"base", "set", "sweep"}
+    unknown = set(data) - {"base", "set", "sweep", "point"}
     if unknown:
         raise ConfigError(
-            sorted(unknown)[0], "unknown entry in a sweep file (allowed: base, [set], [sweep])"
+            sorted(unknown)[0],
+            "unknown entry in a sweep file (allowed: base, [set], [sweep], [[point]])",
         )
     base_name = data.get("base", "reference")
     if base_name in preset_names():
@@ -68,14 +71,17 @@ def load_sweep(source: str) -> tuple[str, list[SweepPoint]]:
         base = Config.from_toml(where / base_name)
     base = base.replace(**data.get("set", {})) if data.get("set") else base
     axes = data.get("sweep", {})
-    if not axes:
-        raise ConfigError("sweep", "a sweep needs a [sweep] table of lists")
+    explicit = data.get("point", [])
+    if not axes and not explicit:
+        raise ConfigError("sweep", "a sweep needs a [sweep] table of lists or [[point]] tables")
     for key, values in axes.items():
         if not isinstance(values, list) or not values:
             raise ConfigError(key, "sweep values must be a non-empty list")
+    combos = [dict(zip(axes.keys(), c, strict=True)) for c in itertools.product(*axes.values())]
+    if explicit:  # [[point]] tables, each combined with the [sweep] product if any
+        combos = [{**c, **p} for p in explicit for c in (combos or [{}])]
     points = []
-    for combo in itertools.product(*axes.values()):
-        changes = dict(zip(axes.keys(), combo, strict=True))
+    for changes in combos:
         label = "_".join(f"{k}={v}" for k, v in changes.items())
         points.append(SweepPoint(label, changes, base.replace(**changes)))
     return name, points

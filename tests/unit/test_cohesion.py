@@ -11,16 +11,21 @@ import pytest
 import forcechain as fc
 from tests.conftest import free_config
 
-WET = dict(bridge_volume=1.6e-8, rupture_distance=0.0028, surface_tension=0.25,
-           contact_angle=12.0)
+WET = dict(bridge_volume=1.6e-8, rupture_distance=0.0028, surface_tension=0.25, contact_angle=12.0)
 
 
 def expected_force(cfg: fc.Config, d_i: float, d_j: float, s: float) -> float:
     """SPEC §4: F_b = 2 pi R gamma cos(theta) / (1 + 1.05 s_hat + 2.5 s_hat^2) [m g]."""
     R = cfg.bridge_radius_of(d_i, d_j)
     s_hat = max(s, 0.0) * math.sqrt(R / cfg.bridge_volume)
-    return (2 * math.pi * R * cfg.surface_tension * math.cos(math.radians(cfg.contact_angle))
-            / (1 + 1.05 * s_hat + 2.5 * s_hat**2))
+    return (
+        2
+        * math.pi
+        * R
+        * cfg.surface_tension
+        * math.cos(math.radians(cfg.contact_angle))
+        / (1 + 1.05 * s_hat + 2.5 * s_hat**2)
+    )
 
 
 def wet_pair(cfg: fc.Config, d: tuple[float, float]) -> fc.Simulation:
@@ -141,8 +146,9 @@ def first_spanning(cfg: fc.Config, seed: int) -> float:
 
 
 def test_cohesion_makes_the_contact_network_span_earlier() -> None:
-    dry = fc.Config().replace(N=200, v_c=0.001, d_rho_sample=0.002, rho_end=0.86,
-                              d_rho_snapshot=0.5)
+    dry = fc.Config().replace(
+        N=200, v_c=0.001, d_rho_sample=0.002, rho_end=0.86, d_rho_snapshot=0.5
+    )
     wet = dry.replace(**WET)
     for seed in (1, 2):
         assert first_spanning(wet, seed) < first_spanning(dry, seed) - 0.02

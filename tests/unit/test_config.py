@@ -134,3 +134,20 @@ def test_cli_presets() -> None:
     assert res.returncode == 0 and "reference" in res.stdout and "demo" in res.stdout
     res = run_cli("presets", "show", "reference")
     assert res.returncode == 0 and "N = 2000" in res.stdout
+
+
+def test_every_preset_and_sweep_preset_loads() -> None:
+    from forcechain.sweep import load_sweep, sweep_preset_names
+
+    for name in preset_names():
+        fc.Config.preset(name)
+    assert fc.Config.preset("cohesive").cohesive
+    assert fc.Config.preset("cohesive").rupture_distance == 0.0028
+    assert fc.Config.preset("quasistatic").protocol == "quasistatic"
+    counts = {name: len(load_sweep(name)[1]) for name in sweep_preset_names()}
+    assert counts == {"friction": 6, "polydispersity": 5, "rate": 5, "size": 8, "cohesion": 4}
+    _, rate = load_sweep("rate")
+    assert rate[-1].config.protocol == "quasistatic"
+    assert [p.config.v_c for p in rate[:4]] == [2.5e-5, 2.5e-6, 1.25e-6, 5e-7]
+    _, size = load_sweep("size")
+    assert {(p.config.n_disks, p.config.size_scaling) for p in size} >= {(18000, "fixed_rate")}

@@ -9,9 +9,18 @@ import pytest
 
 import forcechain as fc
 
-QS = dict(N=100, protocol="quasistatic", v_c=0.005, rho_start=0.6, rho_end=0.86,
-          d_rho_sample=0.005, d_rho_snapshot=0.5, rest_energy=1e-7, max_relax_time=60.0,
-          relax_check_every=50)
+QS = dict(
+    N=100,
+    protocol="quasistatic",
+    v_c=0.005,
+    rho_start=0.6,
+    rho_end=0.86,
+    d_rho_sample=0.005,
+    d_rho_snapshot=0.5,
+    rest_energy=1e-7,
+    max_relax_time=60.0,
+    relax_check_every=50,
+)
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +52,10 @@ def test_relaxations_are_consistent_with_the_samples(qs_run) -> None:
     # rho_p is the first increment whose relaxation ended at rest/time with spanning
     first = next(s for s in samples if s.relax_reason in (2, 3) and s.percolates)
     assert first.rho == sim.qs_rho_p
-    assert {s.relax_reason for s in samples} >= {0, 2} or {s.relax_reason for s in samples} >= {0, 3}
+    assert {s.relax_reason for s in samples} >= {0, 2} or {s.relax_reason for s in samples} >= {
+        0,
+        3,
+    }
 
 
 def test_samples_sit_on_the_grid_with_walls_stopped(qs_run) -> None:

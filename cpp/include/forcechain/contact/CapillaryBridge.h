@@ -17,19 +17,19 @@ struct BridgeParams {
 };
 
 /// Bridge radius R [d] of disks with radii ri, rj.
-FC_HOSTDEV inline Real bridgeRadius(const BridgeParams& b, Real ri, Real rj) {
+FC_HOSTDEV FC_INLINE Real bridgeRadius(const BridgeParams& b, Real ri, Real rj) {
   return b.willett ? 2 * ri * rj / (ri + rj) : 4 * ri * rj / (ri + rj);
 }
 
 /// Rupture distance s_c [d]: given, or (1 + theta/2)(V^(1/3)/R + 0.1 V^(2/3)/R^2).
-FC_HOSTDEV inline Real ruptureDistance(const BridgeParams& b, Real R) {
+FC_HOSTDEV FC_INLINE Real ruptureDistance(const BridgeParams& b, Real R) {
   if (b.rupture >= 0) return b.rupture;
   const Real v13 = std::cbrt(b.volume);
   return (1 + Real(0.5) * b.theta) * (v13 / R + Real(0.1) * v13 * v13 / (R * R));
 }
 
 /// Magnitude of the attraction at separation s [d] (constant while the disks overlap).
-FC_HOSTDEV inline Real bridgeForce(const BridgeParams& b, Real R, Real s) {
+FC_HOSTDEV FC_INLINE Real bridgeForce(const BridgeParams& b, Real R, Real s) {
   const Real sHat = (s > 0 ? s : Real(0)) * std::sqrt(R / b.volume);
   return b.prefactor * R / (1 + Real(1.05) * sHat + Real(2.5) * sHat * sHat);
 }

@@ -13,7 +13,7 @@ namespace forcechain {
 /// @param mbar reduced mass m_i m_j / (m_i + m_j) [m]
 /// @param advance true for a time step (history evolves), false for a read-only
 ///        evaluation of the current state (observables).
-FC_HOSTDEV inline bool evaluateContact(const ContactParams& p, const Body& bi, const Body& bj,
+FC_HOSTDEV FC_INLINE bool evaluateContact(const ContactParams& p, const Body& bi, const Body& bj,
                                        Real mbar, Real dt, bool advance, ContactHistory& h,
                                        ContactResult& out) {
   const Vec2 rij = bi.r - bj.r;
@@ -61,7 +61,7 @@ FC_HOSTDEV inline bool evaluateContact(const ContactParams& p, const Body& bi, c
 /// Contact law plus capillary bridge (SPEC §4). A bridge forms at a touch, acts while
 /// s <= s_c (also when the disks do not overlap) and breaks beyond; it re-forms only at
 /// a new touch. Returns true when any force acts.
-FC_HOSTDEV inline bool evaluatePair(const ContactParams& p, const BridgeParams& b,
+FC_HOSTDEV FC_INLINE bool evaluatePair(const ContactParams& p, const BridgeParams& b,
                                     const Body& bi, const Body& bj, Real mbar, Real dt,
                                     bool advance, ContactHistory& h, ContactResult& out) {
   const std::uint8_t bridged = h.flags & kBridge;

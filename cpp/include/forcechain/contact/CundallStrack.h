@@ -10,7 +10,7 @@ namespace forcechain {
 ///             when sliding, reset to -(F_t + gamma_t mbar v_t)/k_t, if @p advance.
 /// @param vt   tangential relative velocity at the contact [d / tau_c]
 /// @param fnAbs |F_n| for the Coulomb cap (contact normal force only, never cohesion)
-FC_HOSTDEV inline Vec2 tangentialForce(const ContactParams& p, Vec2& xi, Vec2 n, Vec2 vt,
+FC_HOSTDEV FC_INLINE Vec2 tangentialForce(const ContactParams& p, Vec2& xi, Vec2 n, Vec2 vt,
                                        Real mbar, Real fnAbs, Real dt, bool advance) {
   Vec2 s = xi;
   if (advance) {

@@ -6,3 +6,11 @@
 #else
 #define FC_HOSTDEV
 #endif
+
+/// Force inlining of the small law functions into the drivers' pair loops (measured:
+/// without it GCC keeps evaluatePair out of line and the dense step costs ~10 % more).
+#if defined(__GNUC__)
+#define FC_INLINE inline __attribute__((always_inline))
+#else
+#define FC_INLINE inline
+#endif
