@@ -77,6 +77,7 @@ nb::dict sampleDict(const SampleData& s) {
   d["E_kin"] = s.Ekin;
   d["E_rot"] = s.Erot;
   d["E_el"] = s.Eel;
+  d["E_bridge"] = s.Ebridge;
   d["max_overlap"] = s.maxOverlap;
   d["contact_number_histogram"] = toNumpy(arr(s.contactNumberHistogram));
   d["angle_histogram"] = toNumpy(arr(s.angleHistogram));
@@ -114,6 +115,7 @@ NB_MODULE(_core, m) {
       .def_rw("willett", &BridgeParams::willett);
   m.def("bridge_force", [](const BridgeParams& b, double R, double s) { return bridgeForce(b, R, s); });
   m.def("bridge_radius", [](const BridgeParams& b, double ri, double rj) { return bridgeRadius(b, ri, rj); });
+  m.def("bridge_energy", [](const BridgeParams& b, double R, double s) { return bridgeEnergy(b, R, s); });
   m.def("rupture_distance", [](const BridgeParams& b, double R) { return ruptureDistance(b, R); });
 
   nb::class_<WallParams>(m, "WallParams")

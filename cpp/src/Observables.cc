@@ -44,7 +44,11 @@ ContactList System::contacts() {
       ContactHistory h = m_hist[k];
       ContactResult r;
       const bool acts = evaluatePair(cp, m_p.bridge, bi, bj, m_pairMbar[k], m_p.dt, false, h, r);
-      if (acts && r.fb > 0) ++c.bridges;
+      if (acts && r.fb > 0) {
+        ++c.bridges;
+        c.bridgeEnergy += bridgeEnergy(
+            m_p.bridge, bridgeRadius(m_p.bridge, bi.radius, bj.radius), -r.overlap);
+      }
       if (acts && r.touching) push(i, j, -1, r, h, bi.radius + bj.radius);
     }
     for (int k = m_wRowStart[i]; k < m_wRowStart[i + 1]; ++k) {
@@ -53,7 +57,11 @@ ContactList System::contacts() {
       ContactHistory h = m_wHist[k];
       ContactResult r;
       const bool acts = evaluatePair(cp, m_p.bridge, bi, bw, m_wMbar[k], m_p.dt, false, h, r);
-      if (acts && r.fb > 0) ++c.bridges;
+      if (acts && r.fb > 0) {
+        ++c.bridges;
+        c.bridgeEnergy += bridgeEnergy(
+            m_p.bridge, bridgeRadius(m_p.bridge, bi.radius, bw.radius), -r.overlap);
+      }
       if (acts && r.touching) push(i, m_wallId[w], w, r, h, bi.radius + bw.radius);
     }
   }
@@ -65,6 +73,7 @@ SampleData System::sample() {
   const int N = m_N;
   SampleData s{};
   s.nBridges = c.bridges;
+  s.Ebridge = c.bridgeEnergy;
   s.step = m_step;
   s.time = time();
   Real Ap = 0;

@@ -42,6 +42,7 @@ struct SystemParams {
 /// j >= 0: interior disk; j in -1..-4: left, right, bottom, top wall (wallDisk >= 0).
 struct ContactList {
   std::int64_t bridges = 0;  ///< pairs joined by a capillary bridge (touching or not)
+  Real bridgeEnergy = 0;     ///< their potential energy, sum of bridgeEnergy(s)
   std::vector<int> i, j, wallDisk;
   std::vector<Real> fn, ft, overlap, nx, ny, fx, fy, distance, springEnergy;
   size_t size() const { return i.size(); }
@@ -60,7 +61,7 @@ struct SampleData {
   Real stress[3];  ///< xx, xy, yy
   Real principal[2];
   Real tauA, pressureStress;
-  Real Ekin, Erot, Eel;
+  Real Ekin, Erot, Eel, Ebridge;
   Real maxOverlap;
   std::int64_t contactNumberHistogram[13];
   std::int64_t angleHistogram[36];

@@ -84,6 +84,8 @@ class Sample:
         E_kin, E_rot, E_el: translational, rotational kinetic and elastic energy.
         max_overlap: largest overlap [d].
         n_bridges: pairs (interior and wall) joined by a capillary bridge.
+        E_bridge: potential energy of the bridges, -(work they do until rupture)
+            [m d^2 / tau_c^2] (0 without cohesion).
         relax_reason: quasi-static protocol: why the relaxation before this sample
             stopped (RELAX_REASONS: 0 none, 1 unspanned, 2 rest, 3 time_limit).
         relax_time: duration of that relaxation [tau_c]; relax_steps: its steps.
@@ -121,6 +123,7 @@ class Sample:
     E_el: float
     max_overlap: float
     n_bridges: int = 0
+    E_bridge: float = 0.0
     relax_reason: int = 0
     relax_time: float = 0.0
     relax_steps: int = 0

@@ -390,6 +390,7 @@ class Simulation:
             E_el=raw["E_el"],
             max_overlap=raw["max_overlap"],
             n_bridges=int(raw["n_bridges"]),
+            E_bridge=raw["E_bridge"],
         )
 
     def snapshot(self, rho: float | None = None, raw: dict[str, Any] | None = None) -> Snapshot:

@@ -152,3 +152,29 @@ def test_cohesion_makes_the_contact_network_span_earlier() -> None:
     wet = dry.replace(**WET)
     for seed in (1, 2):
         assert first_spanning(wet, seed) < first_spanning(dry, seed) - 0.02
+
+
+@pytest.mark.parametrize("convention", ["paper", "willett"])
+def test_bridge_energy_is_minus_the_work_to_rupture(convention: str) -> None:
+    """U(s) = -int_s^{s_c} F_b ds' against SciPy quadrature of the force law; U(s_c) = 0,
+    and for s < 0 (overlap) U falls linearly with the constant contact value."""
+    from scipy.integrate import quad
+
+    from forcechain import _core
+    from forcechain.simulation import _system_params, _wall_params
+
+    cfg = free_config(**{**WET, "rupture_distance": None}, bridge_radius=convention)
+    b = _system_params(cfg, _wall_params(cfg, None, (0, 0))).bridge
+    R = _core.bridge_radius(b, 0.45, 0.55)
+    s_c = _core.rupture_distance(b, R)
+    for s in (-0.001, 0.0, 0.3 * s_c, 0.9 * s_c, s_c):
+        work, _ = quad(lambda x: _core.bridge_force(b, R, x), s, s_c, epsabs=1e-14)
+        assert _core.bridge_energy(b, R, s) == pytest.approx(-work, rel=1e-9, abs=1e-15)
+    # the sample reports it
+    sim = wet_pair(cfg.replace(rupture_distance=0.0028), (1.0, 1.0))
+    place(sim, 0.001)
+    smp = sim.sample()
+    b2 = _system_params(sim.config, _wall_params(sim.config, None, (0, 0))).bridge
+    R2 = _core.bridge_radius(b2, 0.5, 0.5)
+    assert smp.E_bridge == pytest.approx(_core.bridge_energy(b2, R2, 0.001), rel=1e-9)
+    assert smp.E_bridge < 0

@@ -25,6 +25,7 @@ MEAN_FIELDS = (
     "E_kin",
     "E_rot",
     "E_el",
+    "E_bridge",
     "f_mean",
     "n_rattlers",
     "pressure_stress",

@@ -36,6 +36,7 @@ SAMPLE_UNITS = {
     "F_star_x": "<f>",
     "F_star_y": "<f>",
     "relax_time": "tau_c",
+    "E_bridge": "m d^2 / tau_c^2",
 }
 SNAPSHOT_UNITS = {
     "positions": "d",

@@ -34,4 +34,18 @@ FC_HOSTDEV FC_INLINE Real bridgeForce(const BridgeParams& b, Real R, Real s) {
   return b.prefactor * R / (1 + Real(1.05) * sHat + Real(2.5) * sHat * sHat);
 }
 
+/// Potential energy of a bridge at separation s [force x d]: minus the work the bridge
+/// does until it ruptures, U(s) = -int_s^{s_c} F_b ds' (F_b constant for s < 0), so
+/// dU/ds = F_b and U(s_c) = 0. With s_hat = k s, k = sqrt(R/V), the integral of
+/// 1/(1 + 1.05 s_hat + 2.5 s_hat^2) is (2/q) atan((5 s_hat + 1.05)/q), q^2 = 10 - 1.05^2.
+FC_HOSTDEV FC_INLINE Real bridgeEnergy(const BridgeParams& b, Real R, Real s) {
+  const Real k = std::sqrt(R / b.volume);
+  const Real q = std::sqrt(Real(10) - Real(1.05) * Real(1.05));
+  auto G = [&](Real sHat) { return 2 / q * std::atan((5 * sHat + Real(1.05)) / q); };
+  const Real a = b.prefactor * R;  // F_b at s_hat = 0
+  const Real sc = ruptureDistance(b, R);
+  const Real s0 = s > 0 ? s : Real(0);
+  return -(a * (s0 - s) + a / k * (G(k * sc) - G(k * s0)));
+}
+
 }  // namespace forcechain
