@@ -192,6 +192,8 @@ NB_MODULE(_core, m) {
              return nb::make_tuple(toNumpy(fx), toNumpy(fy), toNumpy(tq));
            })
       .def("sample", [](System& s) { return sampleDict(s.sample()); })
+      .def("contact_network_spans", &System::contactNetworkSpans)
+      .def("kinetic_energy_per_disk", &System::kineticEnergyPerDisk)
       .def("rebuild_neighbors", &System::rebuildNeighbors)
       .def("neighbor_pairs",
            [](const System& s) {

@@ -68,6 +68,44 @@ ContactList System::contacts() {
   return c;
 }
 
+bool System::contactNetworkSpans() {
+  packKinematics();
+  maybeRebuild();
+  const int N = m_N;
+  UnionFind ufx(N + 2), ufy(N + 2);  // virtual nodes N (left / bottom), N + 1 (right / top)
+  for (int i = 0; i < N; ++i) {
+    const Kin& a = m_kin[i];
+    for (int k = m_rowStart[i]; k < m_rowStart[i + 1]; ++k) {
+      const Kin& b = m_kin[m_nbr[k]];
+      const Real dx = a.x - b.x, dy = a.y - b.y, rs = a.rad + b.rad;
+      if (dx * dx + dy * dy < rs * rs) {
+        ufx.unite(i, m_nbr[k]);
+        ufy.unite(i, m_nbr[k]);
+      }
+    }
+    for (int k = m_wRowStart[i]; k < m_wRowStart[i + 1]; ++k) {
+      const int w = m_wNbr[k];
+      const Real dx = a.x - m_wx[w], dy = a.y - m_wy[w], rs = a.rad + Real(0.5);
+      if (!(dx * dx + dy * dy < rs * rs)) continue;
+      switch (m_wallId[w]) {
+        case -1: ufx.unite(i, N); break;
+        case -2: ufx.unite(i, N + 1); break;
+        case -3: ufy.unite(i, N); break;
+        default: ufy.unite(i, N + 1); break;
+      }
+    }
+  }
+  return ufx.connected(N, N + 1) || ufy.connected(N, N + 1);
+}
+
+Real System::kineticEnergyPerDisk() const {
+  Real e = 0;
+  for (int i = 0; i < m_N; ++i)
+    e += Real(0.5) * (m_m[i] * (m_vx[i] * m_vx[i] + m_vy[i] * m_vy[i]) +
+                      m_w[i] * m_w[i] / m_invI[i]);
+  return m_N ? e / m_N : 0;
+}
+
 SampleData System::sample() {
   const ContactList c = contacts();
   const int N = m_N;

@@ -129,6 +129,11 @@ class System {
 
   ContactList contacts();
   SampleData sample();
+  /// Cheap checks for the quasi-static protocol: does the network of touching pairs
+  /// span (x or y, walls as in SPEC §8)? Kinetic energy per disk (translation +
+  /// rotation) [m d^2 / tau_c^2].
+  bool contactNetworkSpans();
+  Real kineticEnergyPerDisk() const;
   /// Total force and torque on every disk in the current state, history untouched
   /// (a read-only evaluation; the integrator's stored forces are kept).
   void currentForces(std::vector<Real>& fx, std::vector<Real>& fy, std::vector<Real>& tq);

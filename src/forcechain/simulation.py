@@ -489,10 +489,10 @@ class Simulation:
             n = min(every, limit - done)
             self.step(n)
             done += n
-            raw = self._raw_sample()
-            if check_spanning and max(raw["F_star_x"], raw["F_star_y"]) < 0:
+            # cheap checks (no full sample): geometry-only spanning, kinetic energy
+            if check_spanning and not self._sys.contact_network_spans():
                 return 1, done
-            if (raw["E_kin"] + raw["E_rot"]) / self.N < cfg.rest_energy:
+            if self._sys.kinetic_energy_per_disk() < cfg.rest_energy:
                 return 2, done
             if done >= limit:
                 return 3, done

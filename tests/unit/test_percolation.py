@@ -134,5 +134,7 @@ def test_contact_percolation_flags_match_connected_components() -> None:
         ci, cj = c.i[interior], c.j[interior]
         assert s.percolates_x == spans(members, ci, cj, touch, LEFT, RIGHT)
         assert s.percolates_y == spans(members, ci, cj, touch, BOTTOM, TOP)
+        # the quasi-static protocol's cheap geometric check agrees
+        assert sim._sys.contact_network_spans() == s.percolates
         seen.add(s.percolates)
     assert seen == {True, False}
