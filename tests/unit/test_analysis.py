@@ -188,3 +188,13 @@ def test_analysis_of_a_partly_finished_directory(small_run: Path, tmp_path: Path
         text=True,
     )
     assert res.returncode == 0 and "1 unfinished" in res.stdout
+
+
+def test_size_scaling_figure(small_run: Path, tmp_path: Path) -> None:
+    from forcechain.plot import plot_sweep_sizes
+
+    r = analyze(small_run, save=False)
+    files = plot_sweep_sizes(
+        [(50.0, "fixed_speed", r), (75.0, "fixed_speed", r), (50.0, "fixed_rate", r)], tmp_path
+    )
+    assert files and files[0].read_bytes()[:4] == b"\x89PNG"
