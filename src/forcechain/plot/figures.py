@@ -31,11 +31,8 @@ def caption(ens: Ensemble, result: Analysis) -> str:
     )
 
 
-def _finish(
-    fig: Any, ens: Ensemble, result: Analysis, path: Path, formats: tuple[str, ...]
-) -> list[Path]:
-    fig.text(0.01, 0.005, caption(ens, result), fontsize=7, color="0.35", ha="left", va="bottom")
-    fig.tight_layout(rect=(0, 0.03, 1, 1))
+def _save(fig: Any, path: Path, formats: tuple[str, ...]) -> list[Path]:
+    """Write ``path.EXT`` for every format and close the figure."""
     written = []
     for ext in formats:
         target = path.parent / f"{path.name}.{ext}"
@@ -43,6 +40,14 @@ def _finish(
         written.append(target)
     plt.close(fig)
     return written
+
+
+def _finish(
+    fig: Any, ens: Ensemble, result: Analysis, path: Path, formats: tuple[str, ...]
+) -> list[Path]:
+    fig.text(0.01, 0.005, caption(ens, result), fontsize=7, color="0.35", ha="left", va="bottom")
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    return _save(fig, path, formats)
 
 
 def _mark(ax: Any, result: Analysis) -> None:
@@ -135,13 +140,7 @@ def force_network(
         ax.set_title(f"rho = {snap['rho']:.3f}: {title}")
     fig.colorbar(coll, ax=axes, shrink=0.8, label="f_i / <f>")
     fig.text(0.01, 0.005, caption(ens, result), fontsize=7, color="0.35")
-    written = []
-    for ext in formats:
-        target = path.parent / f"{path.name}.{ext}"
-        fig.savefig(target, dpi=150)
-        written.append(target)
-    plt.close(fig)
-    return written
+    return _save(fig, path, formats)
 
 
 def plot_run(
@@ -320,10 +319,4 @@ def plot_sweep_sizes(
     ax.legend(fontsize=8)
     fig.tight_layout()
     out.mkdir(parents=True, exist_ok=True)
-    written = []
-    for ext in formats:
-        target = out / f"size_scaling.{ext}"
-        fig.savefig(target, dpi=150)
-        written.append(target)
-    plt.close(fig)
-    return written
+    return _save(fig, out / "size_scaling", formats)
