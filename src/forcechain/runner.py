@@ -18,7 +18,6 @@ from __future__ import annotations
 import json
 import multiprocessing
 import os
-import shutil
 import signal
 import threading
 import time
@@ -442,13 +441,3 @@ def open_run(out: str | Path) -> Ensemble:
         k = int(path.stem.split("_")[1])
         reals[k] = read_realization(path)
     return Ensemble(out=out, config=config, realizations=reals)
-
-
-def remove_run(out: Path) -> None:
-    """Delete a run directory's forcechain files (used by --force)."""
-    for p in out.glob("realization_*"):
-        p.unlink()
-    for name in ("config.toml", "run.json"):
-        (out / name).unlink(missing_ok=True)
-    if out.exists() and not any(out.iterdir()):
-        shutil.rmtree(out)

@@ -14,7 +14,7 @@ from typing import Any
 import h5py
 import numpy as np
 
-from ..samples import Contacts, Sample, Snapshot
+from ..samples import Contacts, Snapshot
 from .atomic import atomic_path
 
 #: Units of the sample fields (SPEC §1, §8); fields not listed are dimensionless.
@@ -48,15 +48,6 @@ SNAPSHOT_UNITS = {
 }
 CONTACT_UNITS = {"fn": "m g", "ft": "m g", "overlap": "d"}
 FORMAT = "forcechain-realization-1"
-
-
-def samples_to_arrays(samples: list[Sample]) -> dict[str, np.ndarray]:
-    """Stack samples along a leading sample axis: scalars -> (S,), arrays -> (S, k)."""
-    out: dict[str, np.ndarray] = {}
-    for name in Sample.field_names():
-        values = [getattr(s, name) for s in samples]
-        out[name] = np.asarray(values)
-    return out
 
 
 def snapshot_to_arrays(snap: Snapshot) -> dict[str, np.ndarray]:
