@@ -457,11 +457,11 @@ class Simulation:
     def compress(self) -> Iterator[Sample]:
         """Run the configured protocol, yielding a Sample at every grid point (with a
         Snapshot attached where one is due). Resumes where a restored run stopped."""
+        if not self.has_walls:
+            raise ValueError("compress() needs walls: use Simulation(config, seed) or walls=True")
         if self.config.protocol == "quasistatic":
             yield from self._quasistatic()
             return
-        if not self.has_walls:
-            raise ValueError("compress() needs walls: use Simulation(config, seed) or walls=True")
         if self.wall_speed <= 0:
             raise ConfigError("v_c", "must be > 0 for continuous compression")
         grid, steps = self.sample_grid()
@@ -501,8 +501,6 @@ class Simulation:
         """SPEC §7 quasi-static protocol: compress by d_rho_sample at v_c, then, if the
         contact network spans (or once rho_p is known: always), stop the walls and relax;
         sample at the end of every increment."""
-        if not self.has_walls:
-            raise ValueError("compress() needs walls: use Simulation(config, seed) or walls=True")
         cfg = self.config
         if cfg.wall_speed <= 0:
             raise ConfigError("v_c", "must be > 0 for the quasi-static protocol")
