@@ -15,7 +15,6 @@ constexpr int kAngleBins = 36;         // contact angles folded to [0, pi) (SPEC
 }  // namespace
 
 ContactList System::contacts() {
-  packKinematics();
   maybeRebuild();
   ContactList c;
   const ContactParams& cp = m_p.contact;
@@ -69,7 +68,6 @@ ContactList System::contacts() {
 }
 
 bool System::contactNetworkSpans() {
-  packKinematics();
   maybeRebuild();
   const int N = m_N;
   UnionFind ufx(N + 2), ufy(N + 2);  // virtual nodes N (left / bottom), N + 1 (right / top)

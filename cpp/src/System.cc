@@ -495,7 +495,6 @@ void System::forcesParallel(bool advance, Real& maxOverlap) {
 void System::currentForces(std::vector<Real>& fx, std::vector<Real>& fy, std::vector<Real>& tq) {
   std::vector<Real> keepX = m_fx, keepY = m_fy, keepT = m_tq;
   const Real keepOverlap = m_maxOverlapSeen;
-  packKinematics();
   computeForces(false);
   fx.swap(m_fx);
   fy.swap(m_fy);

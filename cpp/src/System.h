@@ -172,6 +172,8 @@ class System {
   std::vector<Real> m_x, m_y, m_th, m_vx, m_vy, m_w;
   /// What the pair kernels read, one cache line per disk: position and velocity at the
   /// evaluation point (Gear: predicted values; Verlet: new positions, half-step velocities).
+  /// Between public calls it holds the current state: construction, step() and
+  /// setState() end with packKinematics(), so read-only evaluations use it as it is.
   struct Kin {
     Real x, y, vx, vy, w, rad;
   };
