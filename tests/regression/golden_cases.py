@@ -1,0 +1,57 @@
+"""Golden-observable cases: short, dense, frictional runs recorded with the engine before
+the speed work (issue "Speed"), replayed by test_golden.py.
+
+Regenerate only on purpose (a physics change), never to make a failing test pass:
+    python tests/regression/golden_cases.py   # writes tests/regression/golden/*.npz
+The stored files were written by commit ae6b2bd (the scalar, unsorted engine).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+import forcechain as fc
+
+GOLDEN_DIR = Path(__file__).parent / "golden"
+STEPS = 4000  # 80 tau_c: rho goes 0.62 -> ~0.80 with rigid walls at v_c = 0.012 d/tau_c
+EVERY = 250
+SCALARS = ("Z", "Pi", "E_kin", "E_rot", "E_el", "F_star_x", "F_star_y", "max_overlap")
+
+
+def cases() -> dict[str, fc.Config]:
+    base = fc.Config().replace(
+        N=200, rho_start=0.62, v_c=0.012, wall_motion="rigid", seed=11, mu=0.5, r_p=0.2
+    )
+    return {
+        "gear": base.replace(integrator="gear"),
+        "verlet": base.replace(integrator="verlet"),
+        "gear_contact_lever": base.replace(integrator="gear", lever_arm="contact"),
+        "verlet_wet": base.replace(integrator="verlet", bridge_volume=1.6e-8),
+    }
+
+
+def record(config: fc.Config) -> dict[str, np.ndarray]:
+    """Observables every EVERY steps and the full state at the end."""
+    sim = fc.Simulation(config, config.seed)
+    rows = []
+    for _ in range(STEPS // EVERY):
+        sim.step(EVERY)
+        s = sim.sample()
+        rows.append([getattr(s, k) for k in SCALARS])
+    return {
+        "scalars": np.array(rows),
+        "positions": sim.positions,
+        "velocities": sim.velocities,
+        "angular_velocities": sim.angular_velocities,
+        "forces": sim.forces(),
+    }
+
+
+if __name__ == "__main__":
+    GOLDEN_DIR.mkdir(exist_ok=True)
+    for name, cfg in cases().items():
+        data = record(cfg)
+        np.savez_compressed(GOLDEN_DIR / f"{name}.npz", **data)
+        print(name, dict(zip(SCALARS, np.round(data["scalars"][-1], 4), strict=True)))
