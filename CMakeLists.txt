@@ -19,13 +19,16 @@ execute_process(
   OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
 find_package(nanobind CONFIG REQUIRED)
 
-add_library(forcechain_cpu STATIC cpp/src/System.cc cpp/src/Observables.cc)
+add_library(forcechain_cpu STATIC cpp/src/System.cc cpp/src/Observables.cc cpp/src/PairKernel.cc)
 target_include_directories(forcechain_cpu PUBLIC cpp/include cpp/src)
 set_target_properties(forcechain_cpu PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # -O3 without -ffast-math: bit-reproducibility and IEEE semantics are part of the contract.
 # -ffp-contract=off: no FMA contraction, so results do not depend on the compiler's choice.
 # -fno-math-errno: sqrt becomes one instruction; IEEE results are unchanged.
-target_compile_options(forcechain_cpu PRIVATE -O3 -ffp-contract=off -fno-math-errno -Wall -Wextra)
+target_compile_options(forcechain_cpu PRIVATE -O3 -ffp-contract=off -fno-math-errno -fopenmp-simd -Wall -Wextra)
+# The packed contact kernel computes both branches of the Coulomb cap and selects:
+# -fno-trapping-math lets GCC if-convert that loop (results unchanged; FP flags unused).
+set_source_files_properties(cpp/src/PairKernel.cc PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 if(FORCECHAIN_ENABLE_OPENMP)
   find_package(OpenMP REQUIRED)
   target_link_libraries(forcechain_cpu PUBLIC OpenMP::OpenMP_CXX)

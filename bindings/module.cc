@@ -102,8 +102,12 @@ NB_MODULE(_core, m) {
       .def_rw("gamma_n", &ContactParams::gammaN)
       .def_rw("gamma_t", &ContactParams::gammaT)
       .def_rw("mu", &ContactParams::mu)
-      .def_rw("clip_normal", &ContactParams::clipNormal)
-      .def_rw("lever_contact", &ContactParams::leverContact);
+      .def_prop_rw(
+          "clip_normal", [](const ContactParams& p) { return p.normalFloor == 0; },
+          [](ContactParams& p, bool on) { setClipNormal(p, on); })
+      .def_prop_rw(
+          "lever_contact", [](const ContactParams& p) { return p.leverShrink != 0; },
+          [](ContactParams& p, bool on) { setLeverContact(p, on); });
 
   nb::class_<BridgeParams>(m, "BridgeParams")
       .def(nb::init<>())

@@ -32,7 +32,7 @@ ContactList System::contacts() {
     c.fy.push_back(r.forceI.y);
     c.distance.push_back(rsum - r.overlap);
     // elastic energy of the normal and tangential springs
-    const Real xi2 = (h.flags & kTouching) ? norm2(h.xi) : 0;
+    const Real xi2 = norm2(h.xi);  // zero unless touching
     c.springEnergy.push_back(Real(0.5) * (cp.kn * r.overlap * r.overlap + cp.kt * xi2));
   };
   for (int i = 0; i < m_N; ++i) {

@@ -66,6 +66,7 @@ void verletKickRange(int b, int e, Real dt, const Real* __restrict force,
   for (int i = b; i < e; ++i) verletKick(v[i], force[i] * invMass[i], dt);
 }
 constexpr std::int64_t kHealthEvery = 1024;  // steps between numerical-health checks
+constexpr int kRowBlock = 256;  // rows per kernel call in the one-thread force loop
 }  // namespace
 
 System::System(const SystemParams& params, std::vector<Real> x, std::vector<Real> y,
@@ -280,6 +281,10 @@ void System::rebuildNeighbors() {
   m_revPair.resize(P);
   std::vector<int> fill(m_revStart.begin(), m_revStart.end() - 1);
   for (size_t k = 0; k < P; ++k) m_revPair[fill[m_nbr[k]]++] = static_cast<int>(k);
+  m_pairI.resize(P);
+  for (int i = 0; i < N; ++i)
+    for (int k = m_rowStart[i]; k < m_rowStart[i + 1]; ++k) m_pairI[k] = i;
+  m_pOverlap.assign(P, 0);
   m_pfx.assign(P, 0);
   m_pfy.assign(P, 0);
   m_pti.assign(P, 0);
@@ -396,6 +401,12 @@ void System::wallForces(int i, bool advance, Real& fx, Real& fy, Real& tq, Real&
   }
 }
 
+SlotArrays System::slotArrays() {
+  return SlotArrays{&m_kin[0].x,  m_pairI.data(), m_nbr.data(), m_pairMbar.data(),
+                    m_hist.data(), m_pfx.data(),   m_pfy.data(), m_pti.data(),
+                    m_ptj.data(),  m_pOverlap.data()};
+}
+
 template <bool Wet>
 void System::forcesSerial(bool advance, Real& maxOverlap) {
   const int N = m_N;
@@ -405,6 +416,41 @@ void System::forcesSerial(bool advance, Real& maxOverlap) {
   std::fill(m_fx.begin(), m_fx.end(), Real(0));
   std::fill(m_fy.begin(), m_fy.end(), Real(0));
   std::fill(m_tq.begin(), m_tq.end(), Real(0));
+  if constexpr (!Wet) {  // dry: the SIMD kernel over the list's slots, then the sums
+    const SlotArrays A = slotArrays();
+    Real* __restrict Fx = m_fx.data();
+    Real* __restrict Fy = m_fy.data();
+    Real* __restrict Tq = m_tq.data();
+    const int* __restrict rowStart = m_rowStart.data();
+    const int* __restrict wRowStart = m_wRowStart.data();
+    const int* __restrict nbr = m_nbr.data();
+    const Real* __restrict pfx = A.fx;
+    const Real* __restrict pfy = A.fy;
+    const Real* __restrict pti = A.ti;
+    const Real* __restrict ptj = A.tj;
+    // blocks of rows, so that the slots' results are still in cache when they are added
+    for (int b = 0; b < N; b += kRowBlock) {
+      const int e = std::min(N, b + kRowBlock);
+      maxOverlap = std::max(maxOverlap, evaluateSlots(cp, dt, advance, rowStart[b], rowStart[e], A));
+      for (int i = b; i < e; ++i) {
+        Real fx = Fx[i], fy = Fy[i], tq = Tq[i];  // pairs (k, i), k < i, are in
+        for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) {
+          const int j = nbr[k];  // a slot that does not touch adds exact zeros
+          fx += pfx[k];
+          fy += pfy[k];
+          tq += pti[k];
+          Fx[j] -= pfx[k];
+          Fy[j] -= pfy[k];
+          Tq[j] += ptj[k];
+        }
+        if (wRowStart[i] != wRowStart[i + 1]) wallForces<Wet>(i, advance, fx, fy, tq, maxOverlap);
+        Fx[i] = fx;
+        Fy[i] = fy;
+        Tq[i] = tq;
+      }
+    }
+    return;
+  }
   const Real* kin = &m_kin[0].x;
   for (int i = 0; i < N; ++i) {
     const Body bi = bodyOf(kin + 6 * i);
@@ -446,6 +492,20 @@ void System::forcesParallel(bool advance, Real& maxOverlap) {
   const Real dt = m_p.dt;
   const Real* kin = &m_kin[0].x;
   // 1. interior pairs: each slot written by exactly one thread
+  if constexpr (!Wet) {  // dry: each thread runs the SIMD kernel over its rows' slots
+    const SlotArrays A = slotArrays();
+#pragma omp parallel reduction(max : maxOverlap)
+    {
+#if defined(_OPENMP)
+      const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#else
+      const int t = 0, nt = 1;
+#endif
+      const int kb = m_rowStart[static_cast<long>(N) * t / nt];
+      const int ke = m_rowStart[static_cast<long>(N) * (t + 1) / nt];
+      maxOverlap = std::max(maxOverlap, evaluateSlots(cp, dt, advance, kb, ke, A));
+    }
+  } else {
 #pragma omp parallel for schedule(static) reduction(max : maxOverlap)
   for (int i = 0; i < N; ++i) {
     const Body bi = bodyOf(kin + 6 * i);
@@ -469,6 +529,7 @@ void System::forcesParallel(bool advance, Real& maxOverlap) {
       m_ptj[k] = c.torqueJ;
       maxOverlap = std::max(maxOverlap, c.overlap);
     }
+  }
   }
   // 2. per-disk gather in the fixed order
 #pragma omp parallel for schedule(static) reduction(max : maxOverlap)
@@ -652,13 +713,18 @@ SystemState System::state() const {
   s.wallX0 = m_wx0;
   s.wallY0 = m_wy0;
   auto put = [&](int i, int j, int wall, const ContactHistory& h) {
-    if (!h.flags) return;
+    // The SIMD path keeps springs, not flags: a pair's history is its spring (zero when
+    // not touching) and its bridge; kTouching is rebuilt from the spring, never stored
+    // stale, so the exported state is the same whichever path ran.
+    const bool spring = h.xi.x != 0 || h.xi.y != 0;
+    const std::uint8_t flags = (h.flags & kBridge) | (spring ? kTouching : 0);
+    if (!flags) return;
     s.histI.push_back(i);
     s.histJ.push_back(j);
     s.histWall.push_back(wall);
     s.histXi.push_back(h.xi.x);
     s.histXi.push_back(h.xi.y);
-    s.histFlags.push_back(h.flags);
+    s.histFlags.push_back(flags);
   };
   if (!m_rowStart.empty())
     for (int i = 0; i < m_N; ++i) {

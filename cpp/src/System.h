@@ -9,6 +9,7 @@
 #include "forcechain/contact/ContactLaw.h"
 #include "forcechain/integrate/Gear5.h"
 #include "forcechain/neighbor/CellList.h"
+#include "PairKernel.h"
 
 namespace forcechain {
 
@@ -157,6 +158,7 @@ class System {
   void forcesSerial(bool advance, Real& maxOverlap);
   template <bool Wet>
   void forcesParallel(bool advance, Real& maxOverlap);
+  SlotArrays slotArrays();  // the list's per-slot arrays for the SIMD kernel
   template <bool Wet>
   void wallForces(int i, bool advance, Real& fx, Real& fy, Real& tq, Real& maxOverlap);
   void packKinematics();
@@ -192,7 +194,8 @@ class System {
 
   // Verlet list: half list of interior pairs (j > i, ascending) + wall pairs per disk
   std::vector<int> m_rowStart, m_nbr, m_revStart, m_revPair;
-  std::vector<Real> m_pairMbar, m_pfx, m_pfy, m_pti, m_ptj;
+  std::vector<int> m_pairI;  // i of each slot
+  std::vector<Real> m_pairMbar, m_pfx, m_pfy, m_pti, m_ptj, m_pOverlap;
   std::vector<ContactHistory> m_hist;
   std::vector<int> m_wRowStart, m_wNbr;
   std::vector<Real> m_wMbar;

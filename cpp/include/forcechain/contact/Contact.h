@@ -2,6 +2,7 @@
 /// The data a contact law sees: parameters (plain struct, built from the validated
 /// Python Config), the per-contact history, the pair's kinematics, and its result.
 #include <cstdint>
+#include <limits>
 
 #include "forcechain/core/Vec2.h"
 
@@ -15,17 +16,25 @@ struct ContactParams {
   Real gammaN;      ///< normal damping rate gamma_n [1 / tau_c]
   Real gammaT;      ///< tangential damping rate gammat_ratio * gamma_n [1 / tau_c]
   Real mu;          ///< Coulomb friction coefficient
-  bool clipNormal;  ///< clip a tensile (negative) normal force to zero
-  bool leverContact;  ///< lever arm d/2 - x/2 (contact point) instead of d/2 (radius)
+  // The two options are numbers, not flags, so that the law has no branch on them and
+  // the drivers' loops over packed contacts vectorise (GCC keeps no invariant selects).
+  Real normalFloor = -std::numeric_limits<Real>::infinity();  ///< least normal force: 0 with option clip_normal, else -inf
+  Real leverShrink = 0;  ///< lever arm d/2 - leverShrink x: 1/2 (lever_arm "contact") or 0
 };
+
+inline void setClipNormal(ContactParams& p, bool on) {
+  p.normalFloor = on ? Real(0) : -std::numeric_limits<Real>::infinity();
+}
+inline void setLeverContact(ContactParams& p, bool on) { p.leverShrink = on ? Real(0.5) : Real(0); }
 
 /// History flags (one byte per pair). Cohesion will add a bridge bit.
 enum ContactFlag : std::uint8_t {
-  kTouching = 1u,  ///< the pair overlapped at its last history-advancing evaluation
+  kTouching = 1u,  ///< overlapped at its last history-advancing evaluation (scalar paths)
   kBridge = 2u,    ///< a capillary bridge joins the pair (SPEC §4)
 };
 
-/// Per-contact state carried between steps: the Cundall-Strack spring xi [d].
+/// Per-contact state carried between steps: the Cundall-Strack spring xi [d], zero whenever
+/// the pair does not touch (an invariant all drivers keep), and the flags.
 struct ContactHistory {
   Vec2 xi;
   std::uint8_t flags;

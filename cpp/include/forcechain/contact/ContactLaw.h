@@ -8,42 +8,31 @@
 
 namespace forcechain {
 
-/// Evaluate the pair (i, j). Returns false (and clears the history) when the disks do
-/// not overlap; then @p out is all zeros.
-/// @param mbar reduced mass m_i m_j / (m_i + m_j) [m]
-/// @param advance true for a time step (history evolves), false for a read-only
-///        evaluation of the current state (observables).
-FC_HOSTDEV FC_INLINE bool evaluateContact(const ContactParams& p, const Body& bi, const Body& bj,
-                                       Real mbar, Real dt, bool advance, ContactHistory& h,
-                                       ContactResult& out) {
-  const Vec2 rij = bi.r - bj.r;
-  const Real r2 = norm2(rij);
-  const Real rsum = bi.radius + bj.radius;
-  if (!(r2 < rsum * rsum)) {
-    out = ContactResult{{0, 0}, 0, 0, 0, 0, 0, {0, 0}, 0, false};
-    if (advance) h = ContactHistory{{0, 0}, 0};  // a broken contact loses its spring
-    return false;
-  }
+/// The law of a pair known to overlap (x > 0): the part of evaluateContact that drivers
+/// run over packed touching pairs. Branch-free, so such loops vectorise.
+/// @param rij r_i - r_j [d], r2 = |r_ij|^2, rsum = (d_i + d_j)/2 [d]
+/// @param radI, radJ radii d/2 [d]; @param v v_i - v_j [d / tau_c]
+/// @param omegaI, omegaJ angular velocities [1 / tau_c]; @param mbar reduced mass [m]
+/// @param xi spring [d]: 0 for a new contact; advanced in place if @p advance
+/// Writes forceI, torqueI, torqueJ, fn, ft, overlap, n of @p out (fb and touching are
+/// the caller's).
+FC_HOSTDEV FC_INLINE void touchingContact(const ContactParams& p, Vec2 rij, Real r2, Real rsum,
+                                          Real radI, Real radJ, Vec2 v, Real omegaI,
+                                          Real omegaJ, Real mbar, Real dt, bool advance,
+                                          Vec2& xi, ContactResult& out) {
   const Real r = std::sqrt(r2);
   const Vec2 n = (Real(1) / r) * rij;
   const Vec2 t = perp(n);
   const Real overlap = rsum - r;
-  Real ai = bi.radius, aj = bj.radius;
-  if (p.leverContact) {  // distance from the centre to the contact point
-    ai -= Real(0.5) * overlap;
-    aj -= Real(0.5) * overlap;
-  }
-  const Vec2 v = bi.v - bj.v;
+  // lever arm: distance from the centre to the contact point (half the overlap less), or
+  // the radius (less exactly 0)
+  const Real shrink = p.leverShrink * overlap;
+  const Real ai = radI - shrink, aj = radJ - shrink;
   const Real vn = dot(v, n);
-  const Vec2 vt = v - vn * n - (ai * bi.omega + aj * bj.omega) * t;
+  const Vec2 vt = v - vn * n - (ai * omegaI + aj * omegaJ) * t;
 
   const Real fn = normalForce(p, overlap, vn, mbar);
-  Vec2 xi = (h.flags & kTouching) ? h.xi : Vec2{0, 0};  // a new contact starts with xi = 0
   const Vec2 ft = tangentialForce(p, xi, n, vt, mbar, std::fabs(fn), dt, advance);
-  if (advance) {
-    h.xi = xi;
-    h.flags |= kTouching;
-  }
 
   const Real nxft = cross(n, ft);
   out.forceI = fn * n + ft;
@@ -53,6 +42,33 @@ FC_HOSTDEV FC_INLINE bool evaluateContact(const ContactParams& p, const Body& bi
   out.ft = dot(ft, t);
   out.overlap = overlap;
   out.n = n;
+}
+
+/// Evaluate the pair (i, j). Returns false (and clears the history) when the disks do
+/// not overlap; then @p out is all zeros.
+/// @param mbar reduced mass m_i m_j / (m_i + m_j) [m]
+/// @param advance true for a time step (history evolves), false for a read-only
+///        evaluation of the current state (observables).
+FC_HOSTDEV FC_INLINE bool evaluateContact(const ContactParams& p, const Body& bi, const Body& bj,
+                                          Real mbar, Real dt, bool advance, ContactHistory& h,
+                                          ContactResult& out) {
+  const Vec2 rij = bi.r - bj.r;
+  const Real r2 = norm2(rij);
+  const Real rsum = bi.radius + bj.radius;
+  if (!(r2 < rsum * rsum)) {
+    out = ContactResult{{0, 0}, 0, 0, 0, 0, 0, {0, 0}, 0, false};
+    if (advance) h = ContactHistory{{0, 0}, 0};  // a broken contact loses its spring
+    return false;
+  }
+  // A new contact starts with xi = 0: every driver zeroes the spring of a pair that does
+  // not touch, so the spring can be read without its flag (and SIMD drivers keep no flags).
+  Vec2 xi = h.xi;
+  touchingContact(p, rij, r2, rsum, bi.radius, bj.radius, bi.v - bj.v, bi.omega, bj.omega,
+                  mbar, dt, advance, xi, out);
+  if (advance) {
+    h.xi = xi;
+    h.flags |= kTouching;
+  }
   out.fb = 0;
   out.touching = true;
   return true;

@@ -10,8 +10,11 @@ namespace forcechain {
 ///             when sliding, reset to -(F_t + gamma_t mbar v_t)/k_t, if @p advance.
 /// @param vt   tangential relative velocity at the contact [d / tau_c]
 /// @param fnAbs |F_n| for the Coulomb cap (contact normal force only, never cohesion)
+/// Branch-free (both regimes computed, then selected) so that a driver's loop over
+/// packed contacts vectorises; a stuck contact is scaled by exactly 1, so the bits are
+/// those of the branching form.
 FC_HOSTDEV FC_INLINE Vec2 tangentialForce(const ContactParams& p, Vec2& xi, Vec2 n, Vec2 vt,
-                                       Real mbar, Real fnAbs, Real dt, bool advance) {
+                                          Real mbar, Real fnAbs, Real dt, bool advance) {
   Vec2 s = xi;
   if (advance) {
     s = s + dt * vt;
@@ -21,12 +24,14 @@ FC_HOSTDEV FC_INLINE Vec2 tangentialForce(const ContactParams& p, Vec2& xi, Vec2
   Vec2 f = {-(p.kt * s.x + damp * vt.x), -(p.kt * s.y + damp * vt.y)};
   const Real fs2 = norm2(f);
   const Real cap = p.mu * fnAbs;
-  if (fs2 > cap * cap) {  // sliding: scale to the Coulomb cone, reset the spring
-    const Real scale = cap / std::sqrt(fs2);
-    f = scale * f;
-    if (advance) s = {-(f.x + damp * vt.x) / p.kt, -(f.y + damp * vt.y) / p.kt};
+  const bool sliding = fs2 > cap * cap;  // scale to the Coulomb cone, reset the spring
+  const Real capScale = cap / std::sqrt(fs2);  // unused (and maybe inf) when stuck
+  const Real scale = sliding ? capScale : Real(1);
+  f = scale * f;
+  if (advance) {
+    const Vec2 reset = {-(f.x + damp * vt.x) / p.kt, -(f.y + damp * vt.y) / p.kt};
+    xi = {sliding ? reset.x : s.x, sliding ? reset.y : s.y};
   }
-  if (advance) xi = s;
   return f;
 }
 

@@ -7,9 +7,9 @@ namespace forcechain {
 /// Signed normal force magnitude along n [m d / tau_c^2].
 /// @param overlap x > 0 [d]; @param vn v_ij . n [d / tau_c]; @param mbar reduced mass [m]
 FC_HOSTDEV FC_INLINE Real normalForce(const ContactParams& p, Real overlap, Real vn, Real mbar) {
-  Real fn = p.kn * overlap - p.gammaN * mbar * vn;
-  if (p.clipNormal && fn < 0) fn = 0;  // option clip_normal (default off, as the literature)
-  return fn;
+  const Real fn = p.kn * overlap - p.gammaN * mbar * vn;
+  // option clip_normal (default off, as the literature): floor 0, else -inf (no floor)
+  return fn < p.normalFloor ? p.normalFloor : fn;
 }
 
 }  // namespace forcechain

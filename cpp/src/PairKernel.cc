@@ -1,0 +1,70 @@
+#include "PairKernel.h"
+
+#include <algorithm>
+
+namespace forcechain {
+
+namespace {
+
+template <bool Advance>
+FC_INLINE Real slotsBody(const ContactParams& p, Real dt, int kb, int ke, const SlotArrays& a) {
+  const Real* __restrict kin = a.kin;
+  const int* __restrict I = a.i;
+  const int* __restrict J = a.j;
+  const Real* __restrict mbar = a.mbar;
+  ContactHistory* __restrict hist = a.hist;
+  Real* __restrict fx = a.fx;
+  Real* __restrict fy = a.fy;
+  Real* __restrict ti = a.ti;
+  Real* __restrict tj = a.tj;
+  Real* __restrict overlap = a.overlap;
+  const ContactParams law = p;
+#pragma GCC ivdep  // the arrays never overlap (GCC ignores restrict on locals)
+  for (int k = kb; k < ke; ++k) {
+    const int oi = 6 * I[k], oj = 6 * J[k];  // indexed loads: gathers for the vectoriser
+    const Vec2 rij{kin[oi] - kin[oj], kin[oi + 1] - kin[oj + 1]};
+    const Real r2 = norm2(rij);
+    const Real radI = kin[oi + 5], radJ = kin[oj + 5];
+    const Real rsum = radI + radJ;
+    const bool touching = r2 < rsum * rsum;
+    Vec2 xi = hist[k].xi;  // zero unless the pair touched at the last step
+    ContactResult c;
+    touchingContact(law, rij, r2, rsum, radI, radJ,
+                    Vec2{kin[oi + 2] - kin[oj + 2], kin[oi + 3] - kin[oj + 3]}, kin[oi + 4],
+                    kin[oj + 4], mbar[k], dt, Advance, xi, c);
+    fx[k] = touching ? c.forceI.x : Real(0);
+    fy[k] = touching ? c.forceI.y : Real(0);
+    ti[k] = touching ? c.torqueI : Real(0);
+    tj[k] = touching ? c.torqueJ : Real(0);
+    overlap[k] = touching ? c.overlap : Real(0);
+    if (Advance) {  // a contact that ends loses its spring
+      hist[k].xi.x = touching ? xi.x : Real(0);
+      hist[k].xi.y = touching ? xi.y : Real(0);
+    }
+  }
+  Real maxOverlap = 0;  // apart: a max reduction of doubles would block the vectoriser
+  for (int k = kb; k < ke; ++k) maxOverlap = std::max(maxOverlap, overlap[k]);
+  return maxOverlap;
+}
+
+// One version per instruction set, picked by the loader (GCC function multi-versioning).
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+#define FC_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define FC_CLONES
+#endif
+
+FC_CLONES Real slotsAdvance(const ContactParams& p, Real dt, int kb, int ke, const SlotArrays& a) {
+  return slotsBody<true>(p, dt, kb, ke, a);
+}
+FC_CLONES Real slotsEvaluate(const ContactParams& p, Real dt, int kb, int ke, const SlotArrays& a) {
+  return slotsBody<false>(p, dt, kb, ke, a);
+}
+}  // namespace
+
+Real evaluateSlots(const ContactParams& p, Real dt, bool advance, int kb, int ke,
+                   const SlotArrays& a) {
+  return advance ? slotsAdvance(p, dt, kb, ke, a) : slotsEvaluate(p, dt, kb, ke, a);
+}
+
+}  // namespace forcechain
