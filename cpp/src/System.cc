@@ -17,27 +17,6 @@ namespace forcechain {
 namespace {
 constexpr Real kWallRadius = 0.5;  // wall disks have diameter 1 (SPEC §3)
 
-/// Run body(begin, end) over contiguous blocks of [0, n): one block per thread, or one
-/// block without any OpenMP region (a one-thread region still costs a call and hides
-/// the arrays from the optimiser). Element-wise bodies give the same bits either way.
-template <class Body>
-inline void forEachBlock(bool threaded, int n, Body&& body) {
-  if (threaded) {
-#pragma omp parallel
-    {
-#if defined(_OPENMP)
-      const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-#else
-      const int t = 0, nt = 1;
-#endif
-      body(static_cast<int>(static_cast<long>(n) * t / nt),
-           static_cast<int>(static_cast<long>(n) * (t + 1) / nt));
-    }
-  } else {
-    body(0, n);
-  }
-}
-
 /// Gear predictor over disks [b, e) of one coordinate (restrict: vectorisable).
 void gearPredictRange(int b, int e, Real* __restrict r0, Real* __restrict r1,
                       Real* __restrict r2, Real* __restrict r3, const Real* __restrict r4) {
@@ -67,6 +46,7 @@ void verletKickRange(int b, int e, Real dt, const Real* __restrict force,
 }
 constexpr std::int64_t kHealthEvery = 1024;  // steps between numerical-health checks
 constexpr int kRowBlock = 256;  // rows per kernel call in the one-thread force loop
+constexpr int kMinDisksThreaded = 1000;  // fewer disks: one thread (barriers would dominate)
 }  // namespace
 
 System::System(const SystemParams& params, std::vector<Real> x, std::vector<Real> y,
@@ -299,23 +279,27 @@ void System::rebuildNeighbors() {
 
 void System::maybeRebuild() {
   if (!m_listValid) return rebuildNeighbors();
-  // A pair's distance changes by at most disp_i + disp_j since the build: rebuild when
-  // that could exceed the skin. The list's extent never changes results (forces of
-  // non-touching pairs are exact zeros, rows are sorted), only its cost.
-  Real maxI = 0, maxW = 0;
+  Real maxI = 0;
   for (int i = 0; i < m_N; ++i) {
     const Real dx = m_kin[i].x - m_refX[i], dy = m_kin[i].y - m_refY[i];
     maxI = std::max(maxI, dx * dx + dy * dy);
   }
+  if (needsRebuild(std::sqrt(maxI))) rebuildNeighbors();
+}
+
+bool System::needsRebuild(Real maxI) const {
+  // A pair's distance changes by at most disp_i + disp_j since the build: rebuild when
+  // that could exceed the skin. The list's extent never changes results (forces of
+  // non-touching pairs are exact zeros, rows are sorted), only its cost.
+  Real maxW = 0;
   for (int k = 0; k < wallDiskCount(); ++k) {
     const Real dx = m_wx[k] - m_wRefX[k], dy = m_wy[k] - m_wRefY[k];
     maxW = std::max(maxW, dx * dx + dy * dy);
   }
-  maxI = std::sqrt(maxI);
   maxW = std::sqrt(maxW);
   // bridges act up to s_c beyond touching: that much of the skin is not free
   const Real room = m_p.skin - m_p.bridgeRange;
-  if (2 * maxI >= room || maxI + maxW >= room) rebuildNeighbors();
+  return 2 * maxI >= room || maxI + maxW >= room;
 }
 
 void System::neighborPairs(std::vector<int>& pi, std::vector<int>& pj, std::vector<int>& wi,
@@ -342,18 +326,11 @@ void System::neighborPairs(std::vector<int>& pi, std::vector<int>& pj, std::vect
 // nothing (or exact zeros, which never change a sum that started at +0).
 
 void System::computeForces(bool advance) {
+  // one thread: the direct-scatter path (the threaded step has its own, same bits)
   maybeRebuild();
   Real maxOverlap = 0;
-#if defined(_OPENMP)
-  const bool threaded = omp_get_max_threads() > 1;
-#else
-  const bool threaded = false;
-#endif
-  const bool wet = m_p.bridge.enabled;
-  if (threaded)
-    wet ? forcesParallel<true>(advance, maxOverlap) : forcesParallel<false>(advance, maxOverlap);
-  else
-    wet ? forcesSerial<true>(advance, maxOverlap) : forcesSerial<false>(advance, maxOverlap);
+  m_p.bridge.enabled ? forcesSerial<true>(advance, maxOverlap)
+                     : forcesSerial<false>(advance, maxOverlap);
   m_maxOverlapSeen = std::max(m_maxOverlapSeen, maxOverlap);
 }
 
@@ -485,29 +462,18 @@ void System::forcesSerial(bool advance, Real& maxOverlap) {
 }
 
 template <bool Wet>
-void System::forcesParallel(bool advance, Real& maxOverlap) {
-  const int N = m_N;
+void System::pairSlots(int b, int e, bool advance, Real& maxOverlap) {
+  // the slots of rows [b, e): each written by exactly one thread
   const ContactParams cp = m_p.contact;
   const BridgeParams bridge = m_p.bridge;
   const Real dt = m_p.dt;
+  if constexpr (!Wet) {
+    maxOverlap = std::max(maxOverlap, evaluateSlots(cp, dt, advance, m_rowStart[b],
+                                                    m_rowStart[e], slotArrays()));
+    return;
+  }
   const Real* kin = &m_kin[0].x;
-  // 1. interior pairs: each slot written by exactly one thread
-  if constexpr (!Wet) {  // dry: each thread runs the SIMD kernel over its rows' slots
-    const SlotArrays A = slotArrays();
-#pragma omp parallel reduction(max : maxOverlap)
-    {
-#if defined(_OPENMP)
-      const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-#else
-      const int t = 0, nt = 1;
-#endif
-      const int kb = m_rowStart[static_cast<long>(N) * t / nt];
-      const int ke = m_rowStart[static_cast<long>(N) * (t + 1) / nt];
-      maxOverlap = std::max(maxOverlap, evaluateSlots(cp, dt, advance, kb, ke, A));
-    }
-  } else {
-#pragma omp parallel for schedule(static) reduction(max : maxOverlap)
-  for (int i = 0; i < N; ++i) {
+  for (int i = b; i < e; ++i) {
     const Body bi = bodyOf(kin + 6 * i);
     for (int k = m_rowStart[i]; k < m_rowStart[i + 1]; ++k) {
       const int j = m_nbr[k];
@@ -530,10 +496,12 @@ void System::forcesParallel(bool advance, Real& maxOverlap) {
       maxOverlap = std::max(maxOverlap, c.overlap);
     }
   }
-  }
-  // 2. per-disk gather in the fixed order
-#pragma omp parallel for schedule(static) reduction(max : maxOverlap)
-  for (int i = 0; i < N; ++i) {
+}
+
+template <bool Wet>
+void System::gatherRows(int b, int e, bool advance, Real& maxOverlap) {
+  // per-disk sums in the fixed order: pairs (k, i) in increasing k, own pairs, walls
+  for (int i = b; i < e; ++i) {
     Real fx = 0, fy = 0, tq = 0;
     for (int r = m_revStart[i]; r < m_revStart[i + 1]; ++r) {
       const int k = m_revPair[r];
@@ -593,71 +561,67 @@ void System::initIntegrator() {
   }
 }
 
-std::string System::step(std::int64_t n) {
-  const int N = m_N;
+void System::predictRange(int b, int e) {
+  // Gear: predict; Verlet: kick and drift. Then pack the kinematics the forces see.
+  const size_t N = m_N;
   const Real dt = m_p.dt, invDt = 1 / dt;
-  const Real h2 = Real(0.5) * dt * dt;
+  Real* q[3] = {m_x.data(), m_y.data(), m_th.data()};
+  Real* v[3] = {m_vx.data(), m_vy.data(), m_w.data()};
+  const Real* a[3] = {m_fx.data(), m_fy.data(), m_tq.data()};
+  const Real* inv[3] = {m_invM.data(), m_invM.data(), m_invI.data()};
+  Kin* __restrict kin = m_kin.data();
+  const Real* __restrict rad = m_rad.data();
+  if (m_p.integrator == Integrator::Gear) {
+    // one coordinate at a time over contiguous arrays: these loops vectorise
+    Real* G = m_gear.data();
+    for (int c = 0; c < 3; ++c) {
+      Real* g = G + 4 * c * N;
+      gearPredictRange(b, e, q[c], g, g + N, g + 2 * N, g + 3 * N);
+    }
+    const Real* __restrict x = q[0];
+    const Real* __restrict y = q[1];
+    for (int i = b; i < e; ++i)  // forces see the predicted positions and velocities
+      kin[i] = Kin{x[i], y[i], G[i] * invDt, G[4 * N + i] * invDt, G[8 * N + i] * invDt, rad[i]};
+  } else {
+    for (int c = 0; c < 3; ++c) verletKickDriftRange(b, e, dt, a[c], inv[c], q[c], v[c]);
+    const Real *__restrict x = q[0], *__restrict y = q[1];
+    const Real *__restrict vx = v[0], *__restrict vy = v[1], *__restrict w = v[2];
+    for (int i = b; i < e; ++i) kin[i] = Kin{x[i], y[i], vx[i], vy[i], w[i], rad[i]};
+  }
+}
+
+void System::correctRange(int b, int e) {
+  // Gear: correct (and write the velocities); Verlet: the second half kick
+  const size_t N = m_N;
+  const Real dt = m_p.dt, invDt = 1 / dt, h2 = Real(0.5) * dt * dt;
+  Real* q[3] = {m_x.data(), m_y.data(), m_th.data()};
+  Real* v[3] = {m_vx.data(), m_vy.data(), m_w.data()};
+  const Real* a[3] = {m_fx.data(), m_fy.data(), m_tq.data()};
+  const Real* inv[3] = {m_invM.data(), m_invM.data(), m_invI.data()};
+  if (m_p.integrator == Integrator::Gear) {
+    Real* G = m_gear.data();
+    for (int c = 0; c < 3; ++c) {
+      Real* g = G + 4 * c * N;
+      gearCorrectRange(b, e, m_gc, h2, invDt, a[c], inv[c], q[c], g, g + N, g + 2 * N, g + 3 * N,
+                       v[c]);
+    }
+  } else {
+    for (int c = 0; c < 3; ++c) verletKickRange(b, e, dt, a[c], inv[c], v[c]);
+  }
+}
+
+std::string System::step(std::int64_t n) {
 #if defined(_OPENMP)
-  const bool threaded = omp_get_max_threads() > 1;
-#else
-  const bool threaded = false;
+  // Threads pay off only with enough disks per thread (a step must outweigh ~2 barriers).
+  if (omp_get_max_threads() > 1 && m_N >= kMinDisksThreaded) return stepThreaded(n);
 #endif
-  Kin* kin = m_kin.data();
+  const Real dt = m_p.dt;
   for (std::int64_t s = 0; s < n; ++s) {
     const Real tNext = (m_step + 1) * dt;
-    Real* __restrict x = m_x.data();
-    Real* __restrict y = m_y.data();
-    Real* __restrict th = m_th.data();
-    Real* __restrict vx = m_vx.data();
-    Real* __restrict vy = m_vy.data();
-    Real* __restrict w = m_w.data();
-    const Real* __restrict fx = m_fx.data();
-    const Real* __restrict fy = m_fy.data();
-    const Real* __restrict tq = m_tq.data();
-    const Real* __restrict invM = m_invM.data();
-    const Real* __restrict invI = m_invI.data();
-    const Real* __restrict rad = m_rad.data();
-    if (m_p.integrator == Integrator::Gear) {
-      // one coordinate at a time over contiguous arrays: these loops vectorise
-      Real* q[3] = {x, y, th};
-      const Real* a[3] = {fx, fy, tq};
-      const Real* inv[3] = {invM, invM, invI};
-      Real* G = m_gear.data();
-      const size_t n3 = m_N;
-      forEachBlock(threaded, N, [&](int b, int e) {
-        for (int c = 0; c < 3; ++c) {
-          Real* g = G + 4 * c * n3;
-          gearPredictRange(b, e, q[c], g, g + n3, g + 2 * n3, g + 3 * n3);
-        }
-        for (int i = b; i < e; ++i)  // forces see the predicted positions and velocities
-          kin[i] = Kin{x[i], y[i], G[i] * invDt, G[4 * n3 + i] * invDt, G[8 * n3 + i] * invDt,
-                       rad[i]};
-      });
-      placeWalls(tNext);
-      computeForces(true);
-      forEachBlock(threaded, N, [&](int b, int e) {
-        Real* v[3] = {vx, vy, w};
-        for (int c = 0; c < 3; ++c) {
-          Real* g = G + 4 * c * n3;
-          gearCorrectRange(b, e, m_gc, h2, invDt, a[c], inv[c], q[c], g, g + n3, g + 2 * n3,
-                           g + 3 * n3, v[c]);
-        }
-      });
-    } else {
-      Real* q[3] = {x, y, th};
-      Real* v[3] = {vx, vy, w};
-      const Real* a[3] = {fx, fy, tq};
-      const Real* inv[3] = {invM, invM, invI};
-      forEachBlock(threaded, N, [&](int b, int e) {
-        for (int c = 0; c < 3; ++c) verletKickDriftRange(b, e, dt, a[c], inv[c], q[c], v[c]);
-        for (int i = b; i < e; ++i) kin[i] = Kin{x[i], y[i], vx[i], vy[i], w[i], rad[i]};
-      });
-      placeWalls(tNext);
-      computeForces(true);
-      forEachBlock(threaded, N, [&](int b, int e) {
-        for (int c = 0; c < 3; ++c) verletKickRange(b, e, dt, a[c], inv[c], v[c]);
-      });
-    }
+    predictRange(0, m_N);
+    placeWalls(tNext);
+    computeForces(true);
+    correctRange(0, m_N);
     ++m_step;
     if ((m_step % kHealthEvery) == 0 || s + 1 == n) {
       std::string err = health();
@@ -670,6 +634,76 @@ std::string System::step(std::int64_t n) {
   // observables and contacts() evaluate the state at the end of the step
   packKinematics();
   return {};
+}
+
+std::string System::stepThreaded(std::int64_t n) {
+#if defined(_OPENMP)
+  // One parallel region for all n steps; each thread owns a fixed block of disks (and
+  // so of list rows and wall pairs). Per step: predict + pack own disks | barrier |
+  // walls (one thread) | (rebuild, one thread) | pair slots of own rows | barrier | sums
+  // of own disks (the serial order, so the bits of one thread), correct own disks.
+  const int nt = omp_get_max_threads();
+  std::vector<Real> disp(nt, 0), overlapSeen(nt, 0);
+  std::string err;
+  const std::int64_t base = m_step;
+  std::int64_t done = 0;
+  const Real dt = m_p.dt;
+  const bool wet = m_p.bridge.enabled;
+#pragma omp parallel num_threads(nt)
+  {
+    const int t = omp_get_thread_num(), T = omp_get_num_threads();
+    const int b = static_cast<int>(static_cast<long>(m_N) * t / T);
+    const int e = static_cast<int>(static_cast<long>(m_N) * (t + 1) / T);
+    Real maxOverlap = 0;
+    for (std::int64_t s = 0; s < n; ++s) {
+      const Real tNext = (base + s + 1) * dt;
+      predictRange(b, e);
+      Real d2 = 0;  // displacement since the list was built, own disks
+      if (m_listValid)
+        for (int i = b; i < e; ++i) {
+          const Real dx = m_kin[i].x - m_refX[i], dy = m_kin[i].y - m_refY[i];
+          d2 = std::max(d2, dx * dx + dy * dy);
+        }
+      disp[t] = d2;
+#pragma omp barrier
+      // the walls move only once every thread is done with last step's wall forces
+#pragma omp single
+      placeWalls(tNext);
+      // every thread reaches the same decision from the same numbers
+      bool rebuild = !m_listValid;
+      if (!rebuild) {
+        Real maxI = 0;
+        for (int u = 0; u < T; ++u) maxI = std::max(maxI, disp[u]);
+        rebuild = needsRebuild(std::sqrt(maxI));
+      }
+      if (rebuild) {
+#pragma omp single
+        rebuildNeighbors();
+      }
+      wet ? pairSlots<true>(b, e, true, maxOverlap) : pairSlots<false>(b, e, true, maxOverlap);
+#pragma omp barrier
+      wet ? gatherRows<true>(b, e, true, maxOverlap) : gatherRows<false>(b, e, true, maxOverlap);
+      correctRange(b, e);
+      overlapSeen[t] = maxOverlap;
+      if (((base + s + 1) % kHealthEvery) == 0 || s + 1 == n) {
+#pragma omp barrier
+#pragma omp single
+        {
+          m_step = base + s + 1;
+          done = s + 1;
+          for (int u = 0; u < T; ++u) m_maxOverlapSeen = std::max(m_maxOverlapSeen, overlapSeen[u]);
+          err = health();
+        }
+        if (!err.empty()) break;
+      }
+    }
+  }
+  m_step = base + done;
+  packKinematics();
+  return err;
+#else
+  return step(n);
+#endif
 }
 
 std::string System::health() const {

@@ -156,8 +156,15 @@ class System {
   // Wet: capillary bridges on. A compile-time switch, so dry runs keep the plain law.
   template <bool Wet>
   void forcesSerial(bool advance, Real& maxOverlap);
+  // the threaded step's two phases over rows [b, e): per-slot results, then per-disk sums
   template <bool Wet>
-  void forcesParallel(bool advance, Real& maxOverlap);
+  void pairSlots(int b, int e, bool advance, Real& maxOverlap);
+  template <bool Wet>
+  void gatherRows(int b, int e, bool advance, Real& maxOverlap);
+  std::string stepThreaded(std::int64_t n);
+  void predictRange(int b, int e);
+  void correctRange(int b, int e);
+  bool needsRebuild(Real maxDisplacement) const;
   SlotArrays slotArrays();  // the list's per-slot arrays for the SIMD kernel
   template <bool Wet>
   void wallForces(int i, bool advance, Real& fx, Real& fy, Real& tq, Real& maxOverlap);

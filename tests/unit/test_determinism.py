@@ -15,9 +15,10 @@ import forcechain as fc
 SCRIPT = """
 import hashlib, sys
 import forcechain as fc
-cfg = fc.Config().replace(N=300, v_c=0.002, integrator=sys.argv[1], rho_start=0.62)
+wet = {"bridge_volume": 1.6e-8} if sys.argv[3] == "wet" else {}
+cfg = fc.Config().replace(N=int(sys.argv[2]), v_c=0.002, integrator=sys.argv[1], rho_start=0.62, **wet)
 sim = fc.Simulation(cfg, 5)
-sim.step(3000)
+sim.step(2000)
 h = hashlib.sha256()
 for a in (sim.positions, sim.velocities, sim.angular_velocities, sim.forces()):
     h.update(a.tobytes())
@@ -44,20 +45,26 @@ def test_same_seed_same_bits(integrator: str) -> None:
     assert state_bytes(a) != state_bytes(c)
 
 
-@pytest.mark.parametrize("integrator", ["gear", "verlet"])
-def test_thread_count_does_not_change_bits(integrator: str) -> None:
+@pytest.mark.parametrize(
+    ("integrator", "n", "wet"),
+    [("gear", 300, "dry"), ("gear", 1200, "dry"), ("verlet", 1200, "dry"), ("verlet", 1200, "wet")],
+)
+def test_thread_count_does_not_change_bits(integrator: str, n: int, wet: str) -> None:
+    # N = 300 runs on one thread whatever the setting; N = 1200 takes the threaded step
+    # (one parallel region, per-slot results and per-disk sums), with 3 threads an
+    # uneven split of the disks.
     digests = []
-    for threads in ("1", "2"):
+    for threads in ("1", "2", "3"):
         env = dict(os.environ, OMP_NUM_THREADS=threads)
         out = subprocess.run(
-            [sys.executable, "-c", SCRIPT, integrator],
+            [sys.executable, "-c", SCRIPT, integrator, str(n), wet],
             env=env,
             capture_output=True,
             text=True,
             check=True,
         )
         digests.append(out.stdout.strip())
-    assert digests[0] == digests[1]
+    assert digests[0] == digests[1] == digests[2]
 
 
 def test_neighbor_skin_does_not_change_bits() -> None:
