@@ -115,6 +115,10 @@ void System::buildWalls() {
   m_wy.resize(nw);
   m_wvx.resize(nw);
   m_wvy.resize(nw);
+  m_wxSpare.resize(nw);
+  m_wySpare.resize(nw);
+  m_wvxSpare.resize(nw);
+  m_wvySpare.resize(nw);
 }
 
 void System::wallKinematics(Real t, std::vector<Real>& wx, std::vector<Real>& wy,
@@ -165,7 +169,14 @@ void System::setWallSpeed(Real vc) {
 }
 
 void System::placeWalls(Real t) {
-  if (m_p.walls.enabled) wallKinematics(t, m_wx, m_wy, m_wvx, m_wvy);
+  // Into the spare buffers, then swap: a thread of the threaded step may still read the
+  // current ones (through a WallView taken before the last barrier) while they move.
+  if (!m_p.walls.enabled) return;
+  wallKinematics(t, m_wxSpare, m_wySpare, m_wvxSpare, m_wvySpare);
+  m_wx.swap(m_wxSpare);
+  m_wy.swap(m_wySpare);
+  m_wvx.swap(m_wvxSpare);
+  m_wvy.swap(m_wvySpare);
 }
 
 // ---------------------------------------------------------------- neighbour list
@@ -359,12 +370,13 @@ FC_INLINE bool mayAct(Real r2, Real rs, const ContactHistory& h) {
 }  // namespace
 
 template <bool Wet>
-void System::wallForces(int i, bool advance, Real& fx, Real& fy, Real& tq, Real& maxOverlap) {
+void System::wallForces(int i, const WallView& walls, bool advance, Real& fx, Real& fy, Real& tq,
+                        Real& maxOverlap) {
   const ContactParams& cp = m_p.contact;
   const Body bi = bodyOf(&m_kin[i].x);
   for (int k = m_wRowStart[i]; k < m_wRowStart[i + 1]; ++k) {
     const int w = m_wNbr[k];
-    const Body bw{{m_wx[w], m_wy[w]}, {m_wvx[w], m_wvy[w]}, 0, kWallRadius};
+    const Body bw{{walls.x[w], walls.y[w]}, {walls.vx[w], walls.vy[w]}, 0, kWallRadius};
     ContactHistory& h = m_wHist[k];
     ContactHistory hl = h;
     ContactResult c;
@@ -387,6 +399,7 @@ SlotArrays System::slotArrays() {
 template <bool Wet>
 void System::forcesSerial(bool advance, Real& maxOverlap) {
   const int N = m_N;
+  const WallView walls = wallView();
   const ContactParams cp = m_p.contact;
   const BridgeParams bridge = m_p.bridge;
   const Real dt = m_p.dt;
@@ -420,7 +433,7 @@ void System::forcesSerial(bool advance, Real& maxOverlap) {
           Fy[j] -= pfy[k];
           Tq[j] += ptj[k];
         }
-        if (wRowStart[i] != wRowStart[i + 1]) wallForces<Wet>(i, advance, fx, fy, tq, maxOverlap);
+        if (wRowStart[i] != wRowStart[i + 1]) wallForces<Wet>(i, walls, advance, fx, fy, tq, maxOverlap);
         Fx[i] = fx;
         Fy[i] = fy;
         Tq[i] = tq;
@@ -454,7 +467,7 @@ void System::forcesSerial(bool advance, Real& maxOverlap) {
       m_tq[j] += c.torqueJ;
       maxOverlap = std::max(maxOverlap, c.overlap);
     }
-    if (m_wRowStart[i] != m_wRowStart[i + 1]) wallForces<Wet>(i, advance, fx, fy, tq, maxOverlap);
+    if (m_wRowStart[i] != m_wRowStart[i + 1]) wallForces<Wet>(i, walls, advance, fx, fy, tq, maxOverlap);
     m_fx[i] = fx;
     m_fy[i] = fy;
     m_tq[i] = tq;
@@ -499,7 +512,7 @@ void System::pairSlots(int b, int e, bool advance, Real& maxOverlap) {
 }
 
 template <bool Wet>
-void System::gatherRows(int b, int e, bool advance, Real& maxOverlap) {
+void System::gatherRows(int b, int e, const WallView& walls, bool advance, Real& maxOverlap) {
   // per-disk sums in the fixed order: pairs (k, i) in increasing k, own pairs, walls
   for (int i = b; i < e; ++i) {
     Real fx = 0, fy = 0, tq = 0;
@@ -514,7 +527,7 @@ void System::gatherRows(int b, int e, bool advance, Real& maxOverlap) {
       fy += m_pfy[k];
       tq += m_pti[k];
     }
-    if (m_wRowStart[i] != m_wRowStart[i + 1]) wallForces<Wet>(i, advance, fx, fy, tq, maxOverlap);
+    if (m_wRowStart[i] != m_wRowStart[i + 1]) wallForces<Wet>(i, walls, advance, fx, fy, tq, maxOverlap);
     m_fx[i] = fx;
     m_fy[i] = fy;
     m_tq[i] = tq;
@@ -640,8 +653,8 @@ std::string System::stepThreaded(std::int64_t n) {
 #if defined(_OPENMP)
   // One parallel region for all n steps; each thread owns a fixed block of disks (and
   // so of list rows and wall pairs). Per step: predict + pack own disks | barrier |
-  // walls (one thread) | (rebuild, one thread) | pair slots of own rows | barrier | sums
-  // of own disks (the serial order, so the bits of one thread), correct own disks.
+  // (walls, thread 0) | barrier | (rebuild, one thread) | pair slots of own rows | barrier |
+  // sums of own disks (the serial order, so the bits of one thread), correct own disks.
   const int nt = omp_get_max_threads();
   std::vector<Real> disp(nt, 0), overlapSeen(nt, 0);
   std::string err;
@@ -665,10 +678,11 @@ std::string System::stepThreaded(std::int64_t n) {
           d2 = std::max(d2, dx * dx + dy * dy);
         }
       disp[t] = d2;
+      // Every thread finished last step's wall forces before the last barrier, and reads
+      // this step's walls through a view taken after the next one.
+      if (t == 0) placeWalls(tNext);
 #pragma omp barrier
-      // the walls move only once every thread is done with last step's wall forces
-#pragma omp single
-      placeWalls(tNext);
+      const WallView walls = wallView();
       // every thread reaches the same decision from the same numbers
       bool rebuild = !m_listValid;
       if (!rebuild) {
@@ -682,7 +696,8 @@ std::string System::stepThreaded(std::int64_t n) {
       }
       wet ? pairSlots<true>(b, e, true, maxOverlap) : pairSlots<false>(b, e, true, maxOverlap);
 #pragma omp barrier
-      wet ? gatherRows<true>(b, e, true, maxOverlap) : gatherRows<false>(b, e, true, maxOverlap);
+      wet ? gatherRows<true>(b, e, walls, true, maxOverlap)
+          : gatherRows<false>(b, e, walls, true, maxOverlap);
       correctRange(b, e);
       overlapSeen[t] = maxOverlap;
       if (((base + s + 1) % kHealthEvery) == 0 || s + 1 == n) {

@@ -84,6 +84,11 @@ struct SystemState {
   std::vector<Real> wallX0, wallY0;
 };
 
+/// Wall-disk positions [d] and velocities [d / tau_c] of one step, shape (n_wall,) each.
+struct WallView {
+  const Real *x, *y, *vx, *vy;
+};
+
 class System {
  public:
   /// @param x, y centres [d]; @param d diameters [d]; @param m masses [m]; shape (N,) each.
@@ -160,14 +165,16 @@ class System {
   template <bool Wet>
   void pairSlots(int b, int e, bool advance, Real& maxOverlap);
   template <bool Wet>
-  void gatherRows(int b, int e, bool advance, Real& maxOverlap);
+  void gatherRows(int b, int e, const WallView& walls, bool advance, Real& maxOverlap);
   std::string stepThreaded(std::int64_t n);
   void predictRange(int b, int e);
   void correctRange(int b, int e);
   bool needsRebuild(Real maxDisplacement) const;
   SlotArrays slotArrays();  // the list's per-slot arrays for the SIMD kernel
   template <bool Wet>
-  void wallForces(int i, bool advance, Real& fx, Real& fy, Real& tq, Real& maxOverlap);
+  void wallForces(int i, const WallView& walls, bool advance, Real& fx, Real& fy, Real& tq,
+                  Real& maxOverlap);
+  WallView wallView() const { return {m_wx.data(), m_wy.data(), m_wvx.data(), m_wvy.data()}; }
   void packKinematics();
   void initIntegrator();
   std::string health() const;
@@ -195,6 +202,7 @@ class System {
 
   // walls
   std::vector<Real> m_wx0, m_wy0, m_wx, m_wy, m_wvx, m_wvy;
+  std::vector<Real> m_wxSpare, m_wySpare, m_wvxSpare, m_wvySpare;  // placeWalls swaps them in
   std::vector<int> m_wallId;               // -1..-4 as in contacts()
   std::vector<std::uint8_t> m_wallMask;    // WallBit membership (corners in two walls)
   Real m_wallMbarFactor = 0;               // 1/m_w (0 for an infinite wall mass)
