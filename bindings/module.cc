@@ -117,6 +117,10 @@ NB_MODULE(_core, m) {
       .def_rw("rupture", &BridgeParams::rupture)
       .def_rw("theta", &BridgeParams::theta)
       .def_rw("willett", &BridgeParams::willett);
+  m.def("kernel_instruction_set", &kernelInstructionSet,
+        "Instruction set of the contact kernel version this CPU runs.");
+  m.def("threads", &engineThreads, "OpenMP threads a realization's step uses.");
+  m.def("set_threads", &setEngineThreads, "n"_a, "Set the OpenMP threads of a step (bits unchanged).");
   m.def("bridge_force", [](const BridgeParams& b, double R, double s) { return bridgeForce(b, R, s); });
   m.def("bridge_radius", [](const BridgeParams& b, double ri, double rj) { return bridgeRadius(b, ri, rj); });
   m.def("bridge_energy", [](const BridgeParams& b, double R, double s) { return bridgeEnergy(b, R, s); });

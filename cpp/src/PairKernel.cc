@@ -2,6 +2,10 @@
 
 #include <algorithm>
 
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
 namespace forcechain {
 
 namespace {
@@ -65,6 +69,33 @@ FC_CLONES Real slotsEvaluate(const ContactParams& p, Real dt, int kb, int ke, co
 Real evaluateSlots(const ContactParams& p, Real dt, bool advance, int kb, int ke,
                    const SlotArrays& a) {
   return advance ? slotsAdvance(p, dt, kb, ke, a) : slotsEvaluate(p, dt, kb, ke, a);
+}
+
+const char* kernelInstructionSet() {
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f")) return "avx512f";
+  if (__builtin_cpu_supports("avx2")) return "avx2";
+  return "sse2";
+#else
+  return "generic";
+#endif
+}
+
+int engineThreads() {
+#if defined(_OPENMP)
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
+
+void setEngineThreads(int n) {
+#if defined(_OPENMP)
+  omp_set_num_threads(n < 1 ? 1 : n);
+#else
+  (void)n;
+#endif
 }
 
 }  // namespace forcechain

@@ -29,4 +29,11 @@ struct SlotArrays {
 Real evaluateSlots(const ContactParams& p, Real dt, bool advance, int kb, int ke,
                    const SlotArrays& a);
 
+/// The instruction set of the kernel version this CPU runs: "avx512f", "avx2" or "sse2".
+const char* kernelInstructionSet();
+
+/// OpenMP threads of one realization's step (1 without OpenMP), and setting them.
+int engineThreads();
+void setEngineThreads(int n);
+
 }  // namespace forcechain

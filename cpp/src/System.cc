@@ -276,6 +276,7 @@ void System::rebuildNeighbors() {
   for (int i = 0; i < N; ++i)
     for (int k = m_rowStart[i]; k < m_rowStart[i + 1]; ++k) m_pairI[k] = i;
   m_pOverlap.assign(P, 0);
+  m_blockDense.assign((N + kRowBlock - 1) / kRowBlock + 1, 1);  // measured again at the first step
   m_pfx.assign(P, 0);
   m_pfy.assign(P, 0);
   m_pti.assign(P, 0);
@@ -359,6 +360,13 @@ FC_INLINE bool pairLaw(const ContactParams& cp, const BridgeParams& bp, const Bo
     return evaluateContact(cp, bi, bj, mbar, dt, advance, h, c);
 }
 
+/// A spring or a flag to clear when the pair stops acting.
+FC_INLINE bool hasHistory(const ContactHistory& h) { return h.flags || h.xi.x != 0 || h.xi.y != 0; }
+
+/// The SIMD kernel pays off where at least this share of the listed pairs touch (dense
+/// 0.82: ~70 %; the dilute start: ~0). Only the cost depends on it, never the bits.
+FC_INLINE bool isDense(int touching, int listed) { return 4 * touching >= listed && listed > 0; }
+
 /// Can the pair act? Touching, or (Wet) joined by a bridge.
 template <bool Wet>
 FC_INLINE bool mayAct(Real r2, Real rs, const ContactHistory& h) {
@@ -396,6 +404,53 @@ SlotArrays System::slotArrays() {
                     m_ptj.data(),  m_pOverlap.data()};
 }
 
+bool System::scalarRows(int b, int e, const WallView& walls, bool advance, Real& maxOverlap) {
+  // The dry pair loop of rows [b, e), one pair at a time with direct scatter (Newton's
+  // third law): the cheap path where few listed pairs touch. Returns whether the rows
+  // are dense enough for the SIMD kernel next time.
+  const ContactParams cp = m_p.contact;
+  const Real dt = m_p.dt;
+  const Real* __restrict kin = &m_kin[0].x;
+  const int* __restrict rowStart = m_rowStart.data();
+  const int* __restrict nbr = m_nbr.data();
+  const Real* __restrict pairMbar = m_pairMbar.data();
+  ContactHistory* __restrict hist = m_hist.data();
+  Real* __restrict Fx = m_fx.data();
+  Real* __restrict Fy = m_fy.data();
+  Real* __restrict Tq = m_tq.data();
+  int touching = 0;
+  for (int i = b; i < e; ++i) {
+    const Body bi = bodyOf(kin + 6 * i);
+    Real fx = Fx[i], fy = Fy[i], tq = Tq[i];  // pairs (k, i), k < i, are already in
+    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) {
+      const Real* kj = kin + 6 * nbr[k];
+      const Real dx = bi.r.x - kj[0], dy = bi.r.y - kj[1], rs = bi.radius + kj[5];
+      if (!(dx * dx + dy * dy < rs * rs)) {  // the common case
+        if (advance && hasHistory(hist[k])) hist[k] = ContactHistory{{0, 0}, 0};
+        continue;
+      }
+      ++touching;
+      const int j = nbr[k];
+      ContactHistory hl = hist[k];
+      ContactResult c;
+      evaluateContact(cp, bi, bodyOf(kj), pairMbar[k], dt, advance, hl, c);
+      if (advance) hist[k] = hl;
+      fx += c.forceI.x;
+      fy += c.forceI.y;
+      tq += c.torqueI;
+      Fx[j] -= c.forceI.x;
+      Fy[j] -= c.forceI.y;
+      Tq[j] += c.torqueJ;
+      maxOverlap = std::max(maxOverlap, c.overlap);
+    }
+    if (m_wRowStart[i] != m_wRowStart[i + 1]) wallForces<false>(i, walls, advance, fx, fy, tq, maxOverlap);
+    Fx[i] = fx;
+    Fy[i] = fy;
+    Tq[i] = tq;
+  }
+  return isDense(touching, rowStart[e] - rowStart[b]);
+}
+
 template <bool Wet>
 void System::forcesSerial(bool advance, Real& maxOverlap) {
   const int N = m_N;
@@ -418,10 +473,18 @@ void System::forcesSerial(bool advance, Real& maxOverlap) {
     const Real* __restrict pfy = A.fy;
     const Real* __restrict pti = A.ti;
     const Real* __restrict ptj = A.tj;
-    // blocks of rows, so that the slots' results are still in cache when they are added
+    // Blocks of rows, so that the slots' results are still in cache when they are added.
+    // A block where few listed pairs touch (dilute) goes through the scalar loop below
+    // instead: same law, same order, same bits; only the cost differs.
     for (int b = 0; b < N; b += kRowBlock) {
       const int e = std::min(N, b + kRowBlock);
-      maxOverlap = std::max(maxOverlap, evaluateSlots(cp, dt, advance, rowStart[b], rowStart[e], A));
+      std::uint8_t& dense = m_blockDense[b / kRowBlock];
+      if (!dense) {
+        dense = scalarRows(b, e, walls, advance, maxOverlap);
+        continue;
+      }
+      const int kb = rowStart[b], ke = rowStart[e];
+      maxOverlap = std::max(maxOverlap, evaluateSlots(cp, dt, advance, kb, ke, A));
       for (int i = b; i < e; ++i) {
         Real fx = Fx[i], fy = Fy[i], tq = Tq[i];  // pairs (k, i), k < i, are in
         for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) {
@@ -438,6 +501,9 @@ void System::forcesSerial(bool advance, Real& maxOverlap) {
         Fy[i] = fy;
         Tq[i] = tq;
       }
+      int touching = 0;
+      for (int k = kb; k < ke; ++k) touching += A.overlap[k] > 0;
+      dense = isDense(touching, ke - kb);
     }
     return;
   }
@@ -451,7 +517,7 @@ void System::forcesSerial(bool advance, Real& maxOverlap) {
       const Real dx = bi.r.x - kj[0], dy = bi.r.y - kj[1], rs = bi.radius + kj[5];
       ContactHistory& h = m_hist[k];
       if (!mayAct<Wet>(dx * dx + dy * dy, rs, h)) {  // the common case
-        if (advance && h.flags) h = ContactHistory{{0, 0}, 0};
+        if (advance && hasHistory(h)) h = ContactHistory{{0, 0}, 0};
         continue;
       }
       ContactHistory hl = h;
@@ -494,7 +560,7 @@ void System::pairSlots(int b, int e, bool advance, Real& maxOverlap) {
       const Real dx = bi.r.x - kj[0], dy = bi.r.y - kj[1], rs = bi.radius + kj[5];
       ContactHistory& h = m_hist[k];
       if (!mayAct<Wet>(dx * dx + dy * dy, rs, h)) {
-        if (advance && h.flags) h = ContactHistory{{0, 0}, 0};
+        if (advance && hasHistory(h)) h = ContactHistory{{0, 0}, 0};
         m_pfx[k] = m_pfy[k] = m_pti[k] = m_ptj[k] = 0;
         continue;
       }
