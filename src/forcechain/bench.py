@@ -1,81 +1,175 @@
-"""ns per particle-step of the reference system, dilute and dense, beside LAMMPS.
+"""ns per particle-step of the reference system beside LAMMPS; threads; N scaling.
 
 Usage (``benchmarks/step_rate.py`` and ``forcechain bench`` run this):
-    python benchmarks/step_rate.py [--steps 20000] [--reps 3] [--threads 1]
-                                   [--lammps ../shared/bench/lammps/run.sh | --no-lammps]
-                                   [--sizes 500,2000,8000,18000]
+    forcechain bench [--steps 20000] [--reps 3] [--sizes 500,2000,8000,18000]
+                     [--thread-sizes 2000,18000] [--lammps PATH | --no-lammps]
 
-Cases (N = 2000 reference disks, walls at v_c = v_0 = 2.5e-5 d/tau_c), both integrators:
-- dilute: the initial state at rho = 0.63 (reference settings, homothetic walls);
-- dense: the state of the LAMMPS anchor's in.prep_dense, see ``reference_states``.
-The timed loop samples the observables as the continuous protocol does (every
-d_rho_sample = 0.001 of wall travel, ~25000 steps near rho = 0.82) and at the end of
-every chunk, so the analysis cost is inside the number. Medians of --reps runs from the
-same state; LAMMPS runs in the same invocation via ../shared/bench/lammps/run.sh, and
-the ratio is LAMMPS / forcechain.
+Three tables, all from one invocation (the machine is noisy: compare within a run):
+1. One thread, N = 2000 reference disks, both integrators, beside LAMMPS
+   (``../shared/bench/lammps/run.sh``: Debian's LAMMPS, ``gran/hooke/history``, one rank,
+   one thread); ratio = LAMMPS / forcechain.
+   - dilute: the initial state (rho = 0.63);
+   - dense: the state of the anchor's ``in.prep_dense`` (see ``dense_state``).
+   The timed loop samples every observable at the protocol's rate (every d_rho_sample
+   of wall travel, ~25000 steps near rho = 0.82) and at the end of each chunk, so the
+   analysis is inside the numbers; its share of the time is printed.
+2. Two threads on one realization against one thread (dense, N = 2000 and 18000), runs
+   alternated, and whether the two end states are bit-identical.
+3. Cost per particle-step against N (dense, one thread).
+Medians of --reps runs, each from the same state. ns per particle-step = wall time /
+(N x steps), wall disks not counted, as in the LAMMPS anchor.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import platform
 import re
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+_DENSE_CACHE: dict[int, Any] = {}
 
 
-def reference_states(n: int = 2000, integrator: str = "gear"):
-    """The dilute start and the dense state of the LAMMPS anchor, for ``n`` disks.
+def cpu_model() -> str:
+    """The CPU's model name and core count (Linux /proc/cpuinfo, else platform)."""
+    name = platform.processor() or platform.machine()
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+        m = re.search(r"^model name\s*:\s*(.+)$", text, re.M)
+        if m:
+            name = m.group(1).strip()
+    except OSError:
+        pass
+    return f"{name}, {os.cpu_count()} logical CPUs"
 
-    The dense state follows ``in.prep_dense``: rigid walls (LAMMPS's ``fix move linear``)
-    at 200 v_0 to rho = 0.82, walls stopped, 20000 steps of relaxation (contact history
-    kept), then the walls move at v_0. Rigid walls matter: with them the packing holds
-    Z ~ 3.3 at rho = 0.82 (LAMMPS's state: 3.36); with homothetic walls it relaxes to
-    Z ~ 1.1 (not jammed yet), an easier state that would flatter the comparison.
+
+def dense_state(n: int = 2000):
+    """The dense state of the LAMMPS anchor's ``in.prep_dense`` for ``n`` disks.
+
+    Rigid walls (LAMMPS's ``fix move linear``) at 200 v_0 to rho = 0.82, walls stopped,
+    20000 steps of relaxation (contact history kept), then walls at v_0; prepared with
+    the Verlet integrator, as LAMMPS integrates. Rigid walls matter: the packing holds
+    Z ~ 3.4 (LAMMPS's state: 3.36); with homothetic walls it relaxes to Z ~ 1.1 (not
+    jammed yet). Gear at dt = 0.02 does not keep it either: see docs/model.md (Gear
+    stability), which is why both integrators are timed from this one state.
     """
     import forcechain as fc
 
-    cfg = fc.Config.preset("reference").replace(N=n, integrator=integrator)
-    seed = fc.realization_seed(cfg.seed, 0)
-    dilute = fc.Simulation(cfg, seed)
-    dense = fc.Simulation(cfg.replace(wall_motion="rigid"), seed)
-    dense.set_wall_speed(200 * cfg.v_c)
-    while dense.sample().rho < 0.82:
-        dense.step(200)
-    dense.set_wall_speed(0.0)
-    dense.step(20000)
-    dense.set_wall_speed(cfg.v_c)
-    return cfg, dilute, dense
+    if n not in _DENSE_CACHE:
+        cfg = fc.Config.preset("reference").replace(N=n, integrator="verlet", wall_motion="rigid")
+        sim = fc.Simulation(cfg, fc.realization_seed(cfg.seed, 0))
+        sim.set_wall_speed(200 * cfg.v_c)
+        while sim.sample().rho < 0.82:
+            sim.step(200)
+        sim.set_wall_speed(0.0)
+        sim.step(20000)
+        sim.set_wall_speed(cfg.v_c)
+        _DENSE_CACHE[n] = sim
+    return _DENSE_CACHE[n]
 
 
-def time_steps(sim, steps: int) -> float:
-    """Seconds for ``steps`` steps with protocol-rate sampling."""
+def with_integrator(sim, integrator: str):
+    """A copy of ``sim`` (positions, velocities, springs, walls) that continues with
+    another integrator. Gear starts from r1 = v dt, r2 = a dt^2 / 2 (a from the
+    current forces), r3 = r4 = 0, as at the start of any run."""
+    import forcechain as fc
+
+    if sim.config.integrator == integrator:
+        return sim
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "state.npz"
+        sim.checkpoint(path)
+        with np.load(path) as z:
+            data = {k: z[k] for k in z.files}
+        cfg = sim.config.replace(integrator=integrator)
+        data["config_toml"] = np.array(cfg.to_toml())
+        n, dt = sim.N, cfg.dt
+        if integrator == "gear":
+            force = data["force"].reshape(3, n)
+            inv_mass = 1.0 / sim.masses
+            inv_inertia = 8.0 / (sim.masses * sim.diameters**2)  # uniform disks (SPEC §2)
+            gear = np.zeros((12, n))
+            for c, (v, a) in enumerate(
+                (
+                    (data["vx"], force[0] * inv_mass),
+                    (data["vy"], force[1] * inv_mass),
+                    (data["omega"], force[2] * inv_inertia),
+                )
+            ):
+                gear[4 * c] = v * dt
+                gear[4 * c + 1] = 0.5 * a * dt * dt
+            data["gear"], data["force"] = gear.ravel(), np.zeros(0)
+        else:
+            raise ValueError("only verlet -> gear is needed by the benchmark")
+        np.savez(path, **data)
+        return fc.Simulation.restore(path)
+
+
+def time_steps(sim, steps: int) -> tuple[float, float]:
+    """Seconds for ``steps`` steps with protocol-rate sampling, and of those in sample()."""
     rho0 = sim.rho_at_step(sim.step_count)
     per_sample = 1  # steps per d_rho_sample of wall travel at this density
     while sim.rho_at_step(sim.step_count + per_sample) < rho0 + sim.config.d_rho_sample:
         per_sample *= 2
+    sampling = 0.0
     start = time.perf_counter()
     done = 0
     while done < steps:
         chunk = min(per_sample, steps - done)
         sim.step(chunk)
         done += chunk
+        t0 = time.perf_counter()
         sim.sample()
-    return time.perf_counter() - start
+        sampling += time.perf_counter() - t0
+    return time.perf_counter() - start, sampling
 
 
-def measure(sim, steps: int, reps: int) -> float:
-    """Median ns per particle-step over ``reps`` runs, each from the same state."""
+def _state_bytes(sim) -> bytes:
+    st = sim._sys.state()
+    return b"".join(np.ascontiguousarray(v).tobytes() for k, v in sorted(st.items()) if k != "step")
+
+
+def measure(
+    sim, steps: int, reps: int, threads: tuple[int, ...] = (1,)
+) -> dict[int, dict[str, Any]]:
+    """Per thread count: median ns per particle-step over ``reps`` runs from the same
+    state (thread counts alternated run by run), the sampling share, the end state."""
     import forcechain as fc
+    from forcechain import _core
 
-    path = Path(os.environ.get("TMPDIR", "/tmp")) / f"fc_bench_state_{os.getpid()}.npz"
-    sim.checkpoint(path)
-    times = [time_steps(fc.Simulation.restore(path), steps) for _ in range(reps)]
-    path.unlink()
-    return statistics.median(times) / (steps * sim.N) * 1e9
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "state.npz"
+        sim.checkpoint(path)
+        runs: dict[int, list[tuple[float, float]]] = {t: [] for t in threads}
+        ends: dict[int, bytes] = {}
+        before = _core.threads()
+        try:
+            for _ in range(reps):
+                for t in threads:
+                    _core.set_threads(t)
+                    s = fc.Simulation.restore(path)
+                    runs[t].append(time_steps(s, steps))
+                    ends[t] = _state_bytes(s)
+        finally:
+            _core.set_threads(before)
+    out = {}
+    for t, rs in runs.items():
+        total = statistics.median(r[0] for r in rs)
+        out[t] = {
+            "ns": total / (steps * sim.N) * 1e9,
+            "sampling": statistics.median(r[1] / r[0] for r in rs),
+            "state": ends[t],
+        }
+    return out
 
 
 def run_lammps(script: Path, steps: int, reps: int) -> dict[str, float]:
@@ -101,52 +195,78 @@ def default_lammps_script() -> str:
     return ""
 
 
+def _steps_for(n: int, steps: int) -> int:
+    """The same work (steps x 2000 particle-steps) at any N, at least 500 steps."""
+    return max(500, steps * 2000 // n)
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    ap.add_argument("--steps", type=int, default=20000)
+    ap.add_argument("--steps", type=int, default=20000, help="steps at N = 2000 (same work at any N)")
     ap.add_argument("--reps", type=int, default=3)
-    ap.add_argument("--threads", default=os.environ.get("OMP_NUM_THREADS", "1"))
     ap.add_argument("--lammps", default=default_lammps_script(), help="LAMMPS runner script")
     ap.add_argument("--no-lammps", action="store_true")
-    ap.add_argument("--sizes", default="", help="comma-separated N for a dense scaling table")
+    ap.add_argument("--sizes", default="500,2000,8000,18000", help="N of the scaling table ('' skips)")
+    ap.add_argument("--thread-sizes", default="2000,18000", help="N of the threads table ('' skips)")
     args = ap.parse_args(argv)
-    if os.environ.get("OMP_NUM_THREADS") != args.threads:  # OpenMP reads it at start-up
-        os.environ["OMP_NUM_THREADS"] = args.threads
-        argv = sys.argv[1:] if argv is None else argv
-        os.execv(sys.executable, [sys.executable, "-m", "forcechain.bench", *argv])
 
     import forcechain as fc
+    from forcechain import _core
 
+    print(f"forcechain {fc.__version__}; CPU: {cpu_model()}")
     print(
-        f"forcechain {fc.__version__}, OMP_NUM_THREADS={args.threads}, "
-        f"{args.steps} steps x {args.reps} reps (median)"
+        f"contact kernel: {_core.kernel_instruction_set()}; {args.steps} steps at N = 2000, "
+        f"median of {args.reps}"
     )
-    ours: dict[tuple[str, str], float] = {}
+    cfg = fc.Config.preset("reference")
+    ours: dict[tuple[str, str], dict[str, Any]] = {}
     states = {}
     for integrator in ("gear", "verlet"):
-        _, dilute, dense = reference_states(integrator=integrator)
+        dilute = fc.Simulation(cfg.replace(integrator=integrator), fc.realization_seed(cfg.seed, 0))
+        dense = with_integrator(dense_state(2000), integrator)
         for case, sim in (("dilute", dilute), ("dense", dense)):
-            ours[case, integrator] = measure(sim, args.steps, args.reps)
+            ours[case, integrator] = measure(sim, args.steps, args.reps)[1]
             states[case] = sim.sample()
     if not args.no_lammps and not args.lammps:
         print("LAMMPS runner not found (../shared/bench/lammps/run.sh); use --lammps PATH")
     use_lammps = not args.no_lammps and bool(args.lammps)
     peer = run_lammps(Path(args.lammps), args.steps, args.reps) if use_lammps else {}
+
+    print("\n1. one thread, N = 2000 (ratio = LAMMPS / forcechain)")
     print(
         f"{'case':8s} {'rho':>6s} {'Z':>5s} {'integrator':>10s} {'forcechain ns':>14s} "
-        f"{'LAMMPS ns':>10s} {'ratio':>6s}"
+        f"{'LAMMPS ns':>10s} {'ratio':>6s} {'sampling':>9s}"
     )
-    for (case, integrator), ns in ours.items():
+    for (case, integrator), r in ours.items():
         lmp = peer.get(f"lammps_{case}")
-        ratio = f"{lmp / ns:6.2f}" if lmp else "     -"
+        ratio = f"{lmp / r['ns']:6.2f}" if lmp else "     -"
         lmp_s = f"{lmp:10.1f}" if lmp else "         -"
         s = states[case]
-        print(f"{case:8s} {s.rho:6.3f} {s.Z:5.2f} {integrator:>10s} {ns:14.2f} {lmp_s} {ratio}")
+        print(
+            f"{case:8s} {s.rho:6.3f} {s.Z:5.2f} {integrator:>10s} {r['ns']:14.2f} {lmp_s} "
+            f"{ratio} {100 * r['sampling']:8.2f}%"
+        )
+
+    if args.thread_sizes:
+        print("\n2. threads on one realization (dense, Verlet; runs alternated)")
+        print(f"{'N':>6s} {'1 thread ns':>12s} {'2 threads ns':>13s} {'speed-up':>9s} {'same bits':>10s}")
+        for n in (int(v) for v in args.thread_sizes.split(",")):
+            r = measure(dense_state(n), _steps_for(n, args.steps), args.reps, threads=(1, 2))
+            same = "yes" if r[1]["state"] == r[2]["state"] else "NO"
+            print(
+                f"{n:6d} {r[1]['ns']:12.2f} {r[2]['ns']:13.2f} {r[1]['ns'] / r[2]['ns']:8.2f}x "
+                f"{same:>10s}"
+            )
+
     if args.sizes:
-        print(f"\ndense scaling ({args.threads} thread(s), Gear): N, ns per particle-step")
+        print("\n3. N scaling (dense, Verlet, one thread)")
+        print(f"{'N':>6s} {'ns':>8s} {'/ N=2000':>9s}")
+        rows = []
         for n in (int(v) for v in args.sizes.split(",")):
-            _, _, d = reference_states(n)
-            print(f"{n:6d} {measure(d, max(2000, args.steps * 2000 // n), args.reps):8.2f}")
+            rows.append((n, measure(dense_state(n), _steps_for(n, args.steps), args.reps)[1]["ns"]))
+        ref = dict(rows).get(2000, rows[0][1])
+        for n, ns in rows:
+            print(f"{n:6d} {ns:8.2f} {ns / ref:9.2f}")
 
 
 if __name__ == "__main__":
