@@ -541,16 +541,25 @@ void System::forcesSerial(bool advance, Real& maxOverlap) {
 }
 
 template <bool Wet>
-void System::pairSlots(int b, int e, bool advance, Real& maxOverlap) {
-  // the slots of rows [b, e): each written by exactly one thread
+void System::pairSlots(int b, int e, bool advance, Real& maxOverlap, std::uint8_t& dense) {
+  // The slots of rows [b, e), each written by exactly one thread. Dry and dense: the SIMD
+  // kernel; else one pair at a time (same law, same bits). @p dense: this thread's
+  // choice, updated from the share of touching pairs.
   const ContactParams cp = m_p.contact;
   const BridgeParams bridge = m_p.bridge;
   const Real dt = m_p.dt;
+  const int kb = m_rowStart[b], ke = m_rowStart[e];
   if constexpr (!Wet) {
-    maxOverlap = std::max(maxOverlap, evaluateSlots(cp, dt, advance, m_rowStart[b],
-                                                    m_rowStart[e], slotArrays()));
-    return;
+    if (dense) {
+      const SlotArrays A = slotArrays();
+      maxOverlap = std::max(maxOverlap, evaluateSlots(cp, dt, advance, kb, ke, A));
+      int touching = 0;
+      for (int k = kb; k < ke; ++k) touching += A.overlap[k] > 0;
+      dense = isDense(touching, ke - kb);
+      return;
+    }
   }
+  int touching = 0;
   const Real* kin = &m_kin[0].x;
   for (int i = b; i < e; ++i) {
     const Body bi = bodyOf(kin + 6 * i);
@@ -564,6 +573,7 @@ void System::pairSlots(int b, int e, bool advance, Real& maxOverlap) {
         m_pfx[k] = m_pfy[k] = m_pti[k] = m_ptj[k] = 0;
         continue;
       }
+      ++touching;
       ContactHistory hl = h;
       ContactResult c;
       pairLaw<Wet>(cp, bridge, bi, bodyOf(kj), m_pairMbar[k], dt, advance, hl, c);
@@ -575,6 +585,7 @@ void System::pairSlots(int b, int e, bool advance, Real& maxOverlap) {
       maxOverlap = std::max(maxOverlap, c.overlap);
     }
   }
+  if constexpr (!Wet) dense = isDense(touching, ke - kb);
 }
 
 template <bool Wet>
@@ -734,6 +745,7 @@ std::string System::stepThreaded(std::int64_t n) {
     const int b = static_cast<int>(static_cast<long>(m_N) * t / T);
     const int e = static_cast<int>(static_cast<long>(m_N) * (t + 1) / T);
     Real maxOverlap = 0;
+    std::uint8_t dense = 1;  // SIMD kernel or one pair at a time, by the touching share
     for (std::int64_t s = 0; s < n; ++s) {
       const Real tNext = (base + s + 1) * dt;
       predictRange(b, e);
@@ -760,7 +772,8 @@ std::string System::stepThreaded(std::int64_t n) {
 #pragma omp single
         rebuildNeighbors();
       }
-      wet ? pairSlots<true>(b, e, true, maxOverlap) : pairSlots<false>(b, e, true, maxOverlap);
+      wet ? pairSlots<true>(b, e, true, maxOverlap, dense)
+          : pairSlots<false>(b, e, true, maxOverlap, dense);
 #pragma omp barrier
       wet ? gatherRows<true>(b, e, walls, true, maxOverlap)
           : gatherRows<false>(b, e, walls, true, maxOverlap);

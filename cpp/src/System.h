@@ -163,7 +163,7 @@ class System {
   void forcesSerial(bool advance, Real& maxOverlap);
   // the threaded step's two phases over rows [b, e): per-slot results, then per-disk sums
   template <bool Wet>
-  void pairSlots(int b, int e, bool advance, Real& maxOverlap);
+  void pairSlots(int b, int e, bool advance, Real& maxOverlap, std::uint8_t& dense);
   template <bool Wet>
   void gatherRows(int b, int e, const WallView& walls, bool advance, Real& maxOverlap);
   std::string stepThreaded(std::int64_t n);
