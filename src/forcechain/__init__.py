@@ -6,10 +6,13 @@ time); forces are reported in m g.
 
 import os as _os
 
-# One thread per realization unless the user asks for more: ensembles parallelize over
-# realizations, and on small machines a threaded force loop without pinned threads is
-# slower than the serial one (benchmarks/README.md). Results are bit-identical either way.
+# One thread per realization unless the user asks for more (OMP_NUM_THREADS, or
+# forcechain._core.set_threads): ensembles parallelize over realizations. Results are
+# bit-identical for any thread count. NumPy's BLAS never runs inside the engine; its
+# own thread pool would only spin beside the engine's threads (9 % of the samples of a
+# 2-thread step in perf), so it gets one thread unless the user says otherwise.
 _os.environ.setdefault("OMP_NUM_THREADS", "1")
+_os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from ._version import __version__  # noqa: E402
 from .config import Config, ConfigError  # noqa: E402
