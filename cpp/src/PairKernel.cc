@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "Multiversion.h"
+
 #if defined(_OPENMP)
 #include <omp.h>
 #endif
@@ -51,12 +53,6 @@ FC_INLINE Real slotsBody(const ContactParams& p, Real dt, int kb, int ke, const 
   return maxOverlap;
 }
 
-// One version per instruction set, picked by the loader (GCC function multi-versioning).
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
-#define FC_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define FC_CLONES
-#endif
 
 FC_CLONES Real slotsAdvance(const ContactParams& p, Real dt, int kb, int ke, const SlotArrays& a) {
   return slotsBody<true>(p, dt, kb, ke, a);

@@ -1,5 +1,7 @@
 #include "System.h"
 
+#include "Multiversion.h"
+
 #if defined(_OPENMP)
 #include <omp.h>
 #endif
@@ -17,14 +19,15 @@ namespace forcechain {
 namespace {
 constexpr Real kWallRadius = 0.5;  // wall disks have diameter 1 (SPEC §3)
 
-/// Gear predictor over disks [b, e) of one coordinate (restrict: vectorisable).
-void gearPredictRange(int b, int e, Real* __restrict r0, Real* __restrict r1,
+/// Gear predictor over disks [b, e) of one coordinate (restrict: vectorisable; the
+/// integrator loops are multi-versioned like the contact kernel).
+FC_CLONES void gearPredictRange(int b, int e, Real* __restrict r0, Real* __restrict r1,
                       Real* __restrict r2, Real* __restrict r3, const Real* __restrict r4) {
   for (int i = b; i < e; ++i) gearPredict(r0[i], r1[i], r2[i], r3[i], r4[i]);
 }
 
 /// Gear corrector over disks [b, e) of one coordinate; also writes the velocity.
-void gearCorrectRange(int b, int e, const GearCoefficients& c, Real halfDt2, Real invDt,
+FC_CLONES void gearCorrectRange(int b, int e, const GearCoefficients& c, Real halfDt2, Real invDt,
                       const Real* __restrict force, const Real* __restrict invMass,
                       Real* __restrict r0, Real* __restrict r1, Real* __restrict r2,
                       Real* __restrict r3, Real* __restrict r4, Real* __restrict v) {
@@ -34,13 +37,13 @@ void gearCorrectRange(int b, int e, const GearCoefficients& c, Real halfDt2, Rea
   }
 }
 
-void verletKickDriftRange(int b, int e, Real dt, const Real* __restrict force,
+FC_CLONES void verletKickDriftRange(int b, int e, Real dt, const Real* __restrict force,
                           const Real* __restrict invMass, Real* __restrict q,
                           Real* __restrict v) {
   for (int i = b; i < e; ++i) verletKickDrift(q[i], v[i], force[i] * invMass[i], dt);
 }
 
-void verletKickRange(int b, int e, Real dt, const Real* __restrict force,
+FC_CLONES void verletKickRange(int b, int e, Real dt, const Real* __restrict force,
                      const Real* __restrict invMass, Real* __restrict v) {
   for (int i = b; i < e; ++i) verletKick(v[i], force[i] * invMass[i], dt);
 }
