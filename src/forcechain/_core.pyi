@@ -74,6 +74,15 @@ class BridgeParams:
     @willett.setter
     def willett(self, arg: bool, /) -> None: ...
 
+def kernel_instruction_set() -> str:
+    """Instruction set of the contact kernel version this CPU runs."""
+
+def threads() -> int:
+    """OpenMP threads a realization's step uses."""
+
+def set_threads(n: int) -> None:
+    """Set the OpenMP threads of a step (bits unchanged)."""
+
 def bridge_force(arg0: BridgeParams, arg1: float, arg2: float, /) -> float: ...
 def bridge_radius(arg0: BridgeParams, arg1: float, arg2: float, /) -> float: ...
 def bridge_energy(arg0: BridgeParams, arg1: float, arg2: float, /) -> float: ...

@@ -202,12 +202,18 @@ def _steps_for(n: int, steps: int) -> int:
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    ap.add_argument("--steps", type=int, default=20000, help="steps at N = 2000 (same work at any N)")
+    ap.add_argument(
+        "--steps", type=int, default=20000, help="steps at N = 2000 (same work at any N)"
+    )
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--lammps", default=default_lammps_script(), help="LAMMPS runner script")
     ap.add_argument("--no-lammps", action="store_true")
-    ap.add_argument("--sizes", default="500,2000,8000,18000", help="N of the scaling table ('' skips)")
-    ap.add_argument("--thread-sizes", default="2000,18000", help="N of the threads table ('' skips)")
+    ap.add_argument(
+        "--sizes", default="500,2000,8000,18000", help="N of the scaling table ('' skips)"
+    )
+    ap.add_argument(
+        "--thread-sizes", default="2000,18000", help="N of the threads table ('' skips)"
+    )
     args = ap.parse_args(argv)
 
     import forcechain as fc
@@ -249,14 +255,16 @@ def main(argv: list[str] | None = None) -> None:
 
     if args.thread_sizes:
         print("\n2. threads on one realization (dense, Verlet; runs alternated)")
-        print(f"{'N':>6s} {'1 thread ns':>12s} {'2 threads ns':>13s} {'speed-up':>9s} {'same bits':>10s}")
+        head = ("N", "1 thread ns", "2 threads ns", "speed-up", "same bits")
+        print(" ".join(f"{h:>{w}s}" for h, w in zip(head, (6, 12, 13, 9, 10), strict=True)))
         for n in (int(v) for v in args.thread_sizes.split(",")):
-            r = measure(dense_state(n), _steps_for(n, args.steps), args.reps, threads=(1, 2))
-            same = "yes" if r[1]["state"] == r[2]["state"] else "NO"
-            print(
-                f"{n:6d} {r[1]['ns']:12.2f} {r[2]['ns']:13.2f} {r[1]['ns'] / r[2]['ns']:8.2f}x "
-                f"{same:>10s}"
+            by_threads = measure(
+                dense_state(n), _steps_for(n, args.steps), args.reps, threads=(1, 2)
             )
+            one, two = by_threads[1], by_threads[2]
+            same = "yes" if one["state"] == two["state"] else "NO"
+            speedup = one["ns"] / two["ns"]
+            print(f"{n:6d} {one['ns']:12.2f} {two['ns']:13.2f} {speedup:8.2f}x {same:>10s}")
 
     if args.sizes:
         print("\n3. N scaling (dense, Verlet, one thread)")

@@ -16,7 +16,9 @@ SCRIPT = """
 import hashlib, sys
 import forcechain as fc
 wet = {"bridge_volume": 1.6e-8} if sys.argv[3] == "wet" else {}
-cfg = fc.Config().replace(N=int(sys.argv[2]), v_c=0.002, integrator=sys.argv[1], rho_start=0.62, **wet)
+cfg = fc.Config().replace(
+    N=int(sys.argv[2]), v_c=0.002, integrator=sys.argv[1], rho_start=0.62, **wet
+)
 sim = fc.Simulation(cfg, 5)
 sim.step(2000)
 h = hashlib.sha256()

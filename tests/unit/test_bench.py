@@ -1,0 +1,46 @@
+"""The benchmark's own machinery: the integrator switch and the printed tables."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import forcechain as fc
+from forcechain import bench
+
+
+def test_with_integrator_keeps_the_state_and_the_springs() -> None:
+    cfg = fc.Config().replace(N=200, rho_start=0.62, v_c=0.01, wall_motion="rigid")
+    verlet = fc.Simulation(cfg.replace(integrator="verlet"), 3)
+    verlet.step(3000)
+    c0 = verlet.contacts()
+    assert len(c0) > 50
+    gear = bench.with_integrator(verlet, "gear")
+    assert gear.config.integrator == "gear"
+    np.testing.assert_array_equal(gear.positions, verlet.positions)
+    np.testing.assert_array_equal(gear.velocities, verlet.velocities)
+    c1 = gear.contacts()  # same springs: the same tangential forces, bit for bit
+    np.testing.assert_array_equal(c1.ft, c0.ft)
+    np.testing.assert_array_equal(c1.fn, c0.fn)
+    st = gear._sys.state()
+    g = st["gear"].reshape(12, gear.N)
+    dt = cfg.dt
+    np.testing.assert_allclose(g[0], verlet.velocities[:, 0] * dt, rtol=0, atol=0)
+    # r2 = a dt^2 / 2 from the stored Verlet forces: the next step starts consistently
+    fx = verlet._sys.state()["force"].reshape(3, verlet.N)[0]
+    np.testing.assert_allclose(g[1], 0.5 * fx / verlet.masses * dt * dt, rtol=1e-15)
+    gear.step(100)  # and it runs
+
+
+def test_bench_prints_its_tables(capsys) -> None:
+    argv = ["--steps", "300", "--reps", "1", "--no-lammps", "--sizes", "500,1000"]
+    bench.main([*argv, "--thread-sizes", "1200"])  # N >= 1000: the threaded step
+    out = capsys.readouterr().out
+    assert "CPU:" in out and "contact kernel:" in out
+    for case in ("dilute", "dense"):
+        for integrator in ("gear", "verlet"):
+            assert any(
+                line.split()[:1] == [case] and integrator in line for line in out.splitlines()
+            )
+    rows = [line.split() for line in out.splitlines() if line.split()[:1] == ["1200"]]
+    assert [r[-1] for r in rows] == ["yes"]  # two threads: the same bits
+    assert any(line.split()[:1] == ["1000"] for line in out.splitlines())
