@@ -2,8 +2,9 @@
 the speed work (issue "Speed"), replayed by test_golden.py.
 
 Regenerate only on purpose (a physics change), never to make a failing test pass:
-    python tests/regression/golden_cases.py   # writes tests/regression/golden/*.npz
-The stored files were written by commit ae6b2bd (the scalar, unsorted engine).
+    python tests/regression/golden_cases.py [CASE ...]  # writes tests/regression/golden/
+The stored files were written by the engine of commit ae6b2bd (the scalar engine before
+the speed work; verlet_clip_normal was added later, run with that engine's checkout).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ def cases() -> dict[str, fc.Config]:
         "verlet": base.replace(integrator="verlet"),
         "gear_contact_lever": base.replace(integrator="gear", lever_arm="contact"),
         "verlet_wet": base.replace(integrator="verlet", bridge_volume=1.6e-8),
+        "verlet_clip_normal": base.replace(integrator="verlet", clip_normal=True, mu=0.3),
     }
 
 
@@ -50,8 +52,13 @@ def record(config: fc.Config) -> dict[str, np.ndarray]:
 
 
 if __name__ == "__main__":
+    import sys
+
     GOLDEN_DIR.mkdir(exist_ok=True)
+    only = set(sys.argv[1:])  # regenerate only these cases (default: all)
     for name, cfg in cases().items():
+        if only and name not in only:
+            continue
         data = record(cfg)
         np.savez_compressed(GOLDEN_DIR / f"{name}.npz", **data)
         print(name, dict(zip(SCALARS, np.round(data["scalars"][-1], 4), strict=True)))
