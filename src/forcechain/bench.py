@@ -201,7 +201,9 @@ def _steps_for(n: int, steps: int) -> int:
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="forcechain bench", description=__doc__, formatter_class=argparse.RawTextHelpFormatter
+    )
     ap.add_argument(
         "--steps", type=int, default=20000, help="steps at N = 2000 (same work at any N)"
     )

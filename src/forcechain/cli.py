@@ -459,10 +459,10 @@ def plot(
             out.print(str(f))
 
 
-@main.command(context_settings={"ignore_unknown_options": True})
+@main.command(context_settings={"ignore_unknown_options": True}, add_help_option=False)
 @click.argument("args", nargs=-1, type=click.UNPROCESSED)
 def bench(args: tuple[str, ...]) -> None:
-    """Step-rate benchmark beside LAMMPS (options: forcechain bench --help)."""
+    """ns per particle-step beside LAMMPS, threads, N scaling (forcechain bench --help)."""
     from .bench import main as bench_main
 
     bench_main(list(args))
