@@ -53,7 +53,6 @@ FC_INLINE Real slotsBody(const ContactParams& p, Real dt, int kb, int ke, const 
   return maxOverlap;
 }
 
-
 FC_CLONES Real slotsAdvance(const ContactParams& p, Real dt, int kb, int ke, const SlotArrays& a) {
   return slotsBody<true>(p, dt, kb, ke, a);
 }
