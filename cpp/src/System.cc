@@ -48,7 +48,6 @@ FC_CLONES void verletKickRange(int b, int e, Real dt, const Real* __restrict for
   for (int i = b; i < e; ++i) verletKick(v[i], force[i] * invMass[i], dt);
 }
 constexpr std::int64_t kHealthEvery = 1024;  // steps between numerical-health checks
-constexpr int kRowBlock = 256;  // rows per kernel call in the one-thread force loop
 constexpr int kMinDisksThreaded = 1000;  // fewer disks: one thread (barriers would dominate)
 }  // namespace
 
@@ -279,7 +278,6 @@ void System::rebuildNeighbors() {
   for (int i = 0; i < N; ++i)
     for (int k = m_rowStart[i]; k < m_rowStart[i + 1]; ++k) m_pairI[k] = i;
   m_pOverlap.assign(P, 0);
-  m_blockDense.assign((N + kRowBlock - 1) / kRowBlock + 1, 1);  // measured again at the first step
   m_pfx.assign(P, 0);
   m_pfy.assign(P, 0);
   m_pti.assign(P, 0);
@@ -464,49 +462,16 @@ void System::forcesSerial(bool advance, Real& maxOverlap) {
   std::fill(m_fx.begin(), m_fx.end(), Real(0));
   std::fill(m_fy.begin(), m_fy.end(), Real(0));
   std::fill(m_tq.begin(), m_tq.end(), Real(0));
-  if constexpr (!Wet) {  // dry: the SIMD kernel over the list's slots, then the sums
-    const SlotArrays A = slotArrays();
-    Real* __restrict Fx = m_fx.data();
-    Real* __restrict Fy = m_fy.data();
-    Real* __restrict Tq = m_tq.data();
-    const int* __restrict rowStart = m_rowStart.data();
-    const int* __restrict wRowStart = m_wRowStart.data();
-    const int* __restrict nbr = m_nbr.data();
-    const Real* __restrict pfx = A.fx;
-    const Real* __restrict pfy = A.fy;
-    const Real* __restrict pti = A.ti;
-    const Real* __restrict ptj = A.tj;
-    // Blocks of rows, so that the slots' results are still in cache when they are added.
-    // A block where few listed pairs touch (dilute) goes through the scalar loop below
-    // instead: same law, same order, same bits; only the cost differs.
-    for (int b = 0; b < N; b += kRowBlock) {
-      const int e = std::min(N, b + kRowBlock);
-      std::uint8_t& dense = m_blockDense[b / kRowBlock];
-      if (!dense) {
-        dense = scalarRows(b, e, walls, advance, maxOverlap);
-        continue;
-      }
-      const int kb = rowStart[b], ke = rowStart[e];
-      maxOverlap = std::max(maxOverlap, evaluateSlots(cp, dt, advance, kb, ke, A));
-      for (int i = b; i < e; ++i) {
-        Real fx = Fx[i], fy = Fy[i], tq = Tq[i];  // pairs (k, i), k < i, are in
-        for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) {
-          const int j = nbr[k];  // a slot that does not touch adds exact zeros
-          fx += pfx[k];
-          fy += pfy[k];
-          tq += pti[k];
-          Fx[j] -= pfx[k];
-          Fy[j] -= pfy[k];
-          Tq[j] += ptj[k];
-        }
-        if (wRowStart[i] != wRowStart[i + 1]) wallForces<Wet>(i, walls, advance, fx, fy, tq, maxOverlap);
-        Fx[i] = fx;
-        Fy[i] = fy;
-        Tq[i] = tq;
-      }
-      int touching = 0;
-      for (int k = kb; k < ke; ++k) touching += A.overlap[k] > 0;
-      dense = isDense(touching, ke - kb);
+  if constexpr (!Wet) {
+    // Dry. Dense (at least 1 in 4 listed pairs touched at the last step): the SIMD
+    // kernel writes every slot's result, then each disk gathers its sum in the fixed
+    // order (the threaded step's two phases, on one thread). Dilute: the scalar loop,
+    // one touching pair at a time with direct scatter. Same law, same order, same bits.
+    if (m_serialDense) {
+      pairSlots<false>(0, N, advance, maxOverlap, m_serialDense);
+      gatherRows<false>(0, N, walls, advance, maxOverlap);
+    } else {
+      m_serialDense = scalarRows(0, N, walls, advance, maxOverlap);
     }
     return;
   }

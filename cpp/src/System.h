@@ -211,7 +211,7 @@ class System {
   // Verlet list: half list of interior pairs (j > i, ascending) + wall pairs per disk
   std::vector<int> m_rowStart, m_nbr, m_revStart, m_revPair;
   std::vector<int> m_pairI;  // i of each slot
-  std::vector<std::uint8_t> m_blockDense;  // per block of rows: SIMD kernel (1) or scalar loop
+  std::uint8_t m_serialDense = 1;  // one thread: SIMD kernel + gather (1) or scalar loop
   std::vector<Real> m_pairMbar, m_pfx, m_pfy, m_pti, m_ptj, m_pOverlap;
   std::vector<ContactHistory> m_hist;
   std::vector<int> m_wRowStart, m_wNbr;
