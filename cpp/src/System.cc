@@ -405,11 +405,13 @@ SlotArrays System::slotArrays() {
                     m_ptj.data(),  m_pOverlap.data()};
 }
 
+template <bool Wet>
 bool System::scalarRows(int b, int e, const WallView& walls, bool advance, Real& maxOverlap) {
-  // The dry pair loop of rows [b, e), one pair at a time with direct scatter (Newton's
-  // third law): the cheap path where few listed pairs touch. Returns whether the rows
-  // are dense enough for the SIMD kernel next time.
+  // The pair loop of rows [b, e), one pair at a time with direct scatter (Newton's third
+  // law): the wet path, and the dry one where few listed pairs touch. The forces must
+  // start at zero. Returns whether the rows are dense enough for the SIMD kernel.
   const ContactParams cp = m_p.contact;
+  const BridgeParams bridge = m_p.bridge;
   const Real dt = m_p.dt;
   const Real* __restrict kin = &m_kin[0].x;
   const int* __restrict rowStart = m_rowStart.data();
@@ -424,18 +426,19 @@ bool System::scalarRows(int b, int e, const WallView& walls, bool advance, Real&
     const Body bi = bodyOf(kin + 6 * i);
     Real fx = Fx[i], fy = Fy[i], tq = Tq[i];  // pairs (k, i), k < i, are already in
     for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) {
-      const Real* kj = kin + 6 * nbr[k];
+      const int j = nbr[k];
+      const Real* kj = kin + 6 * j;
       const Real dx = bi.r.x - kj[0], dy = bi.r.y - kj[1], rs = bi.radius + kj[5];
-      if (!(dx * dx + dy * dy < rs * rs)) {  // the common case
+      if (!mayAct<Wet>(dx * dx + dy * dy, rs, hist[k])) {  // the common case
         if (advance && hasHistory(hist[k])) hist[k] = ContactHistory{{0, 0}, 0};
         continue;
       }
       ++touching;
-      const int j = nbr[k];
       ContactHistory hl = hist[k];
       ContactResult c;
-      evaluateContact(cp, bi, bodyOf(kj), pairMbar[k], dt, advance, hl, c);
+      const bool acts = pairLaw<Wet>(cp, bridge, bi, bodyOf(kj), pairMbar[k], dt, advance, hl, c);
       if (advance) hist[k] = hl;
+      if (Wet && !acts) continue;  // a bridge that ruptured this step
       fx += c.forceI.x;
       fy += c.forceI.y;
       tq += c.torqueI;
@@ -444,7 +447,7 @@ bool System::scalarRows(int b, int e, const WallView& walls, bool advance, Real&
       Tq[j] += c.torqueJ;
       maxOverlap = std::max(maxOverlap, c.overlap);
     }
-    if (m_wRowStart[i] != m_wRowStart[i + 1]) wallForces<false>(i, walls, advance, fx, fy, tq, maxOverlap);
+    if (m_wRowStart[i] != m_wRowStart[i + 1]) wallForces<Wet>(i, walls, advance, fx, fy, tq, maxOverlap);
     Fx[i] = fx;
     Fy[i] = fy;
     Tq[i] = tq;
@@ -454,58 +457,22 @@ bool System::scalarRows(int b, int e, const WallView& walls, bool advance, Real&
 
 template <bool Wet>
 void System::forcesSerial(bool advance, Real& maxOverlap) {
+  // Dry and dense (at least 1 in 4 listed pairs touched at the last step): the SIMD
+  // kernel writes every slot's result, then each disk gathers its sum in the fixed order
+  // (the threaded step's two phases, on one thread). Otherwise (wet, or dilute) the
+  // scalar loop. Same law, same order, same bits.
   const int N = m_N;
   const WallView walls = wallView();
-  const ContactParams cp = m_p.contact;
-  const BridgeParams bridge = m_p.bridge;
-  const Real dt = m_p.dt;
+  if (!Wet && m_serialDense) {
+    pairSlots<false>(0, N, advance, maxOverlap, m_serialDense);
+    gatherRows<false>(0, N, walls, advance, maxOverlap);
+    return;
+  }
   std::fill(m_fx.begin(), m_fx.end(), Real(0));
   std::fill(m_fy.begin(), m_fy.end(), Real(0));
   std::fill(m_tq.begin(), m_tq.end(), Real(0));
-  if constexpr (!Wet) {
-    // Dry. Dense (at least 1 in 4 listed pairs touched at the last step): the SIMD
-    // kernel writes every slot's result, then each disk gathers its sum in the fixed
-    // order (the threaded step's two phases, on one thread). Dilute: the scalar loop,
-    // one touching pair at a time with direct scatter. Same law, same order, same bits.
-    if (m_serialDense) {
-      pairSlots<false>(0, N, advance, maxOverlap, m_serialDense);
-      gatherRows<false>(0, N, walls, advance, maxOverlap);
-    } else {
-      m_serialDense = scalarRows(0, N, walls, advance, maxOverlap);
-    }
-    return;
-  }
-  const Real* kin = &m_kin[0].x;
-  for (int i = 0; i < N; ++i) {
-    const Body bi = bodyOf(kin + 6 * i);
-    Real fx = m_fx[i], fy = m_fy[i], tq = m_tq[i];  // pairs (k, i), k < i, are already in
-    for (int k = m_rowStart[i]; k < m_rowStart[i + 1]; ++k) {
-      const int j = m_nbr[k];
-      const Real* kj = kin + 6 * j;
-      const Real dx = bi.r.x - kj[0], dy = bi.r.y - kj[1], rs = bi.radius + kj[5];
-      ContactHistory& h = m_hist[k];
-      if (!mayAct<Wet>(dx * dx + dy * dy, rs, h)) {  // the common case
-        if (advance && hasHistory(h)) h = ContactHistory{{0, 0}, 0};
-        continue;
-      }
-      ContactHistory hl = h;
-      ContactResult c;
-      const bool acts = pairLaw<Wet>(cp, bridge, bi, bodyOf(kj), m_pairMbar[k], dt, advance, hl, c);
-      if (advance) h = hl;
-      if (Wet && !acts) continue;
-      fx += c.forceI.x;
-      fy += c.forceI.y;
-      tq += c.torqueI;
-      m_fx[j] -= c.forceI.x;
-      m_fy[j] -= c.forceI.y;
-      m_tq[j] += c.torqueJ;
-      maxOverlap = std::max(maxOverlap, c.overlap);
-    }
-    if (m_wRowStart[i] != m_wRowStart[i + 1]) wallForces<Wet>(i, walls, advance, fx, fy, tq, maxOverlap);
-    m_fx[i] = fx;
-    m_fy[i] = fy;
-    m_tq[i] = tq;
-  }
+  const bool dense = scalarRows<Wet>(0, N, walls, advance, maxOverlap);
+  if (!Wet) m_serialDense = dense;
 }
 
 template <bool Wet>

@@ -171,6 +171,7 @@ class System {
   void correctRange(int b, int e);
   bool needsRebuild(Real maxDisplacement) const;
   SlotArrays slotArrays();  // the list's per-slot arrays for the SIMD kernel
+  template <bool Wet>
   bool scalarRows(int b, int e, const WallView& walls, bool advance, Real& maxOverlap);
   template <bool Wet>
   void wallForces(int i, const WallView& walls, bool advance, Real& fx, Real& fy, Real& tq,
