@@ -292,12 +292,17 @@ void System::rebuildNeighbors() {
 
 void System::maybeRebuild() {
   if (!m_listValid) return rebuildNeighbors();
-  Real maxI = 0;
-  for (int i = 0; i < m_N; ++i) {
+  if (needsRebuild(std::sqrt(maxDisplacement2(0, m_N)))) rebuildNeighbors();
+}
+
+Real System::maxDisplacement2(int b, int e) const {
+  // largest squared displacement of disks [b, e) since the list was built [d^2]
+  Real d2 = 0;
+  for (int i = b; i < e; ++i) {
     const Real dx = m_kin[i].x - m_refX[i], dy = m_kin[i].y - m_refY[i];
-    maxI = std::max(maxI, dx * dx + dy * dy);
+    d2 = std::max(d2, dx * dx + dy * dy);
   }
-  if (needsRebuild(std::sqrt(maxI))) rebuildNeighbors();
+  return d2;
 }
 
 bool System::needsRebuild(Real maxI) const {
@@ -684,13 +689,7 @@ std::string System::stepThreaded(std::int64_t n) {
     for (std::int64_t s = 0; s < n; ++s) {
       const Real tNext = (base + s + 1) * dt;
       predictRange(b, e);
-      Real d2 = 0;  // displacement since the list was built, own disks
-      if (m_listValid)
-        for (int i = b; i < e; ++i) {
-          const Real dx = m_kin[i].x - m_refX[i], dy = m_kin[i].y - m_refY[i];
-          d2 = std::max(d2, dx * dx + dy * dy);
-        }
-      disp[t] = d2;
+      disp[t] = m_listValid ? maxDisplacement2(b, e) : Real(0);  // own disks
       // Every thread finished last step's wall forces before the last barrier, and reads
       // this step's walls through a view taken after the next one.
       if (t == 0) placeWalls(tNext);

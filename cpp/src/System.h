@@ -170,6 +170,7 @@ class System {
   void predictRange(int b, int e);
   void correctRange(int b, int e);
   bool needsRebuild(Real maxDisplacement) const;
+  Real maxDisplacement2(int b, int e) const;
   SlotArrays slotArrays();  // the list's per-slot arrays for the SIMD kernel
   template <bool Wet>
   bool scalarRows(int b, int e, const WallView& walls, bool advance, Real& maxOverlap);
