@@ -25,7 +25,8 @@ def test_with_integrator_keeps_the_state_and_the_springs() -> None:
     g = st["gear"].reshape(12, gear.N)
     dt = cfg.dt
     np.testing.assert_allclose(g[0], verlet.velocities[:, 0] * dt, rtol=0, atol=0)
-    # r2 = a dt^2 / 2 from the stored Verlet forces: the next step starts consistently
+    # r2 = a dt^2 / 2 from the stored Verlet forces (f * (1/m) there, f / m here: at most
+    # two roundings apart, so 1e-15 relative)
     fx = verlet._sys.state()["force"].reshape(3, verlet.N)[0]
     np.testing.assert_allclose(g[1], 0.5 * fx / verlet.masses * dt * dt, rtol=1e-15)
     gear.step(100)  # and it runs
