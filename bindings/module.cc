@@ -79,6 +79,7 @@ nb::dict sampleDict(const SampleData& s) {
   d["E_el"] = s.Eel;
   d["E_bridge"] = s.Ebridge;
   d["max_overlap"] = s.maxOverlap;
+  d["damping_number"] = s.dampingNumber;
   d["contact_number_histogram"] = toNumpy(arr(s.contactNumberHistogram));
   d["angle_histogram"] = toNumpy(arr(s.angleHistogram));
   d["f"] = toNumpy(s.f);
@@ -90,7 +91,12 @@ nb::dict sampleDict(const SampleData& s) {
 NB_MODULE(_core, m) {
   m.doc() = "forcechain C++ core (CPU driver)";
 
-  nb::enum_<Integrator>(m, "Integrator").value("gear", Integrator::Gear).value("verlet", Integrator::Verlet);
+  nb::enum_<Integrator>(m, "Integrator")
+      .value("gear", Integrator::Gear)
+      .value("gear4", Integrator::Gear4)
+      .value("verlet", Integrator::Verlet);
+  m.def("damping_bound", &dampingBound, "integrator"_a,
+        "The integrator's stability bound on the damping number dt * lambda_max (SPEC §5).");
   nb::enum_<WallMotion>(m, "WallMotion")
       .value("homothetic", WallMotion::Homothetic)
       .value("rigid", WallMotion::Rigid);

@@ -21,7 +21,7 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
             item.add_marker(skip)
 
 
-@pytest.fixture(params=["gear", "verlet"])
+@pytest.fixture(params=["verlet", "gear", "gear4"])
 def integrator(request: pytest.FixtureRequest) -> str:
     return request.param
 

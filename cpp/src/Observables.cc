@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "System.h"
+#include "forcechain/analysis/DampingRate.h"
 #include "forcechain/analysis/Percolation.h"
 #include "forcechain/analysis/Stress.h"
 
@@ -19,7 +20,8 @@ ContactList System::contacts() {
   ContactList c;
   const ContactParams& cp = m_p.contact;
   auto push = [&](int i, int j, int wallDisk, const ContactResult& r, const ContactHistory& h,
-                  Real rsum) {
+                  Real rsum, Real mbar) {
+    c.mbar.push_back(mbar);
     c.i.push_back(i);
     c.j.push_back(j);
     c.wallDisk.push_back(wallDisk);
@@ -48,7 +50,7 @@ ContactList System::contacts() {
         c.bridgeEnergy += bridgeEnergy(
             m_p.bridge, bridgeRadius(m_p.bridge, bi.radius, bj.radius), -r.overlap);
       }
-      if (acts && r.touching) push(i, j, -1, r, h, bi.radius + bj.radius);
+      if (acts && r.touching) push(i, j, -1, r, h, bi.radius + bj.radius, m_pairMbar[k]);
     }
     for (int k = m_wRowStart[i]; k < m_wRowStart[i + 1]; ++k) {
       const int w = m_wNbr[k];
@@ -61,7 +63,7 @@ ContactList System::contacts() {
         c.bridgeEnergy += bridgeEnergy(
             m_p.bridge, bridgeRadius(m_p.bridge, bi.radius, bw.radius), -r.overlap);
       }
-      if (acts && r.touching) push(i, m_wallId[w], w, r, h, bi.radius + bw.radius);
+      if (acts && r.touching) push(i, m_wallId[w], w, r, h, bi.radius + bw.radius, m_wMbar[k]);
     }
   }
   return c;
@@ -148,9 +150,18 @@ SampleData System::sample() {
   Real piW[4] = {0, 0, 0, 0};
   StressAccumulator stress;
   s.maxOverlap = 0;
+  std::vector<DampingForm> damping;
+  damping.reserve(c.size());
+  const ContactParams& cp = m_p.contact;
   for (size_t k = 0; k < c.size(); ++k) {
     const int i = c.i[k], j = c.j[k];
     const Real fnAbs = std::fabs(c.fn[k]);
+    // lever arms as in the law: d/2 less leverShrink x
+    const Real shrink = cp.leverShrink * c.overlap[k];
+    const int jj = j >= 0 ? j : i;  // wall pairs: j's entries are unused
+    damping.push_back(dampingForm(i, j, c.nx[k], c.ny[k], m_rad[i] - shrink, m_rad[jj] - shrink,
+                                  m_m[i], 1 / m_invI[i], m_m[jj], 1 / m_invI[jj], c.mbar[k],
+                                  cp.gammaN, cp.gammaT));
     s.f[i] += fnAbs;
     ++nAll[i];
     s.Eel += c.springEnergy[k];
@@ -191,6 +202,7 @@ SampleData System::sample() {
     s.Erot += Real(0.5) / m_invI[i] * m_w[i] * m_w[i];
   }
   s.fMean = N ? fsum / N : 0;
+  s.dampingNumber = m_p.dt * largestDampingRate(damping, N);
   const Thresholds th = percolationThresholds(s.f, ci, cj, touch, s.fMean);
   s.FStarX = th.x;
   s.FStarY = th.y;

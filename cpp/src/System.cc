@@ -51,6 +51,14 @@ constexpr std::int64_t kHealthEvery = 1024;  // steps between numerical-health c
 constexpr int kMinDisksThreaded = 1000;  // fewer disks: one thread (barriers would dominate)
 }  // namespace
 
+Real dampingBound(Integrator integrator) {
+  switch (integrator) {
+    case Integrator::Gear: return kGear5DampingBound;
+    case Integrator::Gear4: return kGear4DampingBound;
+    default: return kVerletDampingBound;
+  }
+}
+
 System::System(const SystemParams& params, std::vector<Real> x, std::vector<Real> y,
                std::vector<Real> d, std::vector<Real> m, std::vector<Real> vx,
                std::vector<Real> vy, std::vector<Real> w)
@@ -80,7 +88,7 @@ System::System(const SystemParams& params, std::vector<Real> x, std::vector<Real
   m_fy.assign(N, 0);
   m_tq.assign(N, 0);
   m_gear.assign(12 * N, 0);
-  m_gc = gearCoefficients(m_p.gearC0);
+  m_gc = m_p.integrator == Integrator::Gear4 ? gear4Coefficients() : gearCoefficients(m_p.gearC0);
   m_wallMbarFactor = std::isinf(m_p.walls.mass) ? 0 : 1 / m_p.walls.mass;
   buildWalls();
   placeWalls(0);
@@ -575,7 +583,7 @@ void System::initIntegrator() {
   // Forces of the initial state without advancing the history (as LAMMPS's setup).
   packKinematics();
   computeForces(false);
-  if (m_p.integrator == Integrator::Gear) {
+  if (usesGear()) {
     const Real dt = m_p.dt, h2 = Real(0.5) * dt * dt;
     for (int i = 0; i < m_N; ++i) {
       Real* g = m_gear.data();
@@ -601,7 +609,7 @@ void System::predictRange(int b, int e) {
   const Real* inv[3] = {m_invM.data(), m_invM.data(), m_invI.data()};
   Kin* __restrict kin = m_kin.data();
   const Real* __restrict rad = m_rad.data();
-  if (m_p.integrator == Integrator::Gear) {
+  if (usesGear()) {
     // one coordinate at a time over contiguous arrays: these loops vectorise
     Real* G = m_gear.data();
     for (int c = 0; c < 3; ++c) {
@@ -628,7 +636,7 @@ void System::correctRange(int b, int e) {
   Real* v[3] = {m_vx.data(), m_vy.data(), m_w.data()};
   const Real* a[3] = {m_fx.data(), m_fy.data(), m_tq.data()};
   const Real* inv[3] = {m_invM.data(), m_invM.data(), m_invI.data()};
-  if (m_p.integrator == Integrator::Gear) {
+  if (usesGear()) {
     Real* G = m_gear.data();
     for (int c = 0; c < 3; ++c) {
       Real* g = G + 4 * c * N;
@@ -760,7 +768,7 @@ SystemState System::state() const {
   SystemState s;
   s.step = m_step;
   s.x = m_x; s.y = m_y; s.th = m_th; s.vx = m_vx; s.vy = m_vy; s.w = m_w;
-  if (m_p.integrator == Integrator::Gear) {
+  if (usesGear()) {
     s.gear.resize(12 * static_cast<size_t>(m_N));
     for (int g = 0; g < 12; ++g)  // checkpoint layout: 12 blocks of N
       for (int i = 0; i < m_N; ++i) s.gear[static_cast<size_t>(g) * m_N + i] = m_gear[g * m_N + i];
@@ -803,10 +811,12 @@ void System::setState(const SystemState& s) {
     throw std::invalid_argument("state arrays do not match the number of disks");
   m_step = s.step;
   m_x = s.x; m_y = s.y; m_th = s.th; m_vx = s.vx; m_vy = s.vy; m_w = s.w;
-  if (m_p.integrator == Integrator::Gear) {
+  if (usesGear()) {
     if (s.gear.size() != 12 * N) throw std::invalid_argument("state lacks the Gear arrays");
     for (int g = 0; g < 12; ++g)
       for (size_t i = 0; i < N; ++i) m_gear[g * N + i] = s.gear[g * N + i];
+    if (m_p.integrator == Integrator::Gear4)  // the 4-value scheme keeps r4 = 0
+      for (int c = 0; c < 3; ++c) std::fill_n(m_gear.begin() + (4 * c + 3) * N, N, Real(0));
   } else {
     if (s.force.size() != 3 * N) throw std::invalid_argument("state lacks the Verlet forces");
     m_fx.assign(s.force.begin(), s.force.begin() + N);

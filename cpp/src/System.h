@@ -13,7 +13,11 @@
 
 namespace forcechain {
 
-enum class Integrator { Gear, Verlet };
+/// SPEC §5: 5-value Gear, 4-value Gear, velocity Verlet.
+enum class Integrator { Gear, Gear4, Verlet };
+
+/// The integrator's damping bound on dt * lambda_max (SPEC §5 stability guard).
+Real dampingBound(Integrator integrator);
 enum class WallMotion { Homothetic, Rigid };
 
 /// Four walls of unit disks (SPEC §3), prescribed motion L(t) = L0 - 2 v_c t.
@@ -32,9 +36,9 @@ struct SystemParams {
   BridgeParams bridge{};
   Real bridgeRange = 0;           ///< largest rupture distance s_c of any pair [d]
   Real dt = 0.02;                 ///< [tau_c]
-  Integrator integrator = Integrator::Gear;
+  Integrator integrator = Integrator::Verlet;
   Real gearC0 = Real(19) / 90;
-  Real skin = 0.3;                ///< Verlet-list skin [d]; never changes results
+  Real skin = 0.15;               ///< Verlet-list skin [d]; never changes results
   Real maxOverlap = 0.5;          ///< failure threshold on any overlap [d]
   WallParams walls{};
 };
@@ -46,6 +50,7 @@ struct ContactList {
   Real bridgeEnergy = 0;     ///< their potential energy, sum of bridgeEnergy(s)
   std::vector<int> i, j, wallDisk;
   std::vector<Real> fn, ft, overlap, nx, ny, fx, fy, distance, springEnergy;
+  std::vector<Real> mbar;  ///< the pair's reduced mass [m] (wall pairs: with wall_mass)
   size_t size() const { return i.size(); }
 };
 
@@ -64,6 +69,7 @@ struct SampleData {
   Real tauA, pressureStress;
   Real Ekin, Erot, Eel, Ebridge;
   Real maxOverlap;
+  Real dampingNumber;  ///< dt times the bound on the largest damping rate (SPEC §5)
   std::int64_t contactNumberHistogram[13];
   std::int64_t angleHistogram[36];
   std::vector<Real> f;  ///< f_i, shape (N,)
@@ -73,7 +79,7 @@ struct SampleData {
 struct SystemState {
   std::int64_t step;
   std::vector<Real> x, y, th, vx, vy, w;
-  std::vector<Real> gear;  ///< r1..r4 of x, y, theta: 12 blocks of N (Gear only)
+  std::vector<Real> gear;  ///< r1..r4 of x, y, theta: 12 blocks of N (Gear, Gear4 with r4 = 0)
   std::vector<Real> force;  ///< fx, fy, torque: 3 blocks of N (Verlet only)
   // history of touching pairs: interior (j >= 0) and wall (j = wall disk index)
   std::vector<int> histI, histJ, histWall;  ///< histWall: 1 for a wall pair
@@ -178,6 +184,7 @@ class System {
   void wallForces(int i, const WallView& walls, bool advance, Real& fx, Real& fy, Real& tq,
                   Real& maxOverlap);
   WallView wallView() const { return {m_wx.data(), m_wy.data(), m_wvx.data(), m_wvy.data()}; }
+  bool usesGear() const { return m_p.integrator != Integrator::Verlet; }
   void packKinematics();
   void initIntegrator();
   std::string health() const;

@@ -19,7 +19,7 @@ from .config import Config, ConfigError  # noqa: E402
 from .initial import realization_seed  # noqa: E402
 from .runner import Ensemble, RunSummary, open_run, run  # noqa: E402
 from .samples import Contacts, Sample, Snapshot  # noqa: E402
-from .simulation import NumericalFailure, Simulation  # noqa: E402
+from .simulation import NumericalFailure, Simulation, StabilityWarning, damping_bound  # noqa: E402
 
 open = open_run  # noqa: A001 - forcechain.open(out), as the API promises
 
@@ -49,6 +49,8 @@ __all__ = [
     "Sample",
     "Simulation",
     "Snapshot",
+    "StabilityWarning",
+    "damping_bound",
     "realization_seed",
     "__version__",
 ]

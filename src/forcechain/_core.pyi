@@ -9,7 +9,14 @@ from numpy.typing import NDArray
 class Integrator(enum.Enum):
     gear = 0
 
-    verlet = 1
+    gear4 = 1
+
+    verlet = 2
+
+def damping_bound(integrator: Integrator) -> float:
+    """
+    The integrator's stability bound on the damping number dt * lambda_max (SPEC §5).
+    """
 
 class WallMotion(enum.Enum):
     homothetic = 0

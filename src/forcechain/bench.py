@@ -5,7 +5,7 @@ Usage (``benchmarks/step_rate.py`` and ``forcechain bench`` run this):
                      [--thread-sizes 2000,18000] [--lammps PATH | --no-lammps]
 
 Three tables, all from one invocation (the machine is noisy: compare within a run):
-1. One thread, N = 2000 reference disks, both integrators, beside LAMMPS
+1. One thread, N = 2000 reference disks, the three integrators, beside LAMMPS
    (``../shared/bench/lammps/run.sh``: Debian's LAMMPS, ``gran/hooke/history``, one rank,
    one thread); ratio = LAMMPS / forcechain.
    - dilute: the initial state (rho = 0.63);
@@ -60,7 +60,7 @@ def dense_state(n: int = 2000):
     the Verlet integrator, as LAMMPS integrates. Rigid walls matter: the packing holds
     Z ~ 3.4 (LAMMPS's state: 3.36); with homothetic walls it relaxes to Z ~ 1.1 (not
     jammed yet). Gear at dt = 0.02 does not keep it either: see docs/model.md (Gear
-    stability), which is why both integrators are timed from this one state.
+    stability), which is why every integrator is timed from this one state.
     """
     import forcechain as fc
 
@@ -79,8 +79,9 @@ def dense_state(n: int = 2000):
 
 def with_integrator(sim, integrator: str):
     """A copy of ``sim`` (positions, velocities, springs, walls) that continues with
-    another integrator. Gear starts from r1 = v dt, r2 = a dt^2 / 2 (a from the
-    current forces), r3 = r4 = 0, as at the start of any run."""
+    another integrator (Verlet to ``gear`` or ``gear4``). Gear starts from r1 = v dt,
+    r2 = a dt^2 / 2 (a from the current forces), r3 = r4 = 0, as at the start of any
+    run."""
     import forcechain as fc
 
     if sim.config.integrator == integrator:
@@ -93,7 +94,7 @@ def with_integrator(sim, integrator: str):
         cfg = sim.config.replace(integrator=integrator)
         data["config_toml"] = np.array(cfg.to_toml())
         n, dt = sim.N, cfg.dt
-        if integrator == "gear":
+        if sim.config.integrator == "verlet" and integrator in ("gear", "gear4"):
             force = data["force"].reshape(3, n)
             inv_mass = 1.0 / sim.masses
             inv_inertia = 8.0 / (sim.masses * sim.diameters**2)  # uniform disks (SPEC §2)
@@ -109,7 +110,7 @@ def with_integrator(sim, integrator: str):
                 gear[4 * c + 1] = 0.5 * a * dt * dt
             data["gear"], data["force"] = gear.ravel(), np.zeros(0)
         else:
-            raise ValueError("only verlet -> gear is needed by the benchmark")
+            raise ValueError("only verlet -> gear or gear4 is needed by the benchmark")
         np.savez(path, **data)
         return fc.Simulation.restore(path)
 
@@ -229,7 +230,7 @@ def main(argv: list[str] | None = None) -> None:
     cfg = fc.Config.preset("reference")
     ours: dict[tuple[str, str], dict[str, Any]] = {}
     states = {}
-    for integrator in ("gear", "verlet"):
+    for integrator in ("verlet", "gear", "gear4"):
         dilute = fc.Simulation(cfg.replace(integrator=integrator), fc.realization_seed(cfg.seed, 0))
         dense = with_integrator(dense_state(2000), integrator)
         for case, sim in (("dilute", dilute), ("dense", dense)):

@@ -177,6 +177,15 @@ def print_analysis(result: Any) -> None:
         f"R = {result.R}"
         + (f" ({result.unfinished} unfinished not used)" if result.unfinished else "")
     )
+    st = result.stability
+    if st.get("damping_samples_over_bound"):
+        out.print(
+            f"  stability: {st['damping_samples_over_bound']} of {st['damping_samples']} "
+            f"samples ({100 * st['damping_fraction_over_bound']:.1f} %, in "
+            f"{st['damping_realizations_over_bound']} realizations) exceed the "
+            f"{st['integrator']} integrator's damping bound {st['damping_bound']:g} "
+            f"(largest damping number {st['damping_number_max']:.3g}; SPEC §5)"
+        )
 
 
 def report(summaries: list[Any], every: float, show_table: bool = True) -> None:
@@ -194,6 +203,12 @@ def report(summaries: list[Any], every: float, show_table: bool = True) -> None:
         for k, reason in s.failed.items():
             out.print(f"  realization {k} failed: {reason}")
             failed = True
+        if s.over_damping_bound:
+            out.print(
+                f"  stability: {len(s.over_damping_bound)} realization(s) exceeded the "
+                f"{ens.config.integrator} integrator's damping bound in "
+                f"{sum(s.over_damping_bound.values())} samples (SPEC §5; see summary.json)"
+            )
         if s.engine_seconds:
             out.print(
                 f"  wall {s.wall_seconds:.1f} s on {s.workers} worker(s), engine "

@@ -34,7 +34,7 @@ class ConfigError(ValueError):
 
 
 _CHOICES: dict[str, tuple[str, ...]] = {
-    "integrator": ("gear", "verlet"),
+    "integrator": ("verlet", "gear", "gear4"),
     "lever_arm": ("radius", "contact"),
     "protocol": ("continuous", "quasistatic"),
     "wall_motion": ("homothetic", "rigid"),
@@ -58,7 +58,8 @@ class Config:
         mu: Coulomb friction coefficient.
         kt_ratio: ``k_t / k_n``. gammat_ratio: ``gamma_t / gamma_n``.
         dt: time step [tau_c].
-        integrator: ``gear`` (5-value predictor-corrector) or ``verlet``.
+        integrator: ``verlet`` (velocity Verlet, default), ``gear`` (5-value Gear
+            predictor-corrector) or ``gear4`` (4-value); SPEC §5.
         gear_c0: first Gear corrector coefficient (19/90 or 19/120).
         lever_arm: ``radius`` or ``contact``.
         v_c: wall speed [d / tau_c].
@@ -84,7 +85,7 @@ class Config:
     kt_ratio: float = 0.8
     gammat_ratio: float = 1.0
     dt: float = 0.02
-    integrator: str = "gear"
+    integrator: str = "verlet"
     gear_c0: float = 19.0 / 90.0
     lever_arm: str = "radius"
     v_c: float = V_0

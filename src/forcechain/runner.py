@@ -158,6 +158,12 @@ def run_realization(
         "lattice": sim.lattice,
     }
     samples = {name: np.asarray(values) for name, values in records.items()}
+    # the stability guard (SPEC §5): the integrator's bound and the samples past it
+    over = int(np.count_nonzero(samples["damping_number"] > sim.damping_bound))
+    attrs["integrator"] = config.integrator
+    attrs["damping_bound"] = sim.damping_bound
+    attrs["damping_number_max"] = float(np.max(samples["damping_number"], initial=0.0))
+    attrs["samples_over_damping_bound"] = over
     write_realization(final, samples, snapshots, attrs)
     for n in range(n_snapshots):
         realization_path(outdir, k, f"snap_{n:04d}.npz").unlink(missing_ok=True)
@@ -168,6 +174,7 @@ def run_realization(
         "engine_seconds": engine_seconds,
         "engine_seconds_now": engine_seconds_now,
         "steps": sim.step_count,
+        "samples_over_damping_bound": over,
     }
 
 
@@ -210,6 +217,9 @@ class RunSummary:
     wall_seconds: float = 0.0
     engine_seconds: float = 0.0
     workers: int = 1
+    #: realization -> its samples past the integrator's damping bound (SPEC §5), for
+    #: the realizations completed by this call that had any
+    over_damping_bound: dict[int, int] = field(default_factory=dict)
 
     @property
     def overhead(self) -> float:
@@ -371,6 +381,8 @@ def run_many(
             else:
                 summary.completed.append(k)
                 summary.engine_seconds += result["engine_seconds_now"]
+                if result.get("samples_over_damping_bound"):
+                    summary.over_damping_bound[k] = result["samples_over_damping_bound"]
             done += 1
             if on_progress is not None:
                 on_progress("realization", done, total)

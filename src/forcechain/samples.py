@@ -83,6 +83,9 @@ class Sample:
         angle_histogram: (36,) contact angles folded to [0, pi).
         E_kin, E_rot, E_el: translational, rotational kinetic and elastic energy.
         max_overlap: largest overlap [d].
+        damping_number: ``dt lambda_max``, ``lambda_max`` a bound on the largest damping
+            rate of the disks' motion given the current contacts (SPEC §5; derivation in
+            docs/model.md); compare with ``damping_bound(integrator)``.
         n_bridges: pairs (interior and wall) joined by a capillary bridge.
         E_bridge: potential energy of the bridges, -(work they do until rupture)
             [m d^2 / tau_c^2] (0 without cohesion).
@@ -122,6 +125,7 @@ class Sample:
     E_rot: float
     E_el: float
     max_overlap: float
+    damping_number: float
     n_bridges: int = 0
     E_bridge: float = 0.0
     relax_reason: int = 0

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import tempfile
+import warnings
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -18,6 +19,17 @@ from .samples import Contacts, Sample, Snapshot
 
 CHECKPOINT_FORMAT = 1
 EXTRA_PREFIX = "extra__"
+
+
+class StabilityWarning(UserWarning):
+    """A sample's damping number exceeds the integrator's stability bound (SPEC §5): the
+    stiffest damped modes may grow, and dense packings creep. The run goes on."""
+
+
+def damping_bound(integrator: str) -> float:
+    """The integrator's stability bound on the damping number ``dt lambda_max``, as the
+    engine states it (``verlet`` 1.99, ``gear`` 0.295, ``gear4`` 0.54; SPEC §5)."""
+    return float(_core.damping_bound(getattr(_core.Integrator, integrator)))
 
 
 def checkpoint_extra(path: str | Path) -> dict[str, np.ndarray]:
@@ -177,6 +189,9 @@ class Simulation:
         self._next_sample = 0
         #: quasi-static protocol: this realization's rho_p (NaN until found), SPEC §7
         self.qs_rho_p = math.nan
+        #: the integrator's bound on the damping number; compress() warns once past it
+        self.damping_bound = damping_bound(config.integrator)
+        self._stability_warned = False
         self.failure_dir: Path | None = None
         m = masses(config, diameters)
         self._sys = _core.System(
@@ -289,7 +304,7 @@ class Simulation:
         st = self._sys.state()
         pos = _f64(positions, (self.N, 2), "positions")
         vel = self.velocities if velocities is None else _f64(velocities, (self.N, 2), "velocities")
-        if self.config.integrator == "gear" and velocities is not None:
+        if self.config.integrator != "verlet" and velocities is not None:
             g = st["gear"].reshape(12, self.N).copy()
             g[0], g[4] = vel[:, 0] * self.config.dt, vel[:, 1] * self.config.dt
             st["gear"] = g.ravel()
@@ -389,6 +404,7 @@ class Simulation:
             E_rot=raw["E_rot"],
             E_el=raw["E_el"],
             max_overlap=raw["max_overlap"],
+            damping_number=raw["damping_number"],
             n_bridges=int(raw["n_bridges"]),
             E_bridge=raw["E_bridge"],
         )
@@ -472,6 +488,7 @@ class Simulation:
                 self.step(int(steps[k] - self.step_count))
             raw = self._raw_sample()
             sample = self._make_sample(raw, float(grid[k]))
+            self._guard(sample)
             if k in snaps:
                 sample.snapshot = self.snapshot(float(grid[k]), raw)
             self._next_sample = k + 1
@@ -525,10 +542,27 @@ class Simulation:
             sample = self._make_sample(raw, float(grid[k]))
             sample.relax_reason, sample.relax_steps = reason, steps
             sample.relax_time = steps * cfg.dt
+            self._guard(sample)
             if k in snaps:
                 sample.snapshot = self.snapshot(float(grid[k]), raw)
             self._next_sample = k + 1
             yield sample
+
+    def _guard(self, sample: Sample) -> None:
+        """SPEC §5 stability guard: warn once per realization when a protocol sample's
+        damping number passes the integrator's bound. Nothing stops: users may choose
+        Gear on purpose; the run's files and analysis count the samples past it."""
+        if self._stability_warned or not sample.damping_number > self.damping_bound:
+            return
+        self._stability_warned = True
+        warnings.warn(
+            f"damping number {sample.damping_number:.3g} at rho = {sample.rho:.4f} exceeds "
+            f"the {self.config.integrator} integrator's stability bound "
+            f"{self.damping_bound:g} (dt = {self.config.dt:g}): the stiffest damped modes "
+            "may grow (SPEC §5); use integrator = 'verlet' or a smaller dt",
+            StabilityWarning,
+            stacklevel=3,
+        )
 
     @property
     def samples_done(self) -> int:

@@ -5,6 +5,9 @@ Regenerate only on purpose (a physics change), never to make a failing test pass
     python tests/regression/golden_cases.py [CASE ...]  # writes tests/regression/golden/
 The stored files were written by the engine of commit ae6b2bd (the scalar engine before
 the speed work; verlet_clip_normal was added later, run with that engine's checkout).
+gear4 (SPEC §5's 4-value Gear) was recorded when it was added, by the engine of the
+integrator issue. Every case names its integrator, so the change of the default to
+Verlet left the other files as they were: they still pass bit for bit.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ def cases() -> dict[str, fc.Config]:
     )
     return {
         "gear": base.replace(integrator="gear"),
+        "gear4": base.replace(integrator="gear4"),
         "verlet": base.replace(integrator="verlet"),
         "gear_contact_lever": base.replace(integrator="gear", lever_arm="contact"),
         "verlet_wet": base.replace(integrator="verlet", bridge_volume=1.6e-8),

@@ -1,8 +1,8 @@
 """The optimised engine against golden observables of the engine before the speed work.
 
 The golden files (golden_cases.py; the scalar engine of commit ae6b2bd) hold the
-observables every 250 steps and the final state of five short dense runs: Gear and
-Verlet, both lever arms, clipped normal forces, and capillary bridges. The speed work
+observables every 250 steps and the final state of six short dense runs: Gear (5- and
+4-value) and Verlet, both lever arms, clipped normal forces, and capillary bridges. The speed work
 keeps every floating-point operation of the contact law and of the integrators, and
 sums each disk's forces in the same order, whichever path (SIMD kernel on any
 instruction set, scalar loop, threads) runs; so the runs agree to the last bit, and

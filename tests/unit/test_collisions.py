@@ -70,9 +70,9 @@ def test_head_on_restitution_and_duration(integrator: str, e_n: float) -> None:
     _, expected = damped_contact(1.0, cfg.gamma_n, 0.5)  # two mean disks: mbar = 1/2
     if e_n == 0.5:
         assert expected == pytest.approx(0.512, abs=0.001)  # the value SPEC §4 quotes
-    # Gear is accurate to 0.1 %; Verlet's damping uses the half-step velocity, a first
+    # Gear (both) is accurate to 0.1 %; Verlet's damping uses the half-step velocity, a first
     # order lag that shortens the contact by 1.4 % at dt = 0.02 (0.7 % at 0.01).
-    tol = 0.01 if integrator == "gear" else 0.02
+    tol = 0.01 if integrator != "verlet" else 0.02
     assert np.mean(durations) == pytest.approx(expected, rel=tol)
 
 
@@ -130,5 +130,5 @@ def test_disk_wall_restitution(integrator: str, wall_mass: float) -> None:
     # heavy wall beta is twice the pair value and the restitution is 1.2 % off at dt = 0.02
     e_tol = 0.02 if (integrator == "verlet" and math.isinf(wall_mass)) else 0.01
     assert np.mean(restitution) == pytest.approx(e_expected, rel=e_tol)
-    tol = 0.01 if integrator == "gear" else 0.02
+    tol = 0.01 if integrator != "verlet" else 0.02
     assert np.mean(durations) == pytest.approx(t_expected, rel=tol)

@@ -30,9 +30,11 @@ def test_presets_load_and_round_trip(tmp_path: Path) -> None:
         0.63,
         0.90,
         "continuous",
-        "gear",
+        "verlet",  # SPEC §5: the default since the Gear stability finding
         20,
     )
+    for name in preset_names():  # every preset integrates with the default
+        assert fc.Config.preset(name).integrator == "verlet"
     path = tmp_path / "c.toml"
     path.write_text(ref.replace(mu=0.3, wall_mass=math.inf).to_toml())
     back = fc.Config.from_toml(path)
@@ -110,6 +112,7 @@ def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[
         (["run", "demo", "--set", "mu=-1"], "'mu'"),
         (["run", "demo", "--set", "frobnicate=3"], "'frobnicate'"),
         (["run", "demo", "--set", "integrator=euler"], "'integrator'"),
+        (["run", "demo", "--set", "integrator=rk4"], "verlet, gear, gear4"),
         (["run", "missing.toml"], "missing.toml"),
     ],
 )
@@ -146,6 +149,8 @@ def test_every_preset_and_sweep_preset_loads() -> None:
     assert fc.Config.preset("quasistatic").protocol == "quasistatic"
     counts = {name: len(load_sweep(name)[1]) for name in sweep_preset_names()}
     assert counts == {"friction": 6, "polydispersity": 5, "rate": 5, "size": 8, "cohesion": 4}
+    for name in sweep_preset_names():  # every sweep point integrates with the default
+        assert all(p.config.integrator == "verlet" for p in load_sweep(name)[1])
     _, rate = load_sweep("rate")
     assert rate[-1].config.protocol == "quasistatic"
     assert [p.config.v_c for p in rate[:4]] == [2.5e-5, 2.5e-6, 1.25e-6, 5e-7]

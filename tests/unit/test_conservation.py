@@ -123,9 +123,11 @@ def test_two_disk_impact_torques_balance_about_contact() -> None:
     t = np.array([-n[1], n[0]])
     f_t = c.ft[0] * t
     cross = n[0] * f_t[1] - n[1] * f_t[0]
-    tq = sim._sys.torque() * sim.config.force_unit  # torques of the last evaluation
-    assert tq[0] == pytest.approx(-0.5 * cross, rel=0.05)
-    assert tq[1] == pytest.approx(-0.5 * cross, rel=0.05)
+    # torques of a read-only evaluation of the same state as contacts() (the stored ones
+    # are those of the integrator's evaluation point, the half-step or predicted state)
+    tq = sim._sys.current_forces()[2] * sim.config.force_unit
+    assert tq[0] == pytest.approx(-0.5 * cross, rel=1e-12)
+    assert tq[1] == pytest.approx(-0.5 * cross, rel=1e-12)
     assert tq[0] == pytest.approx(tq[1], rel=1e-12)  # equal radii, radius lever arms
 
 

@@ -33,7 +33,7 @@ def state_bytes(sim: fc.Simulation) -> bytes:
     return b"".join(np.ascontiguousarray(v).tobytes() for k, v in sorted(st.items()) if k != "step")
 
 
-def small(integrator: str = "gear", **changes: object) -> fc.Config:
+def small(integrator: str = "verlet", **changes: object) -> fc.Config:
     return fc.Config().replace(N=200, v_c=0.003, integrator=integrator, rho_start=0.62, **changes)
 
 
@@ -49,7 +49,13 @@ def test_same_seed_same_bits(integrator: str) -> None:
 
 @pytest.mark.parametrize(
     ("integrator", "n", "wet"),
-    [("gear", 300, "dry"), ("gear", 1200, "dry"), ("verlet", 1200, "dry"), ("verlet", 1200, "wet")],
+    [
+        ("gear", 300, "dry"),
+        ("gear", 1200, "dry"),
+        ("gear4", 1200, "dry"),
+        ("verlet", 1200, "dry"),
+        ("verlet", 1200, "wet"),
+    ],
 )
 def test_thread_count_does_not_change_bits(integrator: str, n: int, wet: str) -> None:
     # N = 300 runs on one thread whatever the setting; N = 1200 takes the threaded step
@@ -69,11 +75,11 @@ def test_thread_count_does_not_change_bits(integrator: str, n: int, wet: str) ->
     assert digests[0] == digests[1] == digests[2]
 
 
-def test_neighbor_skin_does_not_change_bits() -> None:
+def test_neighbor_skin_does_not_change_bits(integrator: str) -> None:
     """Forces of non-touching pairs are exact zeros and rows are sorted, so the list's
     extent and rebuild times never change a result, only the cost."""
-    a = fc.Simulation(small(neighbor_skin=0.1), 3)
-    b = fc.Simulation(small(neighbor_skin=0.7), 3)
+    a = fc.Simulation(small(integrator, neighbor_skin=0.1), 3)
+    b = fc.Simulation(small(integrator, neighbor_skin=0.7), 3)
     a.step(2000)
     b.step(2000)
     assert a._sys.rebuild_count != b._sys.rebuild_count

@@ -29,7 +29,10 @@ MEAN_FIELDS = (
     "f_mean",
     "n_rattlers",
     "pressure_stress",
+    "damping_number",
 )
+#: Fields that files written before they existed lack (skipped there, not an error).
+OPTIONAL_FIELDS = ("damping_number",)
 
 
 def percolation_probability(F_star: np.ndarray, F: float | np.ndarray) -> np.ndarray:
@@ -97,6 +100,8 @@ class Analysis:
     rho_p_realizations: np.ndarray | None = None  # quasi-static runs only
     rho_p_mean: float | None = None
     rho_p_err: float | None = None
+    #: the stability guard (SPEC §5): integrator, its damping bound, samples past it
+    stability: dict[str, Any] = field(default_factory=dict)
 
     def summary(self) -> dict[str, Any]:
         return {
@@ -112,7 +117,39 @@ class Analysis:
             "config_hash": self.config_hash,
             "rho_p_mean": self.rho_p_mean,
             "rho_p_err": self.rho_p_err,
+            **self.stability,
         }
+
+
+def stability_report(ens: Ensemble) -> dict[str, Any]:
+    """How many samples passed the integrator's damping bound (SPEC §5), from the
+    realization files (the bound is the one the engine stated when they were written).
+    Files from before the guard have neither: their counts are None."""
+    reals = [r for _, r in sorted(ens.realizations.items())]
+    bounds = {r["attrs"].get("damping_bound") for r in reals}
+    report: dict[str, Any] = {
+        "integrator": ens.config.integrator,
+        "damping_bound": None,
+        "damping_samples": None,
+        "damping_samples_over_bound": None,
+        "damping_fraction_over_bound": None,
+        "damping_realizations_over_bound": None,
+        "damping_number_max": None,
+    }
+    if None in bounds or any("damping_number" not in r["samples"] for r in reals):
+        return report
+    bound = float(max(bounds))  # one engine wrote them all: one value
+    numbers = ens.samples("damping_number").astype(float)
+    over = numbers > bound
+    report.update(
+        damping_bound=bound,
+        damping_samples=int(numbers.size),
+        damping_samples_over_bound=int(over.sum()),
+        damping_fraction_over_bound=float(over.mean()) if numbers.size else 0.0,
+        damping_realizations_over_bound=int(np.any(over, axis=1).sum()),
+        damping_number_max=float(numbers.max()) if numbers.size else 0.0,
+    )
+    return report
 
 
 def _jamming(method: str, rho: np.ndarray, Z: np.ndarray) -> float:
@@ -129,7 +166,10 @@ def analyze_ensemble(ens: Ensemble) -> Analysis:
     P_c = percolation_probability(F_star, 0.0)
     F_p = median_threshold(F_star, P_c)
     curves = Curves(rho=rho, P_c=P_c, F_p=F_p, F_star=F_star)
+    present = set.intersection(*(set(r["samples"]) for r in ens.realizations.values()))
     for name in MEAN_FIELDS + ("contact_number_histogram", "angle_histogram", "Pi_walls"):
+        if name in OPTIONAL_FIELDS and name not in present:
+            continue
         curves.mean[name], curves.sem[name] = _mean_sem(ens.samples(name).astype(float))
     Z = ens.samples("Z")
     method = cfg.jamming_method
@@ -160,6 +200,7 @@ def analyze_ensemble(ens: Ensemble) -> Analysis:
         jamming_method=method,
         curves=curves,
         config_hash=identity_hash(cfg),
+        stability=stability_report(ens),
     )
     if qs is not None:
         result.rho_p_realizations = qs

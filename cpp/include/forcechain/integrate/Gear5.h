@@ -15,6 +15,20 @@ inline GearCoefficients gearCoefficients(Real c0) {
   return {c0, Real(3) / 4, Real(1), Real(1) / 2, Real(1) / 12};
 }
 
+/// The 4-value scheme (SPEC §5 `gear4`: r0..r3, corrector (1/6, 5/6, 1, 1/3)), run by the
+/// 5-value loops below with r4 = 0 and c4 = 0. Every term r4 adds is an exact +0, so each
+/// step is the 4-value Taylor predictor and corrector to the last bit.
+inline GearCoefficients gear4Coefficients() {
+  return {Real(1) / 6, Real(5) / 6, Real(1), Real(1) / 3, Real(0)};
+}
+
+/// Damping bounds: the largest gamma dt at which the scheme is stable on
+/// q'' = -gamma q' - omega^2 q for every omega dt up to that of the reference contact,
+/// 2 pi * 0.02 (forcechain/stability.py; 0.300 and 0.5455 at omega = 0), rounded down.
+/// Either c0 (19/90, 19/120) gives 0.296.
+constexpr Real kGear5DampingBound = 0.295;
+constexpr Real kGear4DampingBound = 0.54;
+
 /// Taylor (Pascal-triangle) prediction in place.
 FC_HOSTDEV inline void gearPredict(Real& r0, Real& r1, Real& r2, Real& r3, Real r4) {
   r0 += r1 + r2 + r3 + r4;
