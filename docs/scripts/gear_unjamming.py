@@ -33,7 +33,8 @@ if __name__ == "__main__":
         start = sim.sample().damping_number
         sim.step(int(round(400 / dt)))
         s = sim.sample()
+        end = s.damping_number
         print(
-            f"{integrator:6s} {dt:6.3f} {s.Z:5.2f} {s.Pi:8.4f}   {start:.3f}, {s.damping_number:.3f}"
+            f"{integrator:6s} {dt:6.3f} {s.Z:5.2f} {s.Pi:8.4f}   {start:.3f}, {end:.3f}"
             f"{'':18s}{sim.damping_bound:g} {extra or ''}"
         )
