@@ -30,7 +30,7 @@ from ._version import __version__
 from .config import Config, ConfigError, preset_names
 
 console = Console(stderr=True)
-out = Console()
+out = Console(soft_wrap=True)  # lines stay whole when piped (one note, one line)
 
 
 def fail(message: str, code: int = 2) -> None:
@@ -85,7 +85,10 @@ def progress_bar() -> Progress:
 
 
 def summary_table(ensemble: Any, every: float) -> Table:
-    """Ensemble means at every ``every`` in rho."""
+    """Ensemble means at every ``every`` in rho; "median F*" is the analysis's F_p
+    (SPEC §9: the upper median, NaN where P_c < 0.5)."""
+    from .analysis.ensemble import median_threshold
+
     rho = ensemble.samples("rho")[0]
     Z = ensemble.samples("Z")
     perc = ensemble.samples("percolates")
@@ -100,8 +103,7 @@ def summary_table(ensemble: Any, every: float) -> Table:
     for k in list(range(0, len(rho), stride)) + ([len(rho) - 1] if (len(rho) - 1) % stride else []):
         sem = Z[:, k].std(ddof=1) / math.sqrt(R) if R > 1 else float("nan")
         pc = perc[:, k].mean()
-        f = fstar[:, k]
-        fmed = np.median(f) if pc >= 0.5 else float("nan")
+        fmed = float(median_threshold(fstar[:, k : k + 1], np.array([pc]))[0])
         t = tau[:, k][np.isfinite(tau[:, k])]
         table.add_row(
             f"{rho[k]:.3f}",
@@ -155,16 +157,19 @@ def analyze_and_plot(
     rho_network: tuple[float, ...] = (),
     threshold: float = 1.0,
     plot: bool = True,
+    skip_damaged: bool = False,
 ) -> Any:
     """Analysis (saved to ensemble.h5 and summary.json) and, if asked, the figures."""
     from .analysis import analyze
     from .runner import open_run
 
-    result = analyze(directory)
+    result = analyze(directory, skip_damaged=skip_damaged)
     if plot:
         from .plot import plot_run
 
-        plot_run(open_run(directory), result, rho_network, threshold, formats)
+        plot_run(
+            open_run(directory, skip_damaged=skip_damaged), result, rho_network, threshold, formats
+        )
     return result
 
 
@@ -188,17 +193,28 @@ def print_analysis(result: Any) -> None:
         )
 
 
-def report(summaries: list[Any], every: float, show_table: bool = True) -> None:
+def report(summaries: list[Any], every: float, show_table: bool = True) -> bool:
+    """Print what the runs did; True when some realization failed."""
     from .runner import open_run
 
     failed = False
     for s in summaries:
-        ens = open_run(s.out)
+        for note in s.notes:
+            out.print(f"  {note}")
+        if s.io_errors:
+            k, reason = next(iter(s.io_errors.items()))
+            fail(
+                f"cannot write in {s.out} (realization {k}: {reason}); nothing complete is "
+                "lost: free space and rerun the same command to resume",
+                code=1,
+            )
+        ens = open_run(s.out, skip_damaged=True)
         if show_table and ens.R:
             out.print(summary_table(ens, every))
+        others = f", {len(s.by_others)} by another run" if s.by_others else ""
         out.print(
-            f"{s.out}: {len(s.completed)} realizations run, {len(s.skipped)} already done, "
-            f"{len(s.failed)} failed"
+            f"{s.out}: {len(s.completed)} realizations run, {len(s.skipped)} already done"
+            f"{others}, {len(s.failed)} failed"
         )
         for k, reason in s.failed.items():
             out.print(f"  realization {k} failed: {reason}")
@@ -214,8 +230,7 @@ def report(summaries: list[Any], every: float, show_table: bool = True) -> None:
                 f"  wall {s.wall_seconds:.1f} s on {s.workers} worker(s), engine "
                 f"{s.engine_seconds:.1f} s summed: runner overhead {100 * s.overhead:+.0f} %"
             )
-    if failed:
-        sys.exit(1)
+    return failed
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -260,6 +275,11 @@ def main() -> None:
     show_default=True,
     help="Checkpoint each realization every this many samples.",
 )
+@click.option(
+    "--no-analyze",
+    is_flag=True,
+    help="Skip the analysis and figures at the end (ensemble.h5, summary.json, figures/).",
+)
 def run(
     source: str,
     overrides: tuple[str, ...],
@@ -270,10 +290,14 @@ def run(
     force: bool,
     every: float,
     checkpoint_every: int,
+    no_analyze: bool,
 ) -> None:
-    """Run the ensemble of SOURCE (a preset name or a TOML file) into a directory.
+    """Run the ensemble of SOURCE (a preset name or a TOML file) into a directory, then
+    analyse it (ensemble.h5, summary.json, figures/ as PNG).
 
-    Rerunning the same command resumes an interrupted directory."""
+    Rerunning the same command resumes an interrupted directory, recomputes damaged
+    realization files, and several runs may share one directory (they split the
+    realizations)."""
     try:
         cfg = load_config(source, overrides)
         if realizations is not None:
@@ -290,7 +314,32 @@ def run(
     except KeyboardInterrupt:
         fail("interrupted; rerun the same command to resume", code=130)
         return
-    report(summaries, every)
+    except OSError as err:
+        fail(f"cannot write in {target}: {err}; free space and rerun to resume", code=1)
+        return
+    failed = report(summaries, every)
+    if not no_analyze:
+        analyse_after_run(summaries[0], failed)
+    if failed:
+        sys.exit(1)
+
+
+def analyse_after_run(summary: Any, failed: bool) -> None:
+    """The end of ``run``: SPEC §11's analysis and figures of the complete realizations."""
+    from .runner import open_run
+
+    complete = open_run(summary.out, skip_damaged=True).R
+    if complete == 0:
+        out.print(f"  no complete realization in {summary.out}: nothing to analyse")
+        return
+    try:
+        result = analyze_and_plot(summary.out)
+    except OSError as err:
+        fail(f"cannot write the analysis in {summary.out}: {err}", code=1)
+        return
+    note = f" (the {complete} complete ones; {len(summary.failed)} failed)" if failed else ""
+    out.print(f"analysis{note}: {summary.out}/summary.json, ensemble.h5, figures/")
+    print_analysis(result)
 
 
 @main.command()
@@ -342,7 +391,11 @@ def sweep(
     except KeyboardInterrupt:
         fail("interrupted; rerun the same command to resume", code=130)
         return
-    report(summaries, 0.01, show_table=False)
+    except OSError as err:
+        fail(f"cannot write in {target}: {err}; free space and rerun to resume", code=1)
+        return
+    if report(summaries, 0.01, show_table=False):
+        sys.exit(1)
 
 
 @main.command()
@@ -395,16 +448,26 @@ def run_directories(paths: tuple[Path, ...]) -> list[Path]:
 
 @main.command()
 @click.argument("directories", nargs=-1, required=True, type=click.Path(path_type=Path))
-def analyze(directories: tuple[Path, ...]) -> None:
+@click.option(
+    "--skip-damaged",
+    is_flag=True,
+    help="Leave damaged realization files out (listed in summary.json) instead of stopping.",
+)
+def analyze(directories: tuple[Path, ...], skip_damaged: bool) -> None:
     """Ensemble analysis (SPEC §9) of run or sweep directories: writes ensemble.h5 and
     summary.json in each and prints rho_J and rho_p."""
     for d in run_directories(directories):
         try:
-            result = analyze_and_plot(d, plot=False)
+            result = analyze_and_plot(d, plot=False, skip_damaged=skip_damaged)
+        except ConfigError as err:
+            fail(str(err))
+            return
         except ValueError as err:
             fail(f"config key 'file': {err}")
             return
         out.print(str(d))
+        for name, why in result.skipped_damaged.items():
+            out.print(f"  skipped damaged {name}: {why}")
         print_analysis(result)
 
 
@@ -462,6 +525,9 @@ def plot(
     for d in run_directories(directories):
         try:
             result = analyze_and_plot(d, formats, rho_network, threshold)
+        except ConfigError as err:
+            fail(str(err))
+            return
         except ValueError as err:
             fail(f"config key 'file': {err}")
             return

@@ -23,7 +23,7 @@ import threading
 import time
 import tomllib
 from collections.abc import Callable
-from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from multiprocessing.managers import SyncManager
 from pathlib import Path
@@ -34,8 +34,10 @@ import numpy as np
 from ._version import __version__
 from .config import Config, ConfigError
 from .initial import realization_seed
-from .io.atomic import atomic_path
+from .io.atomic import atomic_path, stale_temporaries
+from .io.claims import claim_path, is_stale, try_claim
 from .io.hdf5 import read_realization, snapshot_to_arrays, write_realization
+from .io.integrity import DamagedFileError, checksum_path, damage, move_aside, record_checksum
 from .samples import Sample
 from .simulation import NumericalFailure, Simulation, checkpoint_extra
 
@@ -45,6 +47,10 @@ class RunDirectoryError(ConfigError):
 
     def __init__(self, message: str) -> None:
         super().__init__("out", message)
+
+
+#: seconds between looks at realizations another run holds
+POLL_SECONDS = 1.0
 
 
 def identity_hash(config: Config) -> str:
@@ -70,6 +76,10 @@ def realization_path(out: Path, k: int, kind: str = "h5") -> Path:
 # ---------------------------------------------------------------------- one realization
 
 
+def _zero_result(k: int, status: str) -> dict[str, Any]:
+    return {"k": k, "status": status, "engine_seconds": 0.0, "engine_seconds_now": 0.0, "steps": 0}
+
+
 def run_realization(
     config_toml: str,
     out: str,
@@ -79,31 +89,81 @@ def run_realization(
     report: Callable[[int, int, int], None] | None = None,
 ) -> dict[str, Any]:
     """Run (or resume) realization ``k`` of the ensemble in ``out``. Top-level and
-    picklable: this is what the executor's workers run. Returns its timings."""
-    config = Config.from_dict(tomllib.loads(config_toml))
+    picklable: this is what the executor's workers run. Returns its timings; status
+    ``claimed`` when another live run holds the realization's claim (io/claims.py)."""
     outdir = Path(out)
     final = realization_path(outdir, k)
     if final.exists():
-        return {
-            "k": k,
-            "status": "done",
-            "engine_seconds": 0.0,
-            "engine_seconds_now": 0.0,
-            "steps": 0,
-        }
+        return _zero_result(k, "done")
+    claim = try_claim(outdir, k)
+    if claim is None:
+        return _zero_result(k, "claimed")
+    try:
+        if final.exists():  # finished by another run between the check and the claim
+            return _zero_result(k, "done")
+        return _compute_realization(
+            config_toml, outdir, k, checkpoint_every, checkpoint_seconds, report
+        )
+    finally:
+        claim.release()
+
+
+class _Progress:
+    """A realization's progress restored from a checkpoint."""
+
+    def __init__(self, path: Path, k: int) -> None:
+        self.sim = Simulation.restore(path)
+        extra = checkpoint_extra(path)
+        self.records = {name: list(extra[f"sample__{name}"]) for name in Sample.field_names()}
+        self.n_snapshots = int(extra["n_snapshots"])
+        self.seconds = float(extra["engine_seconds"])
+        for n in range(self.n_snapshots):  # the snapshots it counts must read whole
+            with np.load(realization_path(path.parent, k, f"snap_{n:04d}.npz")) as z:
+                for key in z.files:
+                    z[key]  # noqa: B018 - reading checks the zip member's CRC
+
+
+def _restore_progress(outdir: Path, k: int, notes: list[str]) -> _Progress | None:
+    """The newest checkpoint generation that reads whole (with its snapshots), or None
+    to start over. A damaged one is said in ``notes`` and removed."""
+    for path in (
+        realization_path(outdir, k, "ckpt.npz"),
+        realization_path(outdir, k, "ckpt.prev.npz"),
+    ):
+        if not path.exists():
+            continue
+        try:
+            return _Progress(path, k)
+        except Exception as err:  # zipfile, zlib, KeyError, ValueError, OSError on damage
+            reason = f"{type(err).__name__}: {str(err).splitlines()[0][:100] if str(err) else ''}"
+            notes.append(f"realization {k}: checkpoint {path.name} is damaged ({reason}); removed")
+            path.unlink(missing_ok=True)
+    return None
+
+
+def _compute_realization(
+    config_toml: str,
+    outdir: Path,
+    k: int,
+    checkpoint_every: int,
+    checkpoint_seconds: float,
+    report: Callable[[int, int, int], None] | None,
+) -> dict[str, Any]:
+    config = Config.from_dict(tomllib.loads(config_toml))
+    final = realization_path(outdir, k)
     ckpt = realization_path(outdir, k, "ckpt.npz")
-    records: dict[str, list[Any]] = {name: [] for name in Sample.field_names()}
-    seconds_before = 0.0
-    if ckpt.exists():
-        sim = Simulation.restore(ckpt)
-        extra = checkpoint_extra(ckpt)
-        for name in records:
-            records[name] = list(extra[f"sample__{name}"])
-        n_snapshots = int(extra["n_snapshots"])
-        seconds_before = float(extra["engine_seconds"])
+    previous = realization_path(outdir, k, "ckpt.prev.npz")
+    notes: list[str] = []
+    progress = _restore_progress(outdir, k, notes)
+    if progress is not None:
+        sim, records = progress.sim, progress.records
+        n_snapshots, seconds_before = progress.n_snapshots, progress.seconds
     else:
+        if notes:
+            notes.append(f"realization {k}: no sound checkpoint left; starting it over")
         sim = Simulation(config, realization_seed(config.seed, k))
-        n_snapshots = 0
+        records = {name: [] for name in Sample.field_names()}
+        n_snapshots, seconds_before = 0, 0.0
     total = len(sim.rho_grid())
     start = last = time.perf_counter()
 
@@ -111,6 +171,8 @@ def run_realization(
         extra = {f"sample__{n}": np.asarray(v) for n, v in records.items()}
         extra["n_snapshots"] = np.asarray(n_snapshots, dtype=np.int64)
         extra["engine_seconds"] = np.asarray(seconds_before + time.perf_counter() - start)
+        if ckpt.exists():  # two generations: a damaged newest one falls back to this
+            os.replace(ckpt, previous)
         sim.checkpoint(ckpt, extra)
 
     try:
@@ -133,7 +195,7 @@ def run_realization(
             realization_path(outdir, k, "failed.json"),
             json.dumps({"k": k, "reason": err.reason, "state": str(err.state_path)}, indent=1),
         )
-        return {"k": k, "status": "failed", "reason": err.reason}
+        return {"k": k, "status": "failed", "reason": err.reason, "notes": notes}
     engine_seconds_now = time.perf_counter() - start
     engine_seconds = seconds_before + engine_seconds_now
     snapshots = []
@@ -165,9 +227,11 @@ def run_realization(
     attrs["damping_number_max"] = float(np.max(samples["damping_number"], initial=0.0))
     attrs["samples_over_damping_bound"] = over
     write_realization(final, samples, snapshots, attrs)
+    record_checksum(final)
     for n in range(n_snapshots):
         realization_path(outdir, k, f"snap_{n:04d}.npz").unlink(missing_ok=True)
     ckpt.unlink(missing_ok=True)
+    previous.unlink(missing_ok=True)
     return {
         "k": k,
         "status": "complete",
@@ -175,6 +239,7 @@ def run_realization(
         "engine_seconds_now": engine_seconds_now,
         "steps": sim.step_count,
         "samples_over_damping_bound": over,
+        "notes": notes,
     }
 
 
@@ -220,6 +285,12 @@ class RunSummary:
     #: realization -> its samples past the integrator's damping bound (SPEC §5), for
     #: the realizations completed by this call that had any
     over_damping_bound: dict[int, int] = field(default_factory=dict)
+    #: realizations another run sharing the directory completed meanwhile
+    by_others: list[int] = field(default_factory=list)
+    #: what was repaired on the way (damaged files moved aside, checkpoints fallen back)
+    notes: list[str] = field(default_factory=list)
+    #: realization -> the file-system error that stopped it (a full disk); rerun resumes
+    io_errors: dict[int, str] = field(default_factory=dict)
 
     @property
     def overhead(self) -> float:
@@ -236,13 +307,14 @@ def prepare_directory(config: Config, out: Path, force: bool = False) -> None:
     """Create or check ``out``: a different configuration is refused unless ``force``."""
     try:
         out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".forcechain-write-test"
+        probe = out / f".forcechain-write-test.{os.getpid()}"
         probe.write_text("")
         probe.unlink()
     except OSError as err:
         raise RunDirectoryError(f"cannot write to {out}: {err.strerror}") from None
-    # temporaries of writes that a killed run never finished (one run per directory)
-    for stale in out.glob("*.tmp"):
+    # temporaries of writes that a killed run never finished (not a live run's: runs
+    # may share the directory)
+    for stale in stale_temporaries(out):
         stale.unlink(missing_ok=True)
     cfg_path = out / "config.toml"
     if force:  # start over, whatever was there
@@ -309,6 +381,25 @@ def run(
     return run_many([(config, Path(out))], jobs, executor, force, on_progress, checkpoint_every)[0]
 
 
+def _check_complete(out: Path, k: int, summary: RunSummary) -> bool:
+    """Whether realization k is complete and sound; a damaged file is moved aside (and
+    said in the summary's notes) so that the realization is computed again."""
+    final = realization_path(out, k)
+    if not final.exists():
+        return False
+    why = damage(final)
+    if why is None:
+        if not checksum_path(final).exists():
+            record_checksum(final)  # written before checksums, or killed just before it
+        return True
+    moved = move_aside(final)
+    summary.notes.append(
+        f"realization {k}: {final.name} is damaged ({why}); moved to {moved.name}, "
+        "computing it again"
+    )
+    return False
+
+
 def run_many(
     points: list[tuple[Config, Path]],
     jobs: int | None = None,
@@ -317,21 +408,22 @@ def run_many(
     on_progress: Callable[[str, int, int], None] | None = None,
     checkpoint_every: int = 20,
 ) -> list[RunSummary]:
-    """Several ensembles through one pool of workers (a sweep)."""
+    """Several ensembles through one pool of workers (a sweep). Other runs may share the
+    directories: realizations they hold are waited for, and taken over if they die."""
     start = time.perf_counter()
     summaries = []
-    tasks: list[tuple[int, int, str, Path]] = []
+    tasks: list[tuple[int, int]] = []
+    tomls = []
     for index, (config, out) in enumerate(points):
         prepare_directory(config, out, force)
         summary = RunSummary(out=out, R=config.realizations)
         summaries.append(summary)
-        toml = config.to_toml()
+        tomls.append(config.to_toml())
         for k in range(config.realizations):
-            if realization_path(out, k).exists():
+            if _check_complete(out, k, summary):
                 summary.skipped.append(k)
             else:
-                realization_path(out, k, "failed.json").unlink(missing_ok=True)
-                tasks.append((index, k, toml, out))
+                tasks.append((index, k))
     # Workers and the progress manager are spawned with SIGINT ignored (a child inherits
     # that through exec), so Ctrl-C reaches only this process, which stops them cleanly.
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -359,33 +451,76 @@ def run_many(
         drain = threading.Thread(target=pump, daemon=True)
         drain.start()
     reporter = QueueReporter(queue) if queue is not None else None
+
+    def submit(index: int, k: int) -> Future[dict[str, Any]]:
+        out = points[index][1]
+        realization_path(out, k, "failed.json").unlink(missing_ok=True)
+        return pool.submit(
+            run_realization, tomls[index], str(out), k, checkpoint_every, 60.0, reporter
+        )
+
+    done = 0
+
+    def finished(index: int, k: int) -> None:
+        nonlocal done
+        done += 1
+        if on_progress is not None:
+            on_progress("realization", done, total)
+
     try:
-        futures: dict[Future[dict[str, Any]], tuple[int, int]] = {
-            pool.submit(run_realization, toml, str(out), k, checkpoint_every, 60.0, reporter): (
-                index,
-                k,
-            )
-            for index, k, toml, out in tasks
-        }
+        futures = {submit(index, k): (index, k) for index, k in tasks}
         signal.signal(signal.SIGINT, previous)
-        done = 0
-        for fut in as_completed(futures):
-            index, k = futures[fut]
-            try:
-                result = fut.result()
-            except Exception as err:  # a crashed worker: report it, keep the others
-                result = {"status": "failed", "reason": f"{type(err).__name__}: {err}"}
-            summary = summaries[index]
-            if result["status"] == "failed":
-                summary.failed[k] = result["reason"]
+        waiting: set[tuple[int, int]] = set()  # held by another run
+        while futures or waiting:
+            if futures:
+                ready, _ = wait(
+                    futures, timeout=POLL_SECONDS if waiting else None, return_when=FIRST_COMPLETED
+                )
             else:
-                summary.completed.append(k)
-                summary.engine_seconds += result["engine_seconds_now"]
-                if result.get("samples_over_damping_bound"):
-                    summary.over_damping_bound[k] = result["samples_over_damping_bound"]
-            done += 1
-            if on_progress is not None:
-                on_progress("realization", done, total)
+                time.sleep(POLL_SECONDS)
+                ready = set()
+            for fut in ready:
+                index, k = futures.pop(fut)
+                summary = summaries[index]
+                try:
+                    result = fut.result()
+                except OSError as err:  # the file system (a full disk): stop, resumable
+                    summary.io_errors[k] = f"{type(err).__name__}: {err}"
+                    finished(index, k)
+                    continue
+                except Exception as err:  # a crashed worker: report it, keep the others
+                    result = {"status": "failed", "reason": f"{type(err).__name__}: {err}"}
+                summary.notes.extend(result.get("notes", []))
+                if result["status"] == "claimed":
+                    waiting.add((index, k))
+                    continue
+                if result["status"] == "failed":
+                    summary.failed[k] = result["reason"]
+                elif result["status"] == "done":
+                    summary.by_others.append(k)
+                else:
+                    summary.completed.append(k)
+                    summary.engine_seconds += result["engine_seconds_now"]
+                    if result.get("samples_over_damping_bound"):
+                        summary.over_damping_bound[k] = result["samples_over_damping_bound"]
+                finished(index, k)
+            for index, k in sorted(waiting):
+                out = points[index][1]
+                if realization_path(out, k).exists():
+                    waiting.discard((index, k))
+                    summaries[index].by_others.append(k)
+                    finished(index, k)
+                elif (
+                    realization_path(out, k, "failed.json").exists()
+                    and not claim_path(out, k).exists()
+                ):
+                    waiting.discard((index, k))
+                    reason = json.loads(realization_path(out, k, "failed.json").read_text())
+                    summaries[index].failed[k] = str(reason.get("reason", "failed"))
+                    finished(index, k)
+                elif not claim_path(out, k).exists() or is_stale(claim_path(out, k)):
+                    waiting.discard((index, k))  # its run stopped or died: take it over
+                    futures[submit(index, k)] = (index, k)
     except KeyboardInterrupt:
         if owned:  # stop the workers now; their last checkpoints stand
             for proc in list(getattr(pool, "_processes", {}).values()):
@@ -407,12 +542,24 @@ def run_many(
         summary.wall_seconds = wall
         summary.workers = workers
         summary.completed.sort()
+        summary.by_others.sort()
+        for stale in stale_temporaries(out):  # left by killed workers of this run
+            stale.unlink(missing_ok=True)
+        if summary.io_errors:
+            continue  # the disk refuses writes; the files say where the run stands
+        # the manifest says what the files say (another run may have added some)
+        complete = [k for k in range(config.realizations) if realization_path(out, k).exists()]
+        failed = {}
+        for k in range(config.realizations):
+            path = realization_path(out, k, "failed.json")
+            if k not in complete and path.exists():
+                failed[str(k)] = summary.failed.get(k) or json.loads(path.read_text())["reason"]
         manifest = {
             "version": __version__,
             "identity_hash": identity_hash(config),
             "R": config.realizations,
-            "complete": sorted(summary.completed + summary.skipped),
-            "failed": {str(k): v for k, v in summary.failed.items()},
+            "complete": complete,
+            "failed": failed,
             "last_wall_seconds": wall,
             "last_engine_seconds": summary.engine_seconds,
         }
@@ -431,6 +578,9 @@ class Ensemble:
     out: Path
     config: Config
     realizations: dict[int, dict[str, Any]]
+    #: damaged realization files left out (``open_run(..., skip_damaged=True)``):
+    #: file name -> why
+    skipped_damaged: dict[str, str] = field(default_factory=dict)
 
     @property
     def R(self) -> int:
@@ -441,15 +591,24 @@ class Ensemble:
         return np.stack([r["samples"][name] for _, r in sorted(self.realizations.items())])
 
 
-def open_run(out: str | Path) -> Ensemble:
-    """Read a run directory (complete realizations only)."""
+def open_run(out: str | Path, skip_damaged: bool = False) -> Ensemble:
+    """Read a run directory (complete realizations only), each file verified against its
+    checksum (io/integrity.py). A damaged file raises DamagedFileError, or with
+    ``skip_damaged`` is left out and listed in ``Ensemble.skipped_damaged``."""
     out = Path(out)
     cfg_path = out / "config.toml"
     if not cfg_path.exists():
         raise RunDirectoryError(f"{out} is not a forcechain run directory (no config.toml)")
     config = Config.from_toml(cfg_path)
     reals = {}
+    skipped = {}
     for path in sorted(out.glob("realization_*.h5")):
         k = int(path.stem.split("_")[1])
+        why = damage(path)
+        if why is not None:
+            if not skip_damaged:
+                raise DamagedFileError(path, why)
+            skipped[path.name] = why
+            continue
         reals[k] = read_realization(path)
-    return Ensemble(out=out, config=config, realizations=reals)
+    return Ensemble(out=out, config=config, realizations=reals, skipped_damaged=skipped)

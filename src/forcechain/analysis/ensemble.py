@@ -102,6 +102,8 @@ class Analysis:
     rho_p_err: float | None = None
     #: the stability guard (SPEC §5): integrator, its damping bound, samples past it
     stability: dict[str, Any] = field(default_factory=dict)
+    #: damaged realization files left out (``--skip-damaged``): name -> why
+    skipped_damaged: dict[str, str] = field(default_factory=dict)
 
     def summary(self) -> dict[str, Any]:
         return {
@@ -118,6 +120,7 @@ class Analysis:
             "rho_p_mean": self.rho_p_mean,
             "rho_p_err": self.rho_p_err,
             **self.stability,
+            "skipped_damaged": self.skipped_damaged,
         }
 
 
@@ -201,6 +204,7 @@ def analyze_ensemble(ens: Ensemble) -> Analysis:
         curves=curves,
         config_hash=identity_hash(cfg),
         stability=stability_report(ens),
+        skipped_damaged=dict(ens.skipped_damaged),
     )
     if qs is not None:
         result.rho_p_realizations = qs
@@ -217,6 +221,8 @@ def save_analysis(result: Analysis) -> None:
     with atomic_path(out / "ensemble.h5") as tmp, h5py.File(tmp, "w") as h5:
         h5.attrs["format"] = "forcechain-ensemble-1"
         for key, value in result.summary().items():
+            if isinstance(value, dict):  # skipped_damaged: names and reasons as JSON
+                value = json.dumps(value)
             h5.attrs[key] = "none" if value is None else value
         c = result.curves
         for name in ("rho", "P_c", "F_p", "F_star"):
@@ -229,10 +235,12 @@ def save_analysis(result: Analysis) -> None:
         tmp.write_text(json.dumps(result.summary(), indent=1, allow_nan=True))
 
 
-def analyze(out: str | Path, save: bool = True) -> Analysis:
+def analyze(out: str | Path, save: bool = True, skip_damaged: bool = False) -> Analysis:
     """Analyse a run directory (complete realizations only; ``unfinished`` says how many
-    are missing) and, by default, save ``ensemble.h5`` and ``summary.json``."""
-    result = analyze_ensemble(open_run(out))
+    are missing) and, by default, save ``ensemble.h5`` and ``summary.json``. A damaged
+    realization file raises ``DamagedFileError`` unless ``skip_damaged``, which leaves it
+    out and lists it in ``summary.json``'s ``skipped_damaged``."""
+    result = analyze_ensemble(open_run(out, skip_damaged=skip_damaged))
     if save:
         save_analysis(result)
     return result

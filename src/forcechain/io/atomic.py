@@ -1,16 +1,53 @@
-"""Atomic file replacement: write a temporary file beside the target, fsync, rename.
+"""Atomic file replacement: write a temporary file beside the target, fsync, rename,
+fsync the directory.
 
-A reader (or a process killed at any moment) sees either the old file or the new one,
-never a half-written one.
+A reader (or a process killed at any moment, or a machine that loses power) sees either
+the old file or the new one, never a half-written one. A failed write (a full disk:
+ENOSPC) removes its temporary file and leaves the old file in place.
 """
 
 from __future__ import annotations
 
 import os
+import socket
 import tempfile
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+
+#: a temporary of another host this old [s] belongs to no live write
+STALE_TEMPORARY = 600.0
+
+
+def _owner_tag() -> str:
+    """``PID-HOST`` in temporary names, so a later run can tell a dead writer's leftovers."""
+    return f"{os.getpid()}-{socket.gethostname().replace('.', '_')}"
+
+
+def stale_temporaries(directory: Path) -> list[Path]:
+    """Temporaries in ``directory`` whose writer is gone: same host and the pid does not
+    exist, or (another host, or a name without an owner) older than STALE_TEMPORARY."""
+    host = socket.gethostname().replace(".", "_")
+    stale = []
+    for tmp in directory.glob("*.tmp"):
+        parts = tmp.name.split(".")
+        owner = parts[-3] if len(parts) >= 3 else ""
+        pid, _, owner_host = owner.partition("-")
+        try:
+            if owner_host == host and pid.isdigit():
+                try:
+                    os.kill(int(pid), 0)
+                    continue  # a live writer on this host
+                except ProcessLookupError:
+                    stale.append(tmp)
+                except PermissionError:
+                    continue
+            elif time.time() - tmp.stat().st_mtime > STALE_TEMPORARY:
+                stale.append(tmp)
+        except FileNotFoundError:
+            continue
+    return stale
 
 
 def _default_mode() -> int:
@@ -23,7 +60,9 @@ def _default_mode() -> int:
 def atomic_path(path: str | Path) -> Iterator[Path]:
     """Yield a temporary path to write; on success it replaces ``path`` atomically."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(
+        prefix=f"{path.name}.{_owner_tag()}.", suffix=".tmp", dir=path.parent
+    )
     os.close(fd)
     try:
         yield Path(tmp)
@@ -34,3 +73,13 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+    fsync_directory(path.parent)
+
+
+def fsync_directory(directory: Path) -> None:
+    """Make a rename in ``directory`` durable (the entry itself is data too)."""
+    fd = os.open(directory, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)

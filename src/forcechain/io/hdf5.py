@@ -7,6 +7,7 @@ that lives in the realization's checkpoint (see ``runner``).
 
 from __future__ import annotations
 
+import io
 from dataclasses import fields
 from pathlib import Path
 from typing import Any
@@ -65,8 +66,12 @@ def write_realization(
     snapshots: list[dict[str, np.ndarray]],
     attrs: dict[str, Any],
 ) -> None:
-    """Write one complete realization atomically (temporary file, fsync, rename)."""
-    with atomic_path(path) as tmp, h5py.File(tmp, "w") as h5:
+    """Write one complete realization atomically (temporary file, fsync, rename).
+
+    The file is built in memory and written in one piece, so a full disk is one clean
+    OSError of a plain write (not HDF5 failing mid-file)."""
+    buffer = io.BytesIO()
+    with h5py.File(buffer, "w") as h5:
         h5.attrs["format"] = FORMAT
         for key, value in attrs.items():
             h5.attrs[key] = value
@@ -89,6 +94,8 @@ def write_realization(
                 ds.attrs["units"] = (
                     CONTACT_UNITS.get(short, "1") if "/" in name else SNAPSHOT_UNITS.get(name, "1")
                 )
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(buffer.getbuffer())
 
 
 def read_realization(path: Path) -> dict[str, Any]:
