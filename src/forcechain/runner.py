@@ -604,11 +604,12 @@ def open_run(out: str | Path, skip_damaged: bool = False) -> Ensemble:
     skipped = {}
     for path in sorted(out.glob("realization_*.h5")):
         k = int(path.stem.split("_")[1])
-        why = damage(path)
+        data = path.read_bytes()  # read once: verified, then parsed from memory
+        why = damage(path, data)
         if why is not None:
             if not skip_damaged:
                 raise DamagedFileError(path, why)
             skipped[path.name] = why
             continue
-        reals[k] = read_realization(path)
+        reals[k] = read_realization(path, data)
     return Ensemble(out=out, config=config, realizations=reals, skipped_damaged=skipped)

@@ -98,9 +98,10 @@ def write_realization(
         tmp.write_bytes(buffer.getbuffer())
 
 
-def read_realization(path: Path) -> dict[str, Any]:
-    """The stored realization as NumPy arrays: {"attrs", "samples", "snapshots"}."""
-    with h5py.File(path, "r") as h5:
+def read_realization(path: Path, data: bytes | None = None) -> dict[str, Any]:
+    """The stored realization as NumPy arrays: {"attrs", "samples", "snapshots"}.
+    ``data``: the file's bytes, when already read (then the file is not opened)."""
+    with h5py.File(io.BytesIO(data) if data is not None else path, "r") as h5:
         if h5.attrs.get("format") != FORMAT:
             raise ValueError(f"{path} is not a forcechain realization file")
         attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in h5.attrs.items()}

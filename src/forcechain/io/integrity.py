@@ -41,7 +41,10 @@ def checksum_path(path: Path) -> Path:
     return path.with_suffix(".sha256")
 
 
-def sha256(path: Path) -> str:
+def sha256(path: Path, data: bytes | None = None) -> str:
+    """SHA-256 of the file (or of its bytes, when already read)."""
+    if data is not None:
+        return hashlib.sha256(data).hexdigest()
     h = hashlib.sha256()
     with open(path, "rb") as fh:
         while chunk := fh.read(CHUNK):
@@ -56,8 +59,9 @@ def record_checksum(path: Path) -> None:
         tmp.write_text(text + "\n")
 
 
-def damage(path: Path) -> str | None:
-    """Why the complete file ``path`` is damaged, or None when it is sound.
+def damage(path: Path, data: bytes | None = None) -> str | None:
+    """Why the complete file ``path`` is damaged, or None when it is sound. ``data``:
+    its bytes, when the caller has read them (the check then costs one hash).
 
     With a checksum file: size and SHA-256 must match. Without one: the file must read
     whole (every dataset, every attribute)."""
@@ -70,13 +74,14 @@ def damage(path: Path) -> str | None:
             size, digest = int(want["size"]), str(want["sha256"])
         except (OSError, ValueError, KeyError, TypeError):
             return f"its checksum file {sums.name} is unreadable"
-        if path.stat().st_size != size:
-            return f"size {path.stat().st_size} bytes, {size} when written: truncated or altered"
-        if sha256(path) != digest:
+        actual = len(data) if data is not None else path.stat().st_size
+        if actual != size:
+            return f"size {actual} bytes, {size} when written: truncated or altered"
+        if sha256(path, data) != digest:
             return "SHA-256 differs from the one recorded when it was written"
         return None
     try:
-        read_realization(path)
+        read_realization(path, data)
     except Exception as err:  # h5py raises OSError, KeyError, ValueError... on damage
         return f"unreadable: {type(err).__name__}: {str(err).splitlines()[0][:120]}"
     return None
