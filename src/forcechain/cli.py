@@ -540,6 +540,22 @@ def plot(
             out.print(str(f))
 
 
+@main.command()
+@click.argument("directories", nargs=-1, required=True, type=click.Path(path_type=Path))
+def topology(directories: tuple[Path, ...]) -> None:
+    """Add persistence diagrams of the force network (beta0, beta1) to the snapshots of
+    existing run or sweep directories, without rerunning anything."""
+    from .topology import add_to_run
+
+    for d in run_directories(directories):
+        try:
+            changed = add_to_run(d)
+        except ConfigError as err:
+            fail(str(err))
+            return
+        out.print(f"{d}: diagrams added to {changed} realization file(s)")
+
+
 @main.command(context_settings={"ignore_unknown_options": True}, add_help_option=False)
 @click.argument("args", nargs=-1, type=click.UNPROCESSED)
 def bench(args: tuple[str, ...]) -> None:

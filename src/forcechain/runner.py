@@ -180,7 +180,15 @@ def _compute_realization(
             for name in records:
                 records[name].append(getattr(s, name))
             if s.snapshot is not None:
-                arrays = snapshot_to_arrays(s.snapshot)
+                prev_snapshot = None  # the stored one before it, for the topology distances
+                if n_snapshots:
+                    with np.load(
+                        realization_path(outdir, k, f"snap_{n_snapshots - 1:04d}.npz")
+                    ) as z:
+                        prev_snapshot = {
+                            key: z[key] for key in z.files if key.startswith("persistence/")
+                        }
+                arrays = snapshot_to_arrays(s.snapshot, prev_snapshot)
                 _atomic_savez(realization_path(outdir, k, f"snap_{n_snapshots:04d}.npz"), arrays)
                 n_snapshots += 1
             done = len(records["t"])

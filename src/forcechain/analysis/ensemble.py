@@ -104,6 +104,8 @@ class Analysis:
     stability: dict[str, Any] = field(default_factory=dict)
     #: damaged realization files left out (``--skip-damaged``): name -> why
     skipped_damaged: dict[str, str] = field(default_factory=dict)
+    #: persistence of the force network at the snapshots (topology_report)
+    topology: dict[str, Any] = field(default_factory=dict)
 
     def summary(self) -> dict[str, Any]:
         return {
@@ -121,6 +123,7 @@ class Analysis:
             "rho_p_err": self.rho_p_err,
             **self.stability,
             "skipped_damaged": self.skipped_damaged,
+            **self.topology,
         }
 
 
@@ -152,6 +155,56 @@ def stability_report(ens: Ensemble) -> dict[str, Any]:
         damping_realizations_over_bound=int(np.any(over, axis=1).sum()),
         damping_number_max=float(numbers.max()) if numbers.size else 0.0,
     )
+    return report
+
+
+#: threshold [<f>] of the reported Betti numbers (that of the force-network figure)
+BETTI_THRESHOLD = 1.0
+
+
+def topology_report(ens: Ensemble, threshold: float = BETTI_THRESHOLD) -> dict[str, Any]:
+    """Persistence of the force network (topology.py) over the ensemble, at the snapshot
+    packing fractions every realization has: total persistence TP0, TP1 [<f>], Betti
+    numbers at ``threshold``, and the bottleneck and Wasserstein (order 1) distances
+    from the previous snapshot [<f>] (stored with the snapshots; NaN at the first;
+    the first snapshot present in every realization is compared with its own previous
+    one); each as mean and standard
+    error over realizations (lists of length n_snapshots). Empty without diagrams."""
+    from .. import topology as tp
+
+    keys = ("persistence/b0", "persistence/b1", "persistence/distances")
+    reals = [r for _, r in sorted(ens.realizations.items())]
+    snaps = [r["snapshots"] for r in reals]
+    if not snaps or not all(s and all(k in x for x in s for k in keys) for s in snaps):
+        return {}
+    n = min(len(s) for s in snaps)
+    rho = [float(snaps[0][m]["rho"]) for m in range(n)]
+    per: dict[str, np.ndarray] = {}
+    for name in (
+        "TP0",
+        "TP1",
+        "betti0",
+        "betti1",
+        "bottleneck0",
+        "bottleneck1",
+        "wasserstein0",
+        "wasserstein1",
+    ):
+        per[name] = np.full((len(reals), n), np.nan)
+    for r, s in enumerate(snaps):
+        for m in range(n):
+            for dim in (0, 1):
+                d = s[m][keys[dim]]
+                per[f"TP{dim}"][r, m] = tp.total_persistence(d)
+                per[f"betti{dim}"][r, m] = tp.betti_number(d, threshold)
+                dist = s[m][keys[2]]  # computed when the snapshot was stored
+                per[f"bottleneck{dim}"][r, m] = dist[dim]
+                per[f"wasserstein{dim}"][r, m] = dist[2 + dim]
+    report: dict[str, Any] = {"topology_rho": rho, "topology_threshold": threshold}
+    for name, values in per.items():
+        mean, sem = _mean_sem(values)
+        report[f"topology_{name}"] = mean.tolist()
+        report[f"topology_{name}_sem"] = sem.tolist()
     return report
 
 
@@ -205,6 +258,7 @@ def analyze_ensemble(ens: Ensemble) -> Analysis:
         config_hash=identity_hash(cfg),
         stability=stability_report(ens),
         skipped_damaged=dict(ens.skipped_damaged),
+        topology=topology_report(ens),
     )
     if qs is not None:
         result.rho_p_realizations = qs
@@ -221,7 +275,7 @@ def save_analysis(result: Analysis) -> None:
     with atomic_path(out / "ensemble.h5") as tmp, h5py.File(tmp, "w") as h5:
         h5.attrs["format"] = "forcechain-ensemble-1"
         for key, value in result.summary().items():
-            if isinstance(value, dict):  # skipped_damaged: names and reasons as JSON
+            if isinstance(value, dict | list):  # skipped files, topology curves: as JSON
                 value = json.dumps(value)
             h5.attrs[key] = "none" if value is None else value
         c = result.curves

@@ -48,16 +48,40 @@ SNAPSHOT_UNITS = {
     "f": "m g",
 }
 CONTACT_UNITS = {"fn": "m g", "ft": "m g", "overlap": "d"}
+#: persistence (topology.py): diagrams (n, 2) of (birth, death) forces [<f>], and the
+#: distances (4,) to the previous snapshot's (bottleneck b0, b1, Wasserstein-1 b0, b1;
+#: NaN at the first snapshot) [<f>]
+PERSISTENCE_KEYS = ("persistence/b0", "persistence/b1", "persistence/distances")
 FORMAT = "forcechain-realization-1"
 
 
-def snapshot_to_arrays(snap: Snapshot) -> dict[str, np.ndarray]:
+def snapshot_to_arrays(
+    snap: Snapshot, previous: dict[str, Any] | None = None
+) -> dict[str, np.ndarray]:
+    """A snapshot as stored, with its persistence diagrams and their distances to those
+    of ``previous`` (the stored snapshot before it, if any; topology.py)."""
     out = {
         f.name: np.asarray(getattr(snap, f.name)) for f in fields(Snapshot) if f.name != "contacts"
     }
     for f in fields(Contacts):
         out[f"contacts/{f.name}"] = np.asarray(getattr(snap.contacts, f.name))
+    out.update(persistence_arrays(out, previous))
     return out
+
+
+def persistence_arrays(
+    snapshot: dict[str, Any], previous: dict[str, Any] | None = None
+) -> dict[str, np.ndarray]:
+    """The PERSISTENCE_KEYS arrays of a stored snapshot; ``previous``: the snapshot before
+    it, with its diagrams (None for the first)."""
+    from ..topology import distances, snapshot_diagrams
+
+    now = snapshot_diagrams(snapshot)
+    if previous is None:
+        dist = np.full(4, np.nan)
+    else:
+        dist = distances((previous[PERSISTENCE_KEYS[0]], previous[PERSISTENCE_KEYS[1]]), now)
+    return {PERSISTENCE_KEYS[0]: now[0], PERSISTENCE_KEYS[1]: now[1], PERSISTENCE_KEYS[2]: dist}
 
 
 def write_realization(
@@ -91,9 +115,12 @@ def write_realization(
                     name, data=data, compression="gzip", compression_opts=4, shuffle=True
                 )
                 short = name.split("/")[-1]
-                ds.attrs["units"] = (
-                    CONTACT_UNITS.get(short, "1") if "/" in name else SNAPSHOT_UNITS.get(name, "1")
-                )
+                if name in PERSISTENCE_KEYS:
+                    ds.attrs["units"] = "<f>"
+                elif "/" in name:
+                    ds.attrs["units"] = CONTACT_UNITS.get(short, "1")
+                else:
+                    ds.attrs["units"] = SNAPSHOT_UNITS.get(name, "1")
     with atomic_path(path) as tmp:
         tmp.write_bytes(buffer.getbuffer())
 

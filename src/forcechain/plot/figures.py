@@ -283,6 +283,76 @@ def plot_run(
             snap = snaps[int(np.argmin(np.abs(srho - target)))]
             name = f"force_network_r{k}_rho{snap['rho']:.3f}"
             written += force_network(ens, result, snap, threshold, figdir / name, formats)
+    if result.topology:
+        written += topology_figures(ens, result, figdir, formats)
+    return written
+
+
+def topology_figures(
+    ens: Ensemble, result: Analysis, figdir: Path, formats: tuple[str, ...]
+) -> list[Path]:
+    """Persistence of the force network: TP0, TP1, Betti numbers and distances between
+    consecutive snapshots against rho (mean ± s.e.), and the diagrams of every
+    realization overlaid near rho_p and at the end."""
+    t = result.topology
+    rho = np.array(t["topology_rho"])
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.4))
+    panels = (
+        (("TP0", "TP1"), "total persistence [<f>]", "Total persistence"),
+        (("betti0", "betti1"), f"Betti number at F = {t['topology_threshold']:g} <f>", "Betti"),
+        (
+            ("bottleneck0", "bottleneck1", "wasserstein0", "wasserstein1"),
+            "distance to the previous snapshot [<f>]",
+            "Change between snapshots",
+        ),
+    )
+    for ax, (names, ylabel, title) in zip(axes, panels, strict=True):
+        for name in names:
+            y = np.array(t[f"topology_{name}"], float)
+            e = np.array(t[f"topology_{name}_sem"], float)
+            label = {
+                "TP": "TP",
+                "betti": "beta",
+                "bottleneck": "bottleneck beta",
+                "wasserstein": "Wasserstein-1 beta",
+            }[name[:-1]] + name[-1]
+            ax.errorbar(rho, y, yerr=e, marker="o", ms=3, capsize=2, lw=1.2, label=label)
+        _mark(ax, result)
+        ax.set_xlabel("packing fraction rho")
+        ax.set_ylabel(ylabel)
+        ax.set_title(title)
+        ax.legend(fontsize=7)
+    written = _finish(fig, ens, result, figdir / "topology", formats)
+
+    # the diagrams themselves, every realization overlaid
+    srho = rho
+    picks = [
+        int(np.argmin(np.abs(srho - (result.rho_p if math.isfinite(result.rho_p) else srho[-1])))),
+        len(srho) - 1,
+    ]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 5.0))
+    for ax, m in zip(axes, picks, strict=True):
+        top = 0.0
+        for k, (_, r) in enumerate(sorted(ens.realizations.items())):
+            snap = r["snapshots"][m]
+            for dim, marker in ((0, "o"), (1, "^")):
+                d = snap[f"persistence/b{dim}"]
+                top = max(top, float(d[:, 0].max()) if d.size else 0.0)
+                ax.scatter(
+                    d[:, 0],
+                    d[:, 1],
+                    s=8,
+                    marker=marker,
+                    alpha=0.5,
+                    color=f"C{dim}",
+                    label=(f"beta{dim}" if k == 0 else None),
+                )
+        ax.plot([0, top], [0, top], color="0.5", lw=0.8)
+        ax.set_xlabel("birth force [<f>]")
+        ax.set_ylabel("death force [<f>]")
+        ax.set_title(f"rho = {srho[m]:.3f}: {len(ens.realizations)} realizations overlaid")
+        ax.legend(fontsize=8)
+    written += _finish(fig, ens, result, figdir / "persistence_diagrams", formats)
     return written
 
 
