@@ -505,7 +505,8 @@ def table(directories: tuple[Path, ...], csv_path: Path | None) -> None:
     "rho_network",
     multiple=True,
     type=float,
-    help="Packing fraction of a force-network figure (repeatable).",
+    help="Packing fraction of a force-network figure and of the overlaid persistence "
+    "diagrams (repeatable).",
 )
 @click.option(
     "--threshold",

@@ -198,3 +198,27 @@ def test_size_scaling_figure(small_run: Path, tmp_path: Path) -> None:
         [(50.0, "fixed_speed", r), (75.0, "fixed_speed", r), (50.0, "fixed_rate", r)], tmp_path
     )
     assert files and files[0].read_bytes()[:4] == b"\x89PNG"
+
+
+def test_cli_table_median_is_the_analysis_F_p() -> None:
+    """The printed "median F*" is F_p of SPEC §9 (upper median, never averaging in the
+    -1 of a non-spanning realization), not np.median."""
+    from types import SimpleNamespace
+
+    from forcechain.cli import summary_table
+
+    F_star = np.array([[-1.0], [0.4], [0.8], [-1.0]])  # R = 4, P_c = 0.5
+    samples = {
+        "rho": np.full((4, 1), 0.8),
+        "Z": np.full((4, 1), 3.0),
+        "percolates": F_star >= 0,
+        "F_star": F_star,
+        "Pi": np.ones((4, 1)),
+        "tau_a": np.full((4, 1), 0.1),
+    }
+    ens = SimpleNamespace(
+        samples=samples.__getitem__, out="x", config=SimpleNamespace(n_disks=10, d_rho_sample=0.001)
+    )
+    table = summary_table(ens, 0.01)
+    cells = [c._cells[0] for c in table.columns]
+    assert cells[4] == "0.400"  # the upper median of (-1, -1, 0.4, 0.8); np.median: -0.3

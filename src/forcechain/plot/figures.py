@@ -284,16 +284,21 @@ def plot_run(
             name = f"force_network_r{k}_rho{snap['rho']:.3f}"
             written += force_network(ens, result, snap, threshold, figdir / name, formats)
     if result.topology:
-        written += topology_figures(ens, result, figdir, formats)
+        written += topology_figures(ens, result, figdir, formats, rho_network)
     return written
 
 
 def topology_figures(
-    ens: Ensemble, result: Analysis, figdir: Path, formats: tuple[str, ...]
+    ens: Ensemble,
+    result: Analysis,
+    figdir: Path,
+    formats: tuple[str, ...],
+    rho_diagrams: tuple[float, ...] = (),
 ) -> list[Path]:
     """Persistence of the force network: TP0, TP1, Betti numbers and distances between
     consecutive snapshots against rho (mean ± s.e.), and the diagrams of every
-    realization overlaid near rho_p and at the end."""
+    realization overlaid at the snapshots nearest ``rho_diagrams`` (default: rho_p and
+    the end; ``forcechain plot --rho``)."""
     t = result.topology
     rho = np.array(t["topology_rho"])
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.4))
@@ -326,11 +331,13 @@ def topology_figures(
 
     # the diagrams themselves, every realization overlaid
     srho = rho
-    picks = [
-        int(np.argmin(np.abs(srho - (result.rho_p if math.isfinite(result.rho_p) else srho[-1])))),
-        len(srho) - 1,
+    wanted = list(rho_diagrams) or [
+        result.rho_p if math.isfinite(result.rho_p) else srho[-1],
+        srho[-1],
     ]
-    fig, axes = plt.subplots(1, 2, figsize=(10, 5.0))
+    picks = [int(np.argmin(np.abs(srho - target))) for target in wanted]
+    fig, axes = plt.subplots(1, len(picks), figsize=(5 * len(picks), 5.0), squeeze=False)
+    axes = axes[0]
     for ax, m in zip(axes, picks, strict=True):
         top = 0.0
         for k, (_, r) in enumerate(sorted(ens.realizations.items())):
