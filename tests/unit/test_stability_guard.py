@@ -17,21 +17,13 @@ import pytest
 import forcechain as fc
 from forcechain.runner import realization_path
 
+from .test_runner import small_ensemble
+
 
 def dense_small(integrator: str, **changes: object) -> fc.Config:
     """120 disks compressed fast to rho = 0.84: Z ~ 4, damping numbers ~ 0.5 at dt 0.02."""
-    base = dict(
-        N=120,
-        v_c=0.004,
-        rho_start=0.6,
-        rho_end=0.84,
-        d_rho_sample=0.005,
-        d_rho_snapshot=0.1,
-        realizations=2,
-        integrator=integrator,
-    )
-    base.update(changes)
-    return fc.Config().replace(**base)
+    base: dict[str, object] = dict(rho_end=0.84, d_rho_snapshot=0.1, realizations=2)
+    return small_ensemble(integrator=integrator, **{**base, **changes})
 
 
 def test_gear_past_its_bound_warns_once_and_goes_on() -> None:
