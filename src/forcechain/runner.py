@@ -23,7 +23,14 @@ import threading
 import time
 import tomllib
 from collections.abc import Callable
-from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
+from concurrent.futures import (
+    FIRST_COMPLETED,
+    Executor,
+    Future,
+    ProcessPoolExecutor,
+    ThreadPoolExecutor,
+    wait,
+)
 from dataclasses import dataclass, field
 from multiprocessing.managers import SyncManager
 from pathlib import Path
@@ -610,14 +617,25 @@ def open_run(out: str | Path, skip_damaged: bool = False) -> Ensemble:
     config = Config.from_toml(cfg_path)
     reals = {}
     skipped = {}
-    for path in sorted(out.glob("realization_*.h5")):
-        k = int(path.stem.split("_")[1])
+    paths = sorted(out.glob("realization_*.h5"))
+
+    def read_and_check(path: Path) -> tuple[bytes, str | None]:
         data = path.read_bytes()  # read once: verified, then parsed from memory
-        why = damage(path, data)
-        if why is not None:
-            if not skip_damaged:
-                raise DamagedFileError(path, why)
-            skipped[path.name] = why
-            continue
-        reals[k] = read_realization(path, data)
+        return data, damage(path, data)
+
+    # The next file is read and hashed while this one is parsed (hashlib releases the
+    # GIL), so on two cores the check adds almost no wall time; one file ahead at most.
+    with ThreadPoolExecutor(1) as ahead:
+        pending = ahead.submit(read_and_check, paths[0]) if paths else None
+        for n, path in enumerate(paths):
+            assert pending is not None
+            data, why = pending.result()
+            pending = ahead.submit(read_and_check, paths[n + 1]) if n + 1 < len(paths) else None
+            k = int(path.stem.split("_")[1])
+            if why is not None:
+                if not skip_damaged:
+                    raise DamagedFileError(path, why)
+                skipped[path.name] = why
+                continue
+            reals[k] = read_realization(path, data)
     return Ensemble(out=out, config=config, realizations=reals, skipped_damaged=skipped)
