@@ -205,5 +205,19 @@ def test_bad_directories_exit_2(tmp_path: Path) -> None:
     res = topology(out)
     assert res.returncode == 2 and "no snapshots" in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1 and "Traceback" not in res.stderr
+    # a snapshot that lost its contact arrays
+    out2 = tmp_path / "nocontacts"
+    fc.run(small_ensemble(realizations=1), out2, jobs=1)
+    data = fc.io.hdf5.read_realization(realization_path(out2, 0))
+    for snap in data["snapshots"]:
+        for key in [k for k in snap if k.startswith(("contacts/", "persistence/"))]:
+            del snap[key]
+    fc.io.hdf5.write_realization(
+        realization_path(out2, 0), data["samples"], data["snapshots"], data["attrs"]
+    )
+    fc.io.integrity.record_checksum(realization_path(out2, 0))
+    res = topology(out2)
+    assert res.returncode == 2 and "snapshot 0 has no contacts" in res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1
     res = topology(tmp_path / "missing")
     assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1
