@@ -295,3 +295,18 @@ def test_complete_files_carry_a_verified_checksum(reference: Path) -> None:
         assert checksum_path(path).exists()
         assert damage(path) is None
     assert np.all(fc.open(reference).samples("Z") >= 0)
+
+
+def test_failed_realizations_leave_the_complete_ones_analysed(tmp_path: Path) -> None:
+    """An overlap limit of 0.08 d stops three of the four realizations (their densest
+    overlaps reach 0.081-0.093 d; realization 0 stays at 0.068): run exits 1, says so,
+    and still analyses the complete one."""
+    cfg = config_file(tmp_path, realizations=4, max_overlap=0.08)
+    res = cli("run", cfg, "--out", tmp_path / "run", "-j", "1")
+    assert res.returncode == 1
+    assert res.stdout.count("failed: an overlap of") == 3
+    assert "analysis (the 1 complete ones; 3 failed)" in res.stdout
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["R"] == 1 and summary["unfinished"] == 3
+    manifest = json.loads((tmp_path / "run" / "run.json").read_text())
+    assert manifest["complete"] == [0] and sorted(manifest["failed"]) == ["1", "2", "3"]
