@@ -5,6 +5,7 @@ time); forces are reported in m g.
 """
 
 import os as _os
+from typing import TYPE_CHECKING
 
 # One thread per realization unless the user asks for more (OMP_NUM_THREADS, or
 # forcechain._core.set_threads): ensembles parallelize over realizations. Results are
@@ -17,20 +18,36 @@ _os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 from ._version import __version__  # noqa: E402
 from .config import Config, ConfigError  # noqa: E402
 from .initial import realization_seed  # noqa: E402
-from .runner import Ensemble, RunSummary, open_run, run  # noqa: E402
+from .io.rundir import Ensemble, open_run  # noqa: E402
 from .samples import Contacts, Sample, Snapshot  # noqa: E402
-from .simulation import NumericalFailure, Simulation, StabilityWarning, damping_bound  # noqa: E402
+
+if TYPE_CHECKING:  # the lazy names below, for type checkers
+    from .analysis import Analysis, analyze
+    from .runner import RunSummary, run
+    from .simulation import NumericalFailure, Simulation, StabilityWarning, damping_bound
 
 open = open_run  # noqa: A001 - forcechain.open(out), as the API promises
 
+#: names imported on first use: the engine's (so that reading and analysing results
+#: works without the compiled module) and the analysis (SciPy: worker processes, which
+#: never analyse, start fast)
+_LAZY = {
+    "run": "runner",
+    "RunSummary": "runner",
+    "Simulation": "simulation",
+    "NumericalFailure": "simulation",
+    "StabilityWarning": "simulation",
+    "damping_bound": "simulation",
+    "analyze": "analysis",
+    "Analysis": "analysis",
+}
+
 
 def __getattr__(name: str) -> object:
-    """``analyze`` and ``Analysis`` load SciPy's optimiser: imported on first use, so
-    worker processes (which never analyse) start fast."""
-    if name in ("analyze", "Analysis"):
-        from . import analysis
+    if name in _LAZY:
+        import importlib
 
-        return getattr(analysis, name)
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
     raise AttributeError(f"module 'forcechain' has no attribute {name!r}")
 
 

@@ -161,7 +161,7 @@ def analyze_and_plot(
 ) -> Any:
     """Analysis (saved to ensemble.h5 and summary.json) and, if asked, the figures."""
     from .analysis import analyze
-    from .runner import open_run
+    from .io.rundir import open_run
 
     result = analyze(directory, skip_damaged=skip_damaged)
     if plot:
@@ -195,7 +195,7 @@ def print_analysis(result: Any) -> None:
 
 def report(summaries: list[Any], every: float, show_table: bool = True) -> bool:
     """Print what the runs did; True when some realization failed."""
-    from .runner import open_run
+    from .io.rundir import open_run
 
     failed = False
     for s in summaries:
@@ -326,7 +326,7 @@ def run(
 
 def analyse_after_run(summary: Any, failed: bool) -> None:
     """The end of ``run``: SPEC §11's analysis and figures of the complete realizations."""
-    from .runner import open_run
+    from .io.rundir import open_run
 
     complete = open_run(summary.out, skip_damaged=True).R
     if complete == 0:
@@ -412,7 +412,7 @@ def export(directory: Path, realization: int, out: Path | None) -> None:
     """Export a realization's snapshots to extended XYZ (OVITO opens it)."""
     from .io.export import write_xyz
     from .io.hdf5 import read_realization
-    from .runner import realization_path
+    from .io.rundir import realization_path
 
     path = realization_path(directory, realization)
     if not path.is_file():
@@ -518,8 +518,8 @@ def plot(
     directories: tuple[Path, ...], pdf: bool, rho_network: tuple[float, ...], threshold: float
 ) -> None:
     """Figures of run or sweep directories into DIR/figures/ (PNG, PDF on request)."""
+    from .io.rundir import open_run
     from .plot import plot_sweep_sizes
-    from .runner import open_run
 
     formats = ("png", "pdf") if pdf else ("png",)
     sizes = []

@@ -28,7 +28,6 @@ from concurrent.futures import (
     Executor,
     Future,
     ProcessPoolExecutor,
-    ThreadPoolExecutor,
     wait,
 )
 from dataclasses import dataclass, field
@@ -43,27 +42,20 @@ from .config import Config, ConfigError
 from .initial import realization_seed
 from .io.atomic import atomic_path, stale_temporaries
 from .io.claims import claim_path, is_stale, try_claim
-from .io.hdf5 import read_realization, snapshot_to_arrays, write_realization
-from .io.integrity import DamagedFileError, checksum_path, damage, move_aside, record_checksum
+from .io.hdf5 import snapshot_to_arrays, write_realization
+from .io.integrity import checksum_path, damage, move_aside, record_checksum
+from .io.rundir import (  # noqa: F401 - re-exported: the runner's public names
+    Ensemble,
+    RunDirectoryError,
+    identity_hash,
+    open_run,
+    realization_path,
+)
 from .samples import Sample
 from .simulation import NumericalFailure, Simulation, checkpoint_extra
 
-
-class RunDirectoryError(ConfigError):
-    """The output directory cannot be used (other config, not writable)."""
-
-    def __init__(self, message: str) -> None:
-        super().__init__("out", message)
-
-
 #: seconds between looks at realizations another run holds
 POLL_SECONDS = 1.0
-
-
-def identity_hash(config: Config) -> str:
-    """What makes two runs the same ensemble: every key but ``realizations`` (so an
-    ensemble can be extended later)."""
-    return config.replace(realizations=1).hash()
 
 
 def _atomic_write_text(path: Path, text: str) -> None:
@@ -74,10 +66,6 @@ def _atomic_write_text(path: Path, text: str) -> None:
 def _atomic_savez(path: Path, arrays: dict[str, Any]) -> None:
     with atomic_path(path) as tmp, open(tmp, "wb") as fh:
         np.savez(fh, **arrays)  # type: ignore[arg-type]  # numpy's stub types **kwds badly
-
-
-def realization_path(out: Path, k: int, kind: str = "h5") -> Path:
-    return out / f"realization_{k:04d}.{kind}"
 
 
 # ---------------------------------------------------------------------- one realization
@@ -580,62 +568,3 @@ def run_many(
         }
         _atomic_write_text(out / "run.json", json.dumps(manifest, indent=1))
     return summaries
-
-
-# ---------------------------------------------------------------------- reading back
-
-
-@dataclass
-class Ensemble:
-    """A run directory read back: config, and per complete realization its samples
-    (dict of arrays with a leading sample axis), snapshots and metadata."""
-
-    out: Path
-    config: Config
-    realizations: dict[int, dict[str, Any]]
-    #: damaged realization files left out (``open_run(..., skip_damaged=True)``):
-    #: file name -> why
-    skipped_damaged: dict[str, str] = field(default_factory=dict)
-
-    @property
-    def R(self) -> int:
-        return len(self.realizations)
-
-    def samples(self, name: str) -> np.ndarray:
-        """One sample field of every complete realization, shape (R, S, ...)."""
-        return np.stack([r["samples"][name] for _, r in sorted(self.realizations.items())])
-
-
-def open_run(out: str | Path, skip_damaged: bool = False) -> Ensemble:
-    """Read a run directory (complete realizations only), each file verified against its
-    checksum (io/integrity.py). A damaged file raises DamagedFileError, or with
-    ``skip_damaged`` is left out and listed in ``Ensemble.skipped_damaged``."""
-    out = Path(out)
-    cfg_path = out / "config.toml"
-    if not cfg_path.exists():
-        raise RunDirectoryError(f"{out} is not a forcechain run directory (no config.toml)")
-    config = Config.from_toml(cfg_path)
-    reals = {}
-    skipped = {}
-    paths = sorted(out.glob("realization_*.h5"))
-
-    def read_and_check(path: Path) -> tuple[bytes, str | None]:
-        data = path.read_bytes()  # read once: verified, then parsed from memory
-        return data, damage(path, data)
-
-    # The next file is read and hashed while this one is parsed (hashlib releases the
-    # GIL), so on two cores the check adds almost no wall time; one file ahead at most.
-    with ThreadPoolExecutor(1) as ahead:
-        pending = ahead.submit(read_and_check, paths[0]) if paths else None
-        for n, path in enumerate(paths):
-            assert pending is not None
-            data, why = pending.result()
-            pending = ahead.submit(read_and_check, paths[n + 1]) if n + 1 < len(paths) else None
-            k = int(path.stem.split("_")[1])
-            if why is not None:
-                if not skip_damaged:
-                    raise DamagedFileError(path, why)
-                skipped[path.name] = why
-                continue
-            reals[k] = read_realization(path, data)
-    return Ensemble(out=out, config=config, realizations=reals, skipped_damaged=skipped)

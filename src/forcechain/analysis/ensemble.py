@@ -13,7 +13,7 @@ import h5py
 import numpy as np
 
 from ..io.atomic import atomic_path
-from ..runner import Ensemble, identity_hash, open_run
+from ..io.rundir import Ensemble, identity_hash, open_run
 from .transitions import inflection_point, kink_point, percolation_point
 
 #: Sample fields summarised as mean and standard error at every rho.

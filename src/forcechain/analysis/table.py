@@ -6,7 +6,7 @@ import csv
 import io
 from pathlib import Path
 
-from ..runner import open_run
+from ..io.rundir import open_run
 from .ensemble import analyze
 
 COLUMNS = ["R", "rho_J", "rho_J_err", "rho_p", "rho_p_lo", "rho_p_hi", "rho_J_minus_rho_p"]

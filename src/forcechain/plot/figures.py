@@ -20,7 +20,7 @@ from matplotlib.colors import Normalize  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
 from ..analysis.ensemble import Analysis  # noqa: E402
-from ..runner import Ensemble  # noqa: E402
+from ..io.rundir import Ensemble  # noqa: E402
 
 
 def caption(ens: Ensemble, result: Analysis) -> str:
