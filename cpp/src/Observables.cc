@@ -54,7 +54,7 @@ ContactList System::contacts() {
     }
     for (int k = m_wRowStart[i]; k < m_wRowStart[i + 1]; ++k) {
       const int w = m_wNbr[k];
-      const Body bw{{m_wx[w], m_wy[w]}, {m_wvx[w], m_wvy[w]}, 0, Real(0.5)};
+      const Body bw{{m_wx[w], m_wy[w]}, {m_wvx[w], m_wvy[w]}, 0, kWallRadius};
       ContactHistory h = m_wHist[k];
       ContactResult r;
       const bool acts = evaluatePair(cp, m_p.bridge, bi, bw, m_wMbar[k], m_p.dt, false, h, r);
@@ -85,7 +85,7 @@ bool System::contactNetworkSpans() {
     }
     for (int k = m_wRowStart[i]; k < m_wRowStart[i + 1]; ++k) {
       const int w = m_wNbr[k];
-      const Real dx = a.x - m_wx[w], dy = a.y - m_wy[w], rs = a.rad + Real(0.5);
+      const Real dx = a.x - m_wx[w], dy = a.y - m_wy[w], rs = a.rad + kWallRadius;
       if (!(dx * dx + dy * dy < rs * rs)) continue;
       switch (m_wallId[w]) {
         case -1: ufx.unite(i, N); break;
@@ -129,7 +129,7 @@ SampleData System::sample() {
     s.wallBottom = m_p.walls.cy - h;
     s.wallTop = m_p.walls.cy + h;
   } else {
-    // no walls: the area is the bounding box of the disks (documented in docs/observables.md)
+    // no walls: the area is the bounding box of the disks (docs/model.md, "Observables")
     Real xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
     for (int i = 0; i < N; ++i) {
       xmin = std::min(xmin, m_x[i] - m_rad[i]);

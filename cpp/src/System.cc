@@ -17,7 +17,6 @@
 namespace forcechain {
 
 namespace {
-constexpr Real kWallRadius = 0.5;  // wall disks have diameter 1 (SPEC §3)
 
 /// Gear predictor over disks [b, e) of one coordinate (restrict: vectorisable; the
 /// integrator loops are multi-versioned like the contact kernel).

@@ -20,6 +20,9 @@ enum class Integrator { Gear, Gear4, Verlet };
 Real dampingBound(Integrator integrator);
 enum class WallMotion { Homothetic, Rigid };
 
+/// Wall disks have diameter 1 (SPEC §3).
+constexpr Real kWallRadius = 0.5;
+
 /// Four walls of unit disks (SPEC §3), prescribed motion L(t) = L0 - 2 v_c t.
 struct WallParams {
   bool enabled = false;

@@ -1,6 +1,6 @@
 #pragma once
-/// The full pair law of SPEC §4 (without cohesion): geometry, relative velocity at the
-/// contact point, normal spring-dashpot, Cundall-Strack friction, torques.
+/// The full pair law of SPEC §4: geometry, relative velocity at the contact point, normal
+/// spring-dashpot, Cundall-Strack friction, torques; evaluatePair adds the capillary bridge.
 /// Stateless apart from the history passed by reference; no arrays, no allocation.
 #include "forcechain/contact/CapillaryBridge.h"
 #include "forcechain/contact/CundallStrack.h"
