@@ -298,15 +298,23 @@ class Simulation:
         fx, fy, _ = self._sys.current_forces()
         return np.column_stack([fx, fy]) * self.config.force_unit
 
-    def move_disks(self, positions: Any, velocities: Any = None) -> None:
-        """Put the disks at new positions (N, 2) [d] (and velocities [d / tau_c]) keeping
-        the contact history and bridges: for controlled set-ups in tests and scripts."""
+    def move_disks(
+        self, positions: Any, velocities: Any = None, angular_velocities: Any = None
+    ) -> None:
+        """Put the disks at new positions (N, 2) [d] (and velocities [d / tau_c], angular
+        velocities (N,) [1 / tau_c]) keeping the contact history and bridges: for
+        controlled set-ups in tests and scripts."""
         st = self._sys.state()
         pos = _f64(positions, (self.N, 2), "positions")
         vel = self.velocities if velocities is None else _f64(velocities, (self.N, 2), "velocities")
-        if self.config.integrator != "verlet" and velocities is not None:
+        if angular_velocities is not None:
+            st["omega"] = _f64(angular_velocities, (self.N,), "angular_velocities")
+        if self.config.integrator != "verlet" and (
+            velocities is not None or angular_velocities is not None
+        ):
             g = st["gear"].reshape(12, self.N).copy()
             g[0], g[4] = vel[:, 0] * self.config.dt, vel[:, 1] * self.config.dt
+            g[8] = st["omega"] * self.config.dt
             st["gear"] = g.ravel()
         self._sys.set_state(
             int(st["step"]),
