@@ -6,6 +6,7 @@
 
 #include <cstring>
 
+#include "Multiversion.h"
 #include "System.h"
 #include "forcechain/analysis/Percolation.h"
 
@@ -123,6 +124,11 @@ NB_MODULE(_core, m) {
       .def_rw("rupture", &BridgeParams::rupture)
       .def_rw("theta", &BridgeParams::theta)
       .def_rw("willett", &BridgeParams::willett);
+  m.def("instruction_sets", &supportedInstructionSets,
+        "The instruction-set versions of the hot loops this CPU can run, lowest first.");
+  m.def("set_instruction_set", &setInstructionSet, "name"_a,
+        "Run the hot loops' version for this instruction set (sse2, avx2, avx512f) from "
+        "now on; False if the CPU lacks it. Same bits either way (for tests).");
   m.def("kernel_instruction_set", &kernelInstructionSet,
         "Instruction set of the contact kernel version this CPU runs.");
   m.def("threads", &engineThreads, "OpenMP threads a realization's step uses.");

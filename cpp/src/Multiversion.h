@@ -1,10 +1,44 @@
 #pragma once
-/// FC_CLONES: compile a hot loop for SSE2, AVX2 and AVX-512; the loader picks the best
-/// for the CPU (GCC function multi-versioning). Safe for bit-reproducibility because the
-/// build forbids FMA contraction (-ffp-contract=off): every version performs the same
-/// IEEE operations in the same order, only more of them at once.
+/// Hot loops compiled for SSE2, AVX2 and AVX-512 in one build, chosen at run time.
+///
+/// FC_MULTIVERSION(ret, name, params, args) defines `name` from an always-inlined
+/// `name##Body`: one copy per instruction set (the body inlines into each and is
+/// vectorised for it) and a dispatcher that runs the copy of activeInstructionSet().
+/// That is the best the CPU has, or a lower one on request (FORCECHAIN_ISA=sse2|avx2|
+/// avx512f in the environment, or setInstructionSet), so a test can run every copy in
+/// turn. Safe for bit-reproducibility because the build forbids FMA contraction
+/// (-ffp-contract=off): every copy performs the same IEEE operations in the same order,
+/// only more of them at once (tests/unit/test_determinism.py).
+#include <string>
+#include <vector>
+
+namespace forcechain {
+
+enum class InstructionSet : int { Sse2 = 0, Avx2 = 1, Avx512 = 2 };
+
+/// The copy the hot loops run now.
+InstructionSet activeInstructionSet();
+/// Run another copy from now on (one the CPU supports); returns false if it does not.
+bool setInstructionSet(const std::string& name);
+/// "sse2", "avx2", "avx512f": the copies this CPU can run, lowest first.
+std::vector<std::string> supportedInstructionSets();
+const char* instructionSetName(InstructionSet isa);
+
+}  // namespace forcechain
+
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
-#define FC_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#define FC_MULTIVERSION(ret, name, params, args)                                        \
+  __attribute__((target("avx512f"))) ret name##Avx512 params { return name##Body args; } \
+  __attribute__((target("avx2"))) ret name##Avx2 params { return name##Body args; }      \
+  ret name##Sse2 params { return name##Body args; }                                     \
+  ret name params {                                                                     \
+    switch (activeInstructionSet()) {                                                   \
+      case InstructionSet::Avx512: return name##Avx512 args;                            \
+      case InstructionSet::Avx2: return name##Avx2 args;                                \
+      default: return name##Sse2 args;                                                  \
+    }                                                                                   \
+  }
 #else
-#define FC_CLONES
+#define FC_MULTIVERSION(ret, name, params, args) \
+  ret name params { return name##Body args; }
 #endif

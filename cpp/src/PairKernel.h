@@ -22,14 +22,15 @@ struct SlotArrays {
 };
 
 /// The dry contact law (touchingContact, SPEC §4) for slots [kb, ke). One build carries
-/// SSE2, AVX2 and AVX-512 versions, chosen at load time; each performs the scalar law's
+/// SSE2, AVX2 and AVX-512 versions (Multiversion.h), the best the CPU has unless told
+/// otherwise; each performs the scalar law's
 /// operations in the same order without FMA contraction, so the bits never depend on
 /// the CPU. Keeps no flags: a spring is zero whenever its pair does not touch (the
 /// invariant of ContactHistory). Returns the largest overlap [d].
 Real evaluateSlots(const ContactParams& p, Real dt, bool advance, int kb, int ke,
                    const SlotArrays& a);
 
-/// The instruction set of the kernel version this CPU runs: "avx512f", "avx2" or "sse2".
+/// The instruction set of the kernel version running now: "avx512f", "avx2" or "sse2".
 const char* kernelInstructionSet();
 
 /// OpenMP threads of one realization's step (1 without OpenMP), and setting them.

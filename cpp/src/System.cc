@@ -20,32 +20,53 @@ namespace {
 
 /// Gear predictor over disks [b, e) of one coordinate (restrict: vectorisable; the
 /// integrator loops are multi-versioned like the contact kernel).
-FC_CLONES void gearPredictRange(int b, int e, Real* __restrict r0, Real* __restrict r1,
-                      Real* __restrict r2, Real* __restrict r3, const Real* __restrict r4) {
+FC_INLINE void gearPredictRangeBody(int b, int e, Real* __restrict r0, Real* __restrict r1,
+                                    Real* __restrict r2, Real* __restrict r3,
+                                    const Real* __restrict r4) {
   for (int i = b; i < e; ++i) gearPredict(r0[i], r1[i], r2[i], r3[i], r4[i]);
 }
+FC_MULTIVERSION(void, gearPredictRange,
+                (int b, int e, Real* __restrict r0, Real* __restrict r1, Real* __restrict r2,
+                 Real* __restrict r3, const Real* __restrict r4),
+                (b, e, r0, r1, r2, r3, r4))
 
 /// Gear corrector over disks [b, e) of one coordinate; also writes the velocity.
-FC_CLONES void gearCorrectRange(int b, int e, const GearCoefficients& c, Real halfDt2, Real invDt,
-                      const Real* __restrict force, const Real* __restrict invMass,
-                      Real* __restrict r0, Real* __restrict r1, Real* __restrict r2,
-                      Real* __restrict r3, Real* __restrict r4, Real* __restrict v) {
+FC_INLINE void gearCorrectRangeBody(int b, int e, const GearCoefficients& c, Real halfDt2,
+                                    Real invDt, const Real* __restrict force,
+                                    const Real* __restrict invMass, Real* __restrict r0,
+                                    Real* __restrict r1, Real* __restrict r2,
+                                    Real* __restrict r3, Real* __restrict r4,
+                                    Real* __restrict v) {
   for (int i = b; i < e; ++i) {
     gearCorrect(c, force[i] * invMass[i], halfDt2, r0[i], r1[i], r2[i], r3[i], r4[i]);
     v[i] = r1[i] * invDt;
   }
 }
+FC_MULTIVERSION(void, gearCorrectRange,
+                (int b, int e, const GearCoefficients& c, Real halfDt2, Real invDt,
+                 const Real* __restrict force, const Real* __restrict invMass,
+                 Real* __restrict r0, Real* __restrict r1, Real* __restrict r2,
+                 Real* __restrict r3, Real* __restrict r4, Real* __restrict v),
+                (b, e, c, halfDt2, invDt, force, invMass, r0, r1, r2, r3, r4, v))
 
-FC_CLONES void verletKickDriftRange(int b, int e, Real dt, const Real* __restrict force,
-                          const Real* __restrict invMass, Real* __restrict q,
-                          Real* __restrict v) {
+FC_INLINE void verletKickDriftRangeBody(int b, int e, Real dt, const Real* __restrict force,
+                                        const Real* __restrict invMass, Real* __restrict q,
+                                        Real* __restrict v) {
   for (int i = b; i < e; ++i) verletKickDrift(q[i], v[i], force[i] * invMass[i], dt);
 }
+FC_MULTIVERSION(void, verletKickDriftRange,
+                (int b, int e, Real dt, const Real* __restrict force,
+                 const Real* __restrict invMass, Real* __restrict q, Real* __restrict v),
+                (b, e, dt, force, invMass, q, v))
 
-FC_CLONES void verletKickRange(int b, int e, Real dt, const Real* __restrict force,
-                     const Real* __restrict invMass, Real* __restrict v) {
+FC_INLINE void verletKickRangeBody(int b, int e, Real dt, const Real* __restrict force,
+                                   const Real* __restrict invMass, Real* __restrict v) {
   for (int i = b; i < e; ++i) verletKick(v[i], force[i] * invMass[i], dt);
 }
+FC_MULTIVERSION(void, verletKickRange,
+                (int b, int e, Real dt, const Real* __restrict force,
+                 const Real* __restrict invMass, Real* __restrict v),
+                (b, e, dt, force, invMass, v))
 constexpr std::int64_t kHealthEvery = 1024;  // steps between numerical-health checks
 constexpr int kMinDisksThreaded = 1000;  // fewer disks: one thread (barriers would dominate)
 }  // namespace

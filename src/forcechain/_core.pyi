@@ -81,6 +81,16 @@ class BridgeParams:
     @willett.setter
     def willett(self, arg: bool, /) -> None: ...
 
+def instruction_sets() -> list[str]:
+    """
+    The instruction-set versions of the hot loops this CPU can run, lowest first.
+    """
+
+def set_instruction_set(name: str) -> bool:
+    """
+    Run the hot loops' version for this instruction set (sse2, avx2, avx512f) from now on; False if the CPU lacks it. Same bits either way (for tests).
+    """
+
 def kernel_instruction_set() -> str:
     """Instruction set of the contact kernel version this CPU runs."""
 

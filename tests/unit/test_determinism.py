@@ -125,3 +125,42 @@ def test_reordering_disks_permutes_the_trajectory() -> None:
     a.step(300)
     b.step(300)
     np.testing.assert_allclose(a.positions[perm], b.positions, atol=1e-9)
+
+
+ISA_SCRIPT = """
+import hashlib, sys
+import forcechain as fc
+from forcechain import _core
+wet = {"bridge_volume": 1.6e-8} if sys.argv[2] == "wet" else {}
+cfg = fc.Config().replace(
+    N=200, v_c=0.012, integrator=sys.argv[1], rho_start=0.62, wall_motion="rigid", **wet
+)
+sim = fc.Simulation(cfg, 11)
+sim.step(4000)  # to rho ~ 0.8: dense steps run the SIMD kernel, dilute ones the scalar loop
+h = hashlib.sha256()
+for a in (sim.positions, sim.velocities, sim.angular_velocities, sim.forces()):
+    h.update(a.tobytes())
+print(_core.kernel_instruction_set(), sim.sample().Z, h.hexdigest())
+"""
+
+
+@pytest.mark.parametrize("integrator", ["verlet", "gear", "gear4"])
+def test_every_instruction_set_gives_the_same_bits(integrator: str) -> None:
+    """Each compiled copy of the hot loops (the contact kernel, the integrators), forced
+    in turn with FORCECHAIN_ISA, ends in the same state to the last bit."""
+    from forcechain import _core
+
+    results = {}
+    for isa in _core.instruction_sets():
+        env = dict(os.environ, FORCECHAIN_ISA=isa)
+        out = subprocess.run(
+            [sys.executable, "-c", ISA_SCRIPT, integrator, "dry"],
+            env=env,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.split()
+        assert out[0] == isa  # the copy asked for is the one that ran
+        assert float(out[1]) > 2.0  # dense enough for the SIMD kernel
+        results[isa] = out[2]
+    assert len(results) >= 1 and len(set(results.values())) == 1, results
