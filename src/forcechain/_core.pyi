@@ -88,7 +88,8 @@ def instruction_sets() -> list[str]:
 
 def set_instruction_set(name: str) -> bool:
     """
-    Run the hot loops' version for this instruction set (sse2, avx2, avx512f) from now on; False if the CPU lacks it. Same bits either way (for tests).
+    Run the hot loops' version for this instruction set (sse2, avx2, avx512f) from
+    now on; False if the CPU lacks it. Same bits either way (for tests).
     """
 
 def kernel_instruction_set() -> str:

@@ -159,17 +159,18 @@ def analyze_and_plot(
     plot: bool = True,
     skip_damaged: bool = False,
 ) -> Any:
-    """Analysis (saved to ensemble.h5 and summary.json) and, if asked, the figures."""
-    from .analysis import analyze
+    """Analysis (saved to ensemble.h5 and summary.json) and, if asked, the figures, from
+    one reading of the directory."""
+    from .analysis.ensemble import analyze_ensemble, save_analysis
     from .io.rundir import open_run
 
-    result = analyze(directory, skip_damaged=skip_damaged)
+    ens = open_run(directory, skip_damaged=skip_damaged)
+    result = analyze_ensemble(ens)
+    save_analysis(result)
     if plot:
         from .plot import plot_run
 
-        plot_run(
-            open_run(directory, skip_damaged=skip_damaged), result, rho_network, threshold, formats
-        )
+        plot_run(ens, result, rho_network, threshold, formats)
     return result
 
 
@@ -326,9 +327,7 @@ def run(
 
 def analyse_after_run(summary: Any, failed: bool) -> None:
     """The end of ``run``: SPEC §11's analysis and figures of the complete realizations."""
-    from .io.rundir import open_run
-
-    complete = open_run(summary.out, skip_damaged=True).R
+    complete = len(summary.completed) + len(summary.skipped) + len(summary.by_others)
     if complete == 0:
         out.print(f"  no complete realization in {summary.out}: nothing to analyse")
         return
@@ -518,7 +517,6 @@ def plot(
     directories: tuple[Path, ...], pdf: bool, rho_network: tuple[float, ...], threshold: float
 ) -> None:
     """Figures of run or sweep directories into DIR/figures/ (PNG, PDF on request)."""
-    from .io.rundir import open_run
     from .plot import plot_sweep_sizes
 
     formats = ("png", "pdf") if pdf else ("png",)
@@ -533,7 +531,7 @@ def plot(
             fail(f"config key 'file': {err}")
             return
         out.print(f"{d}/figures/")
-        cfg = open_run(d).config
+        cfg = Config.from_toml(d / "config.toml")  # the files were just read for the figures
         if cfg.L is not None:
             sizes.append((cfg.L, cfg.size_scaling, result))
     if len({p[0] for p in sizes}) > 1:

@@ -42,7 +42,7 @@ from .config import Config, ConfigError
 from .initial import realization_seed
 from .io.atomic import atomic_path, stale_temporaries
 from .io.claims import claim_path, is_stale, try_claim
-from .io.hdf5 import snapshot_to_arrays, write_realization
+from .io.hdf5 import PERSISTENCE_KEYS, snapshot_to_arrays, write_realization
 from .io.integrity import checksum_path, damage, move_aside, record_checksum
 from .io.rundir import (  # noqa: F401 - re-exported: the runner's public names
     Ensemble,
@@ -93,14 +93,12 @@ def run_realization(
     claim = try_claim(outdir, k)
     if claim is None:
         return _zero_result(k, "claimed")
-    try:
+    with claim:  # released however this ends
         if final.exists():  # finished by another run between the check and the claim
             return _zero_result(k, "done")
         return _compute_realization(
             config_toml, outdir, k, checkpoint_every, checkpoint_seconds, report
         )
-    finally:
-        claim.release()
 
 
 class _Progress:
@@ -136,6 +134,11 @@ def _restore_progress(outdir: Path, k: int, notes: list[str]) -> _Progress | Non
     return None
 
 
+def _persistence_of(path: Path) -> dict[str, np.ndarray]:
+    with np.load(path) as z:
+        return {key: z[key] for key in PERSISTENCE_KEYS}
+
+
 def _compute_realization(
     config_toml: str,
     outdir: Path,
@@ -161,6 +164,8 @@ def _compute_realization(
         n_snapshots, seconds_before = 0, 0.0
     total = len(sim.rho_grid())
     start = last = time.perf_counter()
+    # the last stored snapshot's diagrams, for the topology distances of the next one
+    prev_snapshot: dict[str, np.ndarray] | None = None
 
     def save_progress() -> None:
         extra = {f"sample__{n}": np.asarray(v) for n, v in records.items()}
@@ -175,15 +180,12 @@ def _compute_realization(
             for name in records:
                 records[name].append(getattr(s, name))
             if s.snapshot is not None:
-                prev_snapshot = None  # the stored one before it, for the topology distances
-                if n_snapshots:
-                    with np.load(
+                if prev_snapshot is None and n_snapshots:  # resumed: read it back once
+                    prev_snapshot = _persistence_of(
                         realization_path(outdir, k, f"snap_{n_snapshots - 1:04d}.npz")
-                    ) as z:
-                        prev_snapshot = {
-                            key: z[key] for key in z.files if key.startswith("persistence/")
-                        }
+                    )
                 arrays = snapshot_to_arrays(s.snapshot, prev_snapshot)
+                prev_snapshot = {key: arrays[key] for key in PERSISTENCE_KEYS}
                 _atomic_savez(realization_path(outdir, k, f"snap_{n_snapshots:04d}.npz"), arrays)
                 n_snapshots += 1
             done = len(records["t"])
@@ -229,8 +231,7 @@ def _compute_realization(
     attrs["damping_bound"] = sim.damping_bound
     attrs["damping_number_max"] = float(np.max(samples["damping_number"], initial=0.0))
     attrs["samples_over_damping_bound"] = over
-    write_realization(final, samples, snapshots, attrs)
-    record_checksum(final)
+    write_realization(final, samples, snapshots, attrs)  # and its checksum
     for n in range(n_snapshots):
         realization_path(outdir, k, f"snap_{n:04d}.npz").unlink(missing_ok=True)
     ckpt.unlink(missing_ok=True)
@@ -464,7 +465,7 @@ def run_many(
 
     done = 0
 
-    def finished(index: int, k: int) -> None:
+    def finished() -> None:
         nonlocal done
         done += 1
         if on_progress is not None:
@@ -489,7 +490,7 @@ def run_many(
                     result = fut.result()
                 except OSError as err:  # the file system (a full disk): stop, resumable
                     summary.io_errors[k] = f"{type(err).__name__}: {err}"
-                    finished(index, k)
+                    finished()
                     continue
                 except Exception as err:  # a crashed worker: report it, keep the others
                     result = {"status": "failed", "reason": f"{type(err).__name__}: {err}"}
@@ -506,13 +507,13 @@ def run_many(
                     summary.engine_seconds += result["engine_seconds_now"]
                     if result.get("samples_over_damping_bound"):
                         summary.over_damping_bound[k] = result["samples_over_damping_bound"]
-                finished(index, k)
+                finished()
             for index, k in sorted(waiting):
                 out = points[index][1]
                 if realization_path(out, k).exists():
                     waiting.discard((index, k))
                     summaries[index].by_others.append(k)
-                    finished(index, k)
+                    finished()
                 elif (
                     realization_path(out, k, "failed.json").exists()
                     and not claim_path(out, k).exists()
@@ -520,7 +521,7 @@ def run_many(
                     waiting.discard((index, k))
                     reason = json.loads(realization_path(out, k, "failed.json").read_text())
                     summaries[index].failed[k] = str(reason.get("reason", "failed"))
-                    finished(index, k)
+                    finished()
                 elif not claim_path(out, k).exists() or is_stale(claim_path(out, k)):
                     waiting.discard((index, k))  # its run stopped or died: take it over
                     futures[submit(index, k)] = (index, k)

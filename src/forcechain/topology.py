@@ -152,32 +152,28 @@ def add_to_run(out: Any) -> int:
     from pathlib import Path
 
     from .config import ConfigError
-    from .io.hdf5 import PERSISTENCE_KEYS, persistence_arrays, read_realization, write_realization
-    from .io.integrity import DamagedFileError, damage, record_checksum
+    from .io.hdf5 import PERSISTENCE_KEYS, persistence_arrays, write_realization
+    from .io.rundir import read_verified
 
     out = Path(out)
     files = sorted(out.glob("realization_*.h5"))
     if not (out / "config.toml").is_file() or not files:
         raise ConfigError("file", f"{out} holds no complete realization (realization_*.h5)")
     changed = 0
-    for path in files:
-        why = damage(path)
-        if why is not None:
-            raise DamagedFileError(path, why)
-        data = read_realization(path)
+    for path in files:  # one file at a time: an ensemble need not fit in memory
+        data = read_verified(path)
         snaps = data["snapshots"]
         if not snaps:
             raise ConfigError("file", f"{path} has no snapshots: nothing to compute")
-        if all(all(k in s for k in PERSISTENCE_KEYS) for s in snaps):
+        if all(all(key in s for key in PERSISTENCE_KEYS) for s in snaps):
             continue
         previous = None
         for n, snap in enumerate(snaps):
-            if not all(f"contacts/{k}" in snap for k in ("i", "j", "fn")) or "f" not in snap:
+            if not all(f"contacts/{c}" in snap for c in ("i", "j", "fn")) or "f" not in snap:
                 raise ConfigError("file", f"{path}: snapshot {n} has no contacts")
             snap.update(persistence_arrays(snap, previous))
             previous = snap
-        write_realization(path, data["samples"], snaps, data["attrs"])
-        record_checksum(path)
+        write_realization(path, data["samples"], snaps, data["attrs"])  # and its checksum
         changed += 1
     return changed
 

@@ -174,7 +174,6 @@ def test_stored_with_every_snapshot_and_added_to_old_runs(tmp_path: Path) -> Non
         fc.io.hdf5.write_realization(
             realization_path(out, k), data["samples"], data["snapshots"], data["attrs"]
         )
-        fc.io.integrity.record_checksum(realization_path(out, k))
     assert not fc.analyze(out).topology
     res = subprocess.run(
         [sys.executable, "-m", "forcechain.cli", "topology", str(out)],
@@ -201,7 +200,6 @@ def test_bad_directories_exit_2(tmp_path: Path) -> None:
     fc.run(small_ensemble(realizations=1, d_rho_snapshot=1.0), out, jobs=1)
     data = fc.io.hdf5.read_realization(realization_path(out, 0))
     fc.io.hdf5.write_realization(realization_path(out, 0), data["samples"], [], data["attrs"])
-    fc.io.integrity.record_checksum(realization_path(out, 0))
     res = topology(out)
     assert res.returncode == 2 and "no snapshots" in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1 and "Traceback" not in res.stderr
@@ -215,7 +213,6 @@ def test_bad_directories_exit_2(tmp_path: Path) -> None:
     fc.io.hdf5.write_realization(
         realization_path(out2, 0), data["samples"], data["snapshots"], data["attrs"]
     )
-    fc.io.integrity.record_checksum(realization_path(out2, 0))
     res = topology(out2)
     assert res.returncode == 2 and "snapshot 0 has no contacts" in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1

@@ -171,8 +171,7 @@ def topology_report(ens: Ensemble, threshold: float = BETTI_THRESHOLD) -> dict[s
     one); each as mean and standard
     error over realizations (lists of length n_snapshots). Empty without diagrams."""
     from .. import topology as tp
-
-    keys = ("persistence/b0", "persistence/b1", "persistence/distances")
+    from ..io.hdf5 import PERSISTENCE_KEYS as keys
     reals = [r for _, r in sorted(ens.realizations.items())]
     snaps = [r["snapshots"] for r in reals]
     if not snaps or not all(s and all(k in x for x in s for k in keys) for s in snaps):

@@ -20,6 +20,17 @@ from pathlib import Path
 STALE_TEMPORARY = 600.0
 
 
+def pid_alive(pid: int) -> bool:
+    """Whether process ``pid`` exists on this host (one of another user's counts)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
 def _owner_tag() -> str:
     """``PID-HOST`` in temporary names, so a later run can tell a dead writer's leftovers."""
     return f"{os.getpid()}-{socket.gethostname().replace('.', '_')}"
@@ -36,13 +47,8 @@ def stale_temporaries(directory: Path) -> list[Path]:
         pid, _, owner_host = owner.partition("-")
         try:
             if owner_host == host and pid.isdigit():
-                try:
-                    os.kill(int(pid), 0)
-                    continue  # a live writer on this host
-                except ProcessLookupError:
+                if not pid_alive(int(pid)):
                     stale.append(tmp)
-                except PermissionError:
-                    continue
             elif time.time() - tmp.stat().st_mtime > STALE_TEMPORARY:
                 stale.append(tmp)
         except FileNotFoundError:

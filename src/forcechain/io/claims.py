@@ -20,6 +20,8 @@ import time
 import uuid
 from pathlib import Path
 
+from .atomic import pid_alive
+
 #: seconds between heartbeats of a live claim
 HEARTBEAT = float(os.environ.get("FORCECHAIN_CLAIM_HEARTBEAT", "10"))
 #: a claim whose heartbeat is older than this is stale [s]
@@ -28,16 +30,6 @@ STALE_AFTER = float(os.environ.get("FORCECHAIN_CLAIM_STALE_AFTER", "120"))
 
 def claim_path(out: Path, k: int) -> Path:
     return out / f"realization_{k:04d}.claim"
-
-
-def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # exists, owned by another user
-        return True
-    return True
 
 
 def _stale_token(path: Path, stale_after: float | None = None) -> str | None:
@@ -50,7 +42,7 @@ def _stale_token(path: Path, stale_after: float | None = None) -> str | None:
         return None
     try:
         holder = json.loads(text)
-        if holder["host"] == socket.gethostname() and not _pid_alive(int(holder["pid"])):
+        if holder["host"] == socket.gethostname() and not pid_alive(int(holder["pid"])):
             return text
     except (ValueError, KeyError, TypeError):
         pass  # being written (empty) or foreign: judge by the heartbeat alone

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..samples import Contacts, Snapshot
 from .atomic import atomic_path
+from .integrity import record_checksum
 
 #: Units of the sample fields (SPEC §1, §8); fields not listed are dimensionless.
 SAMPLE_UNITS = {
@@ -90,10 +91,11 @@ def write_realization(
     snapshots: list[dict[str, np.ndarray]],
     attrs: dict[str, Any],
 ) -> None:
-    """Write one complete realization atomically (temporary file, fsync, rename).
+    """Write one complete realization atomically (temporary file, fsync, rename), then
+    its checksum file (io/integrity.py).
 
     The file is built in memory and written in one piece, so a full disk is one clean
-    OSError of a plain write (not HDF5 failing mid-file)."""
+    OSError of a plain write (not HDF5 failing mid-file), and hashed from memory."""
     buffer = io.BytesIO()
     with h5py.File(buffer, "w") as h5:
         h5.attrs["format"] = FORMAT
@@ -121,8 +123,10 @@ def write_realization(
                     ds.attrs["units"] = CONTACT_UNITS.get(short, "1")
                 else:
                     ds.attrs["units"] = SNAPSHOT_UNITS.get(name, "1")
+    content = buffer.getvalue()
     with atomic_path(path) as tmp:
-        tmp.write_bytes(buffer.getbuffer())
+        tmp.write_bytes(content)
+    record_checksum(path, content)
 
 
 def read_realization(path: Path, data: bytes | None = None) -> dict[str, Any]:

@@ -52,11 +52,13 @@ def sha256(path: Path, data: bytes | None = None) -> str:
     return h.hexdigest()
 
 
-def record_checksum(path: Path) -> None:
-    """Write the checksum file of a complete file (atomically)."""
-    text = json.dumps({"sha256": sha256(path), "size": path.stat().st_size})
+def record_checksum(path: Path, data: bytes | None = None) -> None:
+    """Write the checksum file of a complete file (atomically); ``data``: its bytes, when
+    the caller has them."""
+    digest = sha256(path, data)
+    size = len(data) if data is not None else path.stat().st_size
     with atomic_path(checksum_path(path)) as tmp:
-        tmp.write_text(text + "\n")
+        tmp.write_text(json.dumps({"sha256": digest, "size": size}) + "\n")
 
 
 def damage(path: Path, data: bytes | None = None) -> str | None:

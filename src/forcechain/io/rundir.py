@@ -57,6 +57,20 @@ class Ensemble:
         return np.stack([r["samples"][name] for _, r in sorted(self.realizations.items())])
 
 
+def read_and_check(path: Path) -> tuple[bytes, str | None]:
+    """The bytes of a complete realization file and why it is damaged (None: sound)."""
+    data = path.read_bytes()  # read once: verified, then parsed from memory
+    return data, damage(path, data)
+
+
+def read_verified(path: Path) -> dict[str, Any]:
+    """One complete realization file, verified (DamagedFileError if it is not sound)."""
+    data, why = read_and_check(path)
+    if why is not None:
+        raise DamagedFileError(path, why)
+    return read_realization(path, data)
+
+
 def open_run(out: str | Path, skip_damaged: bool = False) -> Ensemble:
     """Read a run directory (complete realizations only), each file verified against its
     checksum (io/integrity.py). A damaged file raises DamagedFileError, or with
@@ -69,11 +83,6 @@ def open_run(out: str | Path, skip_damaged: bool = False) -> Ensemble:
     reals = {}
     skipped = {}
     paths = sorted(out.glob("realization_*.h5"))
-
-    def read_and_check(path: Path) -> tuple[bytes, str | None]:
-        data = path.read_bytes()  # read once: verified, then parsed from memory
-        return data, damage(path, data)
-
     # The next file is read and hashed while this one is parsed (hashlib releases the
     # GIL), so on two cores the check adds almost no wall time; one file ahead at most.
     with ThreadPoolExecutor(1) as ahead:

@@ -20,6 +20,7 @@ from matplotlib.colors import Normalize  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
 from ..analysis.ensemble import Analysis  # noqa: E402
+from ..io.hdf5 import PERSISTENCE_KEYS  # noqa: E402
 from ..io.rundir import Ensemble  # noqa: E402
 
 
@@ -343,7 +344,7 @@ def topology_figures(
         for k, (_, r) in enumerate(sorted(ens.realizations.items())):
             snap = r["snapshots"][m]
             for dim, marker in ((0, "o"), (1, "^")):
-                d = snap[f"persistence/b{dim}"]
+                d = snap[PERSISTENCE_KEYS[dim]]
                 top = max(top, float(d[:, 0].max()) if d.size else 0.0)
                 ax.scatter(
                     d[:, 0],
