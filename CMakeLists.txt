@@ -19,8 +19,13 @@ execute_process(
   OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
 find_package(nanobind CONFIG REQUIRED)
 
-add_library(forcechain_cpu STATIC cpp/src/System.cc cpp/src/Observables.cc cpp/src/PairKernel.cc)
-target_include_directories(forcechain_cpu PUBLIC cpp/include cpp/src)
+# The CPU driver (cpp/src/cpu/); a CUDA driver will be a second library beside it that
+# includes the same kernels from cpp/include/forcechain/.
+add_library(forcechain_cpu STATIC
+  cpp/src/cpu/Disks.cc cpp/src/cpu/Walls.cc cpp/src/cpu/NeighborList.cc
+  cpp/src/cpu/Integrators.cc cpp/src/cpu/PairKernel.cc cpp/src/cpu/System.cc
+  cpp/src/cpu/State.cc cpp/src/cpu/Observables.cc cpp/src/cpu/Multiversion.cc)
+target_include_directories(forcechain_cpu PUBLIC cpp/include cpp/src/cpu)
 set_target_properties(forcechain_cpu PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # -O3 without -ffast-math: bit-reproducibility and IEEE semantics are part of the contract.
 # -ffp-contract=off: no FMA contraction, so results do not depend on the compiler's choice.
@@ -28,7 +33,7 @@ set_target_properties(forcechain_cpu PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(forcechain_cpu PRIVATE -O3 -ffp-contract=off -fno-math-errno -fopenmp-simd -Wall -Wextra)
 # The packed contact kernel computes both branches of the Coulomb cap and selects:
 # -fno-trapping-math lets GCC if-convert that loop (results unchanged; FP flags unused).
-set_source_files_properties(cpp/src/PairKernel.cc PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+set_source_files_properties(cpp/src/cpu/PairKernel.cc PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 if(FORCECHAIN_ENABLE_OPENMP)
   find_package(OpenMP REQUIRED)
   target_link_libraries(forcechain_cpu PUBLIC OpenMP::OpenMP_CXX)

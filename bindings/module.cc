@@ -8,7 +8,8 @@
 
 #include "Multiversion.h"
 #include "System.h"
-#include "forcechain/analysis/Percolation.h"
+#include "forcechain/host/Percolation.h"
+#include "State.h"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -46,45 +47,29 @@ nb::dict contactsDict(const ContactList& c) {
   return d;
 }
 
-template <class T, size_t K>
-std::vector<T> arr(const T (&a)[K]) {
-  return std::vector<T>(a, a + K);
-}
-
+/// The sample's observables by name (the names: src/forcechain/observables.py).
 nb::dict sampleDict(const SampleData& s) {
   nb::dict d;
-  d["step"] = s.step;
-  d["t"] = s.time;
-  d["L"] = s.L;
-  d["area"] = s.area;
-  d["rho_inner"] = s.rhoInner;
-  d["rho_centerline"] = s.rhoCenterline;
-  d["walls"] = toNumpy(std::vector<double>{s.wallLeft, s.wallRight, s.wallBottom, s.wallTop});
-  d["n_contacts"] = s.nContacts;
-  d["n_wall_contacts"] = s.nWallContacts;
-  d["n_rattlers"] = s.nRattlers;
-  d["n_bridges"] = s.nBridges;
-  d["Z"] = s.Z;
-  d["Z_w"] = s.Zw;
-  d["f_mean"] = s.fMean;
-  d["F_star_x"] = s.FStarX;
-  d["F_star_y"] = s.FStarY;
-  d["Pi"] = s.Pi;
-  d["Pi_walls"] = toNumpy(arr(s.PiWalls));
-  d["stress"] = toNumpy(arr(s.stress));
-  d["principal_stress"] = toNumpy(arr(s.principal));
-  d["tau_a"] = s.tauA;
-  d["pressure_stress"] = s.pressureStress;
-  d["E_kin"] = s.Ekin;
-  d["E_rot"] = s.Erot;
-  d["E_el"] = s.Eel;
-  d["E_bridge"] = s.Ebridge;
-  d["max_overlap"] = s.maxOverlap;
-  d["damping_number"] = s.dampingNumber;
-  d["contact_number_histogram"] = toNumpy(arr(s.contactNumberHistogram));
-  d["angle_histogram"] = toNumpy(arr(s.angleHistogram));
-  d["f"] = toNumpy(s.f);
+  for (const auto& [name, value] : s.scalars) d[name] = value;
+  for (const auto& [name, values] : s.vectors) d[name] = toNumpy(values);
   return d;
+}
+
+template <class T>
+using In = nb::ndarray<const T, nb::ndim<1>, nb::c_contig>;
+
+/// A read-write NumPy property of State: copies in and out, shape (n,).
+/// The names of State's arrays, in the order they are bound (State.ARRAYS).
+std::vector<std::string> g_stateArrays;
+
+template <class T>
+void arrayProperty(nb::class_<SystemState>& cls, const char* name, std::vector<T> SystemState::*field,
+                   const char* doc) {
+  g_stateArrays.push_back(name);
+  cls.def_prop_rw(
+      name, [field](const SystemState& st) { return toNumpy(st.*field); },
+      [field](SystemState& st, In<T> a) { st.*field = fromArray<T>(a); },
+      nb::for_getter(nb::rv_policy::automatic), nb::for_setter(doc));
 }
 
 }  // namespace
@@ -160,6 +145,39 @@ NB_MODULE(_core, m) {
       .def_rw("max_overlap", &SystemParams::maxOverlap)
       .def_rw("walls", &SystemParams::walls);
 
+  nb::class_<SystemState> state(m, "State",
+                                "Everything needed to continue a run bit-identically, as named "
+                                "arrays (checkpoints save and restore them by name).");
+  state.def(nb::init<>()).def_rw("step", &SystemState::step);
+  arrayProperty(state, "x", &SystemState::x, "centres x [d], shape (N,)");
+  arrayProperty(state, "y", &SystemState::y, "centres y [d], shape (N,)");
+  arrayProperty(state, "theta", &SystemState::th, "angles [rad], shape (N,)");
+  arrayProperty(state, "vx", &SystemState::vx, "[d / tau_c], shape (N,)");
+  arrayProperty(state, "vy", &SystemState::vy, "[d / tau_c], shape (N,)");
+  arrayProperty(state, "omega", &SystemState::w, "angular velocities [1 / tau_c], shape (N,)");
+  arrayProperty(state, "gear", &SystemState::gear, "Gear's own arrays (opaque; empty for Verlet)");
+  arrayProperty(state, "force", &SystemState::force, "Verlet's stored forces (opaque; empty for Gear)");
+  arrayProperty(state, "hist_i", &SystemState::histI, "history entries: disk i, shape (H,)");
+  arrayProperty(state, "hist_j", &SystemState::histJ, "disk j, or the wall-disk index, shape (H,)");
+  arrayProperty(state, "hist_wall", &SystemState::histWall, "1 for a wall pair, shape (H,)");
+  arrayProperty(state, "hist_xi", &SystemState::histXi, "springs [d], shape (2 H,)");
+  arrayProperty(state, "hist_flags", &SystemState::histFlags, "touching / bridge flags, shape (H,)");
+  arrayProperty(state, "wall_x0", &SystemState::wallX0, "wall disks at the segment start [d]");
+  arrayProperty(state, "wall_y0", &SystemState::wallY0, "wall disks at the segment start [d]");
+  state.def_prop_rw(
+      "wall_segment",
+      [](const SystemState& st) { return toNumpy(std::vector<double>{st.wallL0, st.wallT0, st.wallVc}); },
+      [](SystemState& st, Array1 a) {
+        if (a.shape(0) != 3) throw nb::value_error("wall_segment: (L0, t0, v_c) expected");
+        st.wallL0 = a.data()[0];
+        st.wallT0 = a.data()[1];
+        st.wallVc = a.data()[2];
+      },
+      nb::for_getter(nb::rv_policy::automatic),
+      nb::for_setter("(L0 [d], t0 [tau_c], v_c [d / tau_c]) of the walls' current segment"));
+  g_stateArrays.push_back("wall_segment");
+  state.attr("ARRAYS") = nb::cast(g_stateArrays);
+
   nb::class_<System>(m, "System")
       .def(
           "__init__",
@@ -181,27 +199,28 @@ NB_MODULE(_core, m) {
       .def("side_at", &System::sideAt, "t"_a)
       .def("set_wall_speed", &System::setWallSpeed, "vc"_a)
       .def_prop_ro("wall_segment", [](const System& s) {
-        return nb::make_tuple(s.walls().L0, s.walls().t0, s.walls().vc);
+        const WallParams& W = s.walls().params();
+        return nb::make_tuple(W.L0, W.t0, W.vc);
       })
-      .def("x", [](const System& s) { return toNumpy(s.x()); })
-      .def("y", [](const System& s) { return toNumpy(s.y()); })
-      .def("theta", [](const System& s) { return toNumpy(s.theta()); })
-      .def("vx", [](const System& s) { return toNumpy(s.vx()); })
-      .def("vy", [](const System& s) { return toNumpy(s.vy()); })
-      .def("omega", [](const System& s) { return toNumpy(s.omega()); })
-      .def("diameters", [](const System& s) { return toNumpy(s.diameters()); })
-      .def("masses", [](const System& s) { return toNumpy(s.masses()); })
-      .def("force_x", [](const System& s) { return toNumpy(s.forceX()); })
-      .def("force_y", [](const System& s) { return toNumpy(s.forceY()); })
-      .def("torque", [](const System& s) { return toNumpy(s.torque()); })
-      .def("wall_x", [](const System& s) { return toNumpy(s.wallX()); })
-      .def("wall_y", [](const System& s) { return toNumpy(s.wallY()); })
-      .def("wall_id", [](const System& s) { return toNumpy(s.wallId()); })
-      .def("wall_mask", [](const System& s) { return toNumpy(s.wallMask()); })
+      .def("x", [](const System& s) { return toNumpy(s.disks().x); })
+      .def("y", [](const System& s) { return toNumpy(s.disks().y); })
+      .def("theta", [](const System& s) { return toNumpy(s.disks().th); })
+      .def("vx", [](const System& s) { return toNumpy(s.disks().vx); })
+      .def("vy", [](const System& s) { return toNumpy(s.disks().vy); })
+      .def("omega", [](const System& s) { return toNumpy(s.disks().w); })
+      .def("diameters", [](const System& s) { return toNumpy(s.disks().d); })
+      .def("masses", [](const System& s) { return toNumpy(s.disks().m); })
+      .def("force_x", [](const System& s) { return toNumpy(s.disks().fx); })
+      .def("force_y", [](const System& s) { return toNumpy(s.disks().fy); })
+      .def("torque", [](const System& s) { return toNumpy(s.disks().tq); })
+      .def("wall_x", [](const System& s) { return toNumpy(s.walls().x()); })
+      .def("wall_y", [](const System& s) { return toNumpy(s.walls().y()); })
+      .def("wall_id", [](const System& s) { return toNumpy(s.walls().id()); })
+      .def("wall_mask", [](const System& s) { return toNumpy(s.walls().mask()); })
       .def("wall_kinematics",
            [](const System& s, double t) {
              std::vector<double> x, y, vx, vy;
-             s.wallKinematics(t, x, y, vx, vy);
+             s.walls().kinematicsAt(t, x, y, vx, vy);
              return nb::make_tuple(toNumpy(x), toNumpy(y), toNumpy(vx), toNumpy(vy));
            })
       .def("contacts", [](System& s) { return contactsDict(s.contacts()); })
@@ -214,6 +233,13 @@ NB_MODULE(_core, m) {
       .def("sample", [](System& s) { return sampleDict(s.sample()); })
       .def("contact_network_spans", &System::contactNetworkSpans)
       .def("kinetic_energy_per_disk", &System::kineticEnergyPerDisk)
+      .def(
+          "relaxation_state",
+          [](System& s) {
+            const RelaxationState r = s.relaxationState();
+            return nb::make_tuple(r.spans, r.kineticEnergy, r.elasticEnergy);
+          },
+          "(spans, kinetic energy of the non-rattlers, elastic energy) [m d^2 / tau_c^2]")
       .def("rebuild_neighbors", &System::rebuildNeighbors)
       .def("neighbor_pairs",
            [](const System& s) {
@@ -221,60 +247,19 @@ NB_MODULE(_core, m) {
              s.neighborPairs(pi, pj, wi, wj);
              return nb::make_tuple(toNumpy(pi), toNumpy(pj), toNumpy(wi), toNumpy(wj));
            })
-      .def("state",
-           [](const System& s) {
-             SystemState st = s.state();
-             nb::dict d;
-             d["step"] = st.step;
-             d["x"] = toNumpy(st.x);
-             d["y"] = toNumpy(st.y);
-             d["theta"] = toNumpy(st.th);
-             d["vx"] = toNumpy(st.vx);
-             d["vy"] = toNumpy(st.vy);
-             d["omega"] = toNumpy(st.w);
-             d["gear"] = toNumpy(st.gear);
-             d["force"] = toNumpy(st.force);
-             d["hist_i"] = toNumpy(st.histI);
-             d["hist_j"] = toNumpy(st.histJ);
-             d["hist_wall"] = toNumpy(st.histWall);
-             d["hist_xi"] = toNumpy(st.histXi);
-             d["hist_flags"] = toNumpy(st.histFlags);
-             d["wall_segment"] = toNumpy(std::vector<double>{st.wallL0, st.wallT0, st.wallVc});
-             d["wall_x0"] = toNumpy(st.wallX0);
-             d["wall_y0"] = toNumpy(st.wallY0);
-             return d;
-           })
-      .def("set_state", [](System& s, std::int64_t step, Array1 x, Array1 y, Array1 th,
-                           Array1 vx, Array1 vy, Array1 w, Array1 gear, Array1 force,
-                           nb::ndarray<const int, nb::ndim<1>, nb::c_contig> hi,
-                           nb::ndarray<const int, nb::ndim<1>, nb::c_contig> hj,
-                           nb::ndarray<const int, nb::ndim<1>, nb::c_contig> hw, Array1 hxi,
-                           nb::ndarray<const std::uint8_t, nb::ndim<1>, nb::c_contig> hf,
-                           Array1 segment, Array1 wx0, Array1 wy0) {
-        SystemState st;
-        st.step = step;
-        st.x = fromArray<double>(x);
-        st.y = fromArray<double>(y);
-        st.th = fromArray<double>(th);
-        st.vx = fromArray<double>(vx);
-        st.vy = fromArray<double>(vy);
-        st.w = fromArray<double>(w);
-        st.gear = fromArray<double>(gear);
-        st.force = fromArray<double>(force);
-        st.histI = fromArray<int>(hi);
-        st.histJ = fromArray<int>(hj);
-        st.histWall = fromArray<int>(hw);
-        st.histXi = fromArray<double>(hxi);
-        st.histFlags = fromArray<std::uint8_t>(hf);
-        if (segment.shape(0) == 3) {
-          st.wallL0 = segment.data()[0];
-          st.wallT0 = segment.data()[1];
-          st.wallVc = segment.data()[2];
-        }
-        st.wallX0 = fromArray<double>(wx0);
-        st.wallY0 = fromArray<double>(wy0);
-        s.setState(st);
-      });
+      .def("state", &System::state, "The full state (a State).")
+      .def("set_state", &System::setState, "state"_a,
+           "Continue from a State. One saved by another integrator (or without its arrays) "
+           "starts this integrator afresh from the positions, velocities and forces.")
+      .def(
+          "move_disks",
+          [](System& s, Array1 x, Array1 y, Array1 vx, Array1 vy, Array1 w) {
+            s.moveDisks(fromArray<double>(x), fromArray<double>(y), fromArray<double>(vx),
+                        fromArray<double>(vy), fromArray<double>(w));
+          },
+          "x"_a, "y"_a, "vx"_a, "vy"_a, "w"_a,
+          "New positions [d], velocities [d / tau_c], angular velocities [1 / tau_c], "
+          "shape (N,) each; the contact history is kept.");
 
   m.def(
       "percolation_thresholds",

@@ -21,6 +21,28 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
             item.add_marker(skip)
 
 
+def _backends() -> list[str]:
+    from forcechain.simulation import backends
+
+    return list(backends())
+
+
+@pytest.fixture(autouse=True, params=_backends(), scope="session")
+def backend(request: pytest.FixtureRequest) -> str:
+    """Every test once per engine driver this build has (CPU only for now): a second
+    driver runs the whole suite unchanged. The choice travels in FORCECHAIN_BACKEND, so
+    worker processes of ensemble tests use it too."""
+    import os
+
+    old = os.environ.get("FORCECHAIN_BACKEND")
+    os.environ["FORCECHAIN_BACKEND"] = request.param
+    yield request.param
+    if old is None:
+        os.environ.pop("FORCECHAIN_BACKEND", None)
+    else:
+        os.environ["FORCECHAIN_BACKEND"] = old
+
+
 @pytest.fixture(params=["verlet", "gear", "gear4"])
 def integrator(request: pytest.FixtureRequest) -> str:
     return request.param

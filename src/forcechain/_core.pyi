@@ -228,28 +228,46 @@ class System:
     def kinetic_energy_per_disk(self) -> float: ...
     def rebuild_neighbors(self) -> None: ...
     def neighbor_pairs(self) -> tuple: ...
-    def state(self) -> dict: ...
-    def set_state(
+    def relaxation_state(self) -> tuple[bool, float, float]:
+        """(spans, kinetic energy of the non-rattlers, elastic energy) [m d^2 / tau_c^2]"""
+
+    def state(self) -> State:
+        """The full state (a State)."""
+
+    def set_state(self, state: State) -> None:
+        """Continue from a State (another integrator's restarts this one)."""
+
+    def move_disks(
         self,
-        arg0: int,
-        arg1: Annotated[NDArray[numpy.float64], dict(shape=(None,), order="C", writable=False)],
-        arg2: Annotated[NDArray[numpy.float64], dict(shape=(None,), order="C", writable=False)],
-        arg3: Annotated[NDArray[numpy.float64], dict(shape=(None,), order="C", writable=False)],
-        arg4: Annotated[NDArray[numpy.float64], dict(shape=(None,), order="C", writable=False)],
-        arg5: Annotated[NDArray[numpy.float64], dict(shape=(None,), order="C", writable=False)],
-        arg6: Annotated[NDArray[numpy.float64], dict(shape=(None,), order="C", writable=False)],
-        arg7: Annotated[NDArray[numpy.float64], dict(shape=(None,), order="C", writable=False)],
-        arg8: Annotated[NDArray[numpy.float64], dict(shape=(None,), order="C", writable=False)],
-        arg9: Annotated[NDArray[numpy.int32], dict(shape=(None,), order="C", writable=False)],
-        arg10: Annotated[NDArray[numpy.int32], dict(shape=(None,), order="C", writable=False)],
-        arg11: Annotated[NDArray[numpy.int32], dict(shape=(None,), order="C", writable=False)],
-        arg12: Annotated[NDArray[numpy.float64], dict(shape=(None,), order="C", writable=False)],
-        arg13: Annotated[NDArray[numpy.uint8], dict(shape=(None,), order="C", writable=False)],
-        arg14: Annotated[NDArray[numpy.float64], dict(shape=(None,), order="C", writable=False)],
-        arg15: Annotated[NDArray[numpy.float64], dict(shape=(None,), order="C", writable=False)],
-        arg16: Annotated[NDArray[numpy.float64], dict(shape=(None,), order="C", writable=False)],
-        /,
+        x: NDArray[numpy.float64],
+        y: NDArray[numpy.float64],
+        vx: NDArray[numpy.float64],
+        vy: NDArray[numpy.float64],
+        w: NDArray[numpy.float64],
     ) -> None: ...
+
+class State:
+    """Everything needed to continue a run bit-identically, as named arrays."""
+
+    ARRAYS: list[str]
+    step: int
+    x: NDArray[numpy.float64]
+    y: NDArray[numpy.float64]
+    theta: NDArray[numpy.float64]
+    vx: NDArray[numpy.float64]
+    vy: NDArray[numpy.float64]
+    omega: NDArray[numpy.float64]
+    gear: NDArray[numpy.float64]
+    force: NDArray[numpy.float64]
+    hist_i: NDArray[numpy.int32]
+    hist_j: NDArray[numpy.int32]
+    hist_wall: NDArray[numpy.int32]
+    hist_xi: NDArray[numpy.float64]
+    hist_flags: NDArray[numpy.uint8]
+    wall_x0: NDArray[numpy.float64]
+    wall_y0: NDArray[numpy.float64]
+    wall_segment: NDArray[numpy.float64]
+    def __init__(self) -> None: ...
 
 def percolation_thresholds(
     f: Annotated[NDArray[numpy.float64], dict(shape=(None,), order="C", writable=False)],

@@ -79,9 +79,9 @@ def dense_state(n: int = 2000):
 
 def with_integrator(sim, integrator: str):
     """A copy of ``sim`` (positions, velocities, springs, walls) that continues with
-    another integrator (Verlet to ``gear`` or ``gear4``). Gear starts from r1 = v dt,
-    r2 = a dt^2 / 2 (a from the current forces), r3 = r4 = 0, as at the start of any
-    run."""
+    another integrator. The engine starts it as at the start of any run (Gear: r1 = v dt,
+    r2 = a dt^2 / 2 from the current forces, r3 = r4 = 0) because the saved state holds
+    no arrays of that integrator."""
     import forcechain as fc
 
     if sim.config.integrator == integrator:
@@ -91,26 +91,8 @@ def with_integrator(sim, integrator: str):
         sim.checkpoint(path)
         with np.load(path) as z:
             data = {k: z[k] for k in z.files}
-        cfg = sim.config.replace(integrator=integrator)
-        data["config_toml"] = np.array(cfg.to_toml())
-        n, dt = sim.N, cfg.dt
-        if sim.config.integrator == "verlet" and integrator in ("gear", "gear4"):
-            force = data["force"].reshape(3, n)
-            inv_mass = 1.0 / sim.masses
-            inv_inertia = 8.0 / (sim.masses * sim.diameters**2)  # uniform disks (SPEC §2)
-            gear = np.zeros((12, n))
-            for c, (v, a) in enumerate(
-                (
-                    (data["vx"], force[0] * inv_mass),
-                    (data["vy"], force[1] * inv_mass),
-                    (data["omega"], force[2] * inv_inertia),
-                )
-            ):
-                gear[4 * c] = v * dt
-                gear[4 * c + 1] = 0.5 * a * dt * dt
-            data["gear"], data["force"] = gear.ravel(), np.zeros(0)
-        else:
-            raise ValueError("only verlet -> gear or gear4 is needed by the benchmark")
+        data["config_toml"] = np.array(sim.config.replace(integrator=integrator).to_toml())
+        data["gear"], data["force"] = np.zeros(0), np.zeros(0)
         np.savez(path, **data)
         return fc.Simulation.restore(path)
 
@@ -135,7 +117,9 @@ def time_steps(sim, steps: int) -> tuple[float, float]:
 
 
 def _state_bytes(sim) -> bytes:
-    st = sim._sys.state()
+    from forcechain.simulation import state_arrays
+
+    st = state_arrays(sim._sys.state())
     return b"".join(np.ascontiguousarray(v).tobytes() for k, v in sorted(st.items()) if k != "step")
 
 

@@ -131,12 +131,16 @@ def execute(
         task = progress.add_task("realizations", total=total)
         running: dict[str, Any] = {}
 
-        def on_progress(kind: str, done: int, count: int) -> None:
+        def on_progress(kind: str, done: int, count: int, status: str = "") -> None:
             if kind == "realization":
                 progress.update(task, completed=total - count + done)
                 return
+            label = f"  realization {kind[7:]}"
             if kind not in running:  # a realization's samples ("sample:K")
-                running[kind] = progress.add_task(f"  realization {kind[7:]}", total=count)
+                running[kind] = progress.add_task(label, total=count)
+            # status: the current rho and whether the protocol is relaxing
+            if status:
+                progress.update(running[kind], description=f"{label} {status}")
             progress.update(running[kind], completed=done)
             if done >= count:
                 progress.remove_task(running.pop(kind))

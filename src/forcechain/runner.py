@@ -16,6 +16,7 @@ which executor ran it, in which order, or how often it was interrupted.
 from __future__ import annotations
 
 import json
+import math
 import multiprocessing
 import os
 import signal
@@ -81,7 +82,7 @@ def run_realization(
     k: int,
     checkpoint_every: int = 20,
     checkpoint_seconds: float = 60.0,
-    report: Callable[[int, int, int], None] | None = None,
+    report: Callable[[int, int, int, str], None] | None = None,
 ) -> dict[str, Any]:
     """Run (or resume) realization ``k`` of the ensemble in ``out``. Top-level and
     picklable: this is what the executor's workers run. Returns its timings; status
@@ -107,7 +108,12 @@ class _Progress:
     def __init__(self, path: Path, k: int) -> None:
         self.sim = Simulation.restore(path)
         extra = checkpoint_extra(path)
-        self.records = {name: list(extra[f"sample__{name}"]) for name in Sample.field_names()}
+        done = len(extra["sample__step"])
+        # a checkpoint from before an optional observable existed: NaN for its samples
+        self.records = {
+            name: list(extra[key]) if (key := f"sample__{name}") in extra else [math.nan] * done
+            for name in Sample.field_names()
+        }
         self.n_snapshots = int(extra["n_snapshots"])
         self.seconds = float(extra["engine_seconds"])
         for n in range(self.n_snapshots):  # the snapshots it counts must read whole
@@ -145,7 +151,7 @@ def _compute_realization(
     k: int,
     checkpoint_every: int,
     checkpoint_seconds: float,
-    report: Callable[[int, int, int], None] | None,
+    report: Callable[[int, int, int, str], None] | None,
 ) -> dict[str, Any]:
     config = Config.from_dict(tomllib.loads(config_toml))
     final = realization_path(outdir, k)
@@ -175,6 +181,16 @@ def _compute_realization(
             os.replace(ckpt, previous)
         sim.checkpoint(ckpt, extra)
 
+    if report is not None:  # what the protocol does between samples, at most once a second
+        shown = [0.0]
+
+        def status(text: str) -> None:
+            now = time.perf_counter()
+            if now - shown[0] >= 1.0:
+                shown[0] = now
+                report(k, len(records["t"]), total, text)
+
+        sim.on_status = status
     try:
         for s in sim.compress():
             for name in records:
@@ -194,7 +210,7 @@ def _compute_realization(
                 save_progress()
                 last = now
             if report is not None:
-                report(k, done, total)
+                report(k, done, total, "")
     except NumericalFailure as err:
         _atomic_write_text(
             realization_path(outdir, k, "failed.json"),
@@ -251,14 +267,14 @@ def _compute_realization(
 
 
 class QueueReporter:
-    """Picklable progress callback for worker processes: puts (k, done, total)."""
+    """Picklable progress callback for worker processes: puts (k, done, total, status)."""
 
     def __init__(self, queue: Any) -> None:
         self.queue = queue
 
-    def __call__(self, k: int, done: int, total: int) -> None:
+    def __call__(self, k: int, done: int, total: int, status: str = "") -> None:
         try:
-            self.queue.put((k, done, total))
+            self.queue.put((k, done, total, status))
         except Exception:  # progress is best effort (the manager may be gone on Ctrl-C)
             self.queue = _NullQueue()
 
@@ -372,7 +388,7 @@ def run(
     jobs: int | None = None,
     executor: Any = None,
     force: bool = False,
-    on_progress: Callable[[str, int, int], None] | None = None,
+    on_progress: Callable[..., None] | None = None,
     checkpoint_every: int = 20,
 ) -> RunSummary:
     """Run the ensemble of ``config`` (``config.realizations`` realizations) into ``out``.
@@ -409,7 +425,7 @@ def run_many(
     jobs: int | None = None,
     executor: Any = None,
     force: bool = False,
-    on_progress: Callable[[str, int, int], None] | None = None,
+    on_progress: Callable[..., None] | None = None,
     checkpoint_every: int = 20,
 ) -> list[RunSummary]:
     """Several ensembles through one pool of workers (a sweep). Other runs may share the
@@ -449,8 +465,8 @@ def run_many(
                 item = queue.get()
                 if item is None:
                     return
-                k, done_samples, count = item
-                on_progress(f"sample:{k}", done_samples, count)
+                k, done_samples, count, status = item
+                on_progress(f"sample:{k}", done_samples, count, status)
 
         drain = threading.Thread(target=pump, daemon=True)
         drain.start()

@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+
+from .observables import BY_NAME, OBSERVABLES, describe
+from .observables import RELAX_REASONS as RELAX_REASONS  # re-exported
 
 
 @dataclass(frozen=True)
@@ -50,89 +54,42 @@ class Snapshot:
     contacts: Contacts
 
 
-#: Codes of Sample.relax_reason (quasi-static protocol, SPEC §7).
-RELAX_REASONS = {0: "none", 1: "unspanned", 2: "rest", 3: "time_limit"}
-
-
-@dataclass
 class Sample:
-    """The observables of SPEC §8 at one instant (interior disks unless stated).
+    """The observables of SPEC §8 at one instant (interior disks unless stated), one
+    attribute per row of ``forcechain.observables.OBSERVABLES`` (units in brackets), and
+    ``snapshot``: the full state where one is due, else None.
 
-    Units: forces [m g], pressures and stresses [m g / d], energies [m d^2 / tau_c^2],
-    lengths [d], time [tau_c]. Thresholds ``F_star*`` are in units of ``f_mean`` and
-    are -1 where even the contact network does not span.
-
-    Attributes:
-        step: time step index. t: time [tau_c].
-        rho: packing fraction in the configured area definition; in ``compress()``
-            samples, the exact grid value ``rho_start + k d_rho_sample``.
-        rho_inner, rho_centerline: realised packing fractions with ``(L-1)^2``, ``L^2``.
-        L: wall side, centre line to centre line [d].
-        walls: (4,) left, right, bottom, top wall centre-line coordinates [d].
-        n_contacts, n_wall_contacts: interior-interior and interior-wall contacts.
-        Z, Z_w: ``2C/N`` and ``(2C + C_w)/N``.
-        contact_number_histogram: (13,) disks with 0..12 interior contacts.
-        n_rattlers: disks with fewer than 2 contacts of any kind.
-        f_mean: mean per-disk force ``<f>`` [m g].
-        percolates_x, percolates_y, percolates: contact percolation.
-        F_star_x, F_star_y, F_star: exact force-percolation thresholds.
-        Pi: mean wall pressure; Pi_walls (4,): left, right, bottom, top [m g / d].
-        stress: (3,) xx, xy, yy of the contact stress tensor [m g / d].
-        principal_stress: (2,) s1, s2 with ``|s1| >= |s2|``.
-        tau_a: stress anisotropy ``(s1 - s2)/(s1 + s2)``. pressure_stress: ``-(s1+s2)/2``.
-        angle_histogram: (36,) contact angles folded to [0, pi).
-        E_kin, E_rot, E_el: translational, rotational kinetic and elastic energy.
-        max_overlap: largest overlap [d].
-        damping_number: ``dt lambda_max``, ``lambda_max`` a bound on the largest damping
-            rate of the disks' motion given the current contacts (SPEC §5; derivation in
-            docs/model.md); compare with ``damping_bound(integrator)``.
-        n_bridges: pairs (interior and wall) joined by a capillary bridge.
-        E_bridge: potential energy of the bridges, -(work they do until rupture)
-            [m d^2 / tau_c^2] (0 without cohesion).
-        relax_reason: quasi-static protocol: why the relaxation before this sample
-            stopped (RELAX_REASONS: 0 none, 1 unspanned, 2 rest, 3 time_limit).
-        relax_time: duration of that relaxation [tau_c]; relax_steps: its steps.
+    {table}
     """
 
-    step: int
-    t: float
-    rho: float
-    rho_inner: float
-    rho_centerline: float
-    L: float
-    walls: np.ndarray
-    n_contacts: int
-    n_wall_contacts: int
-    Z: float
-    Z_w: float
-    contact_number_histogram: np.ndarray
-    n_rattlers: int
-    f_mean: float
-    percolates_x: bool
-    percolates_y: bool
-    percolates: bool
-    F_star_x: float
-    F_star_y: float
-    F_star: float
-    Pi: float
-    Pi_walls: np.ndarray
-    stress: np.ndarray
-    principal_stress: np.ndarray
-    tau_a: float
-    pressure_stress: float
-    angle_histogram: np.ndarray
-    E_kin: float
-    E_rot: float
-    E_el: float
-    max_overlap: float
-    damping_number: float
-    n_bridges: int = 0
-    E_bridge: float = 0.0
-    relax_reason: int = 0
-    relax_time: float = 0.0
-    relax_steps: int = 0
-    snapshot: Snapshot | None = None
+    __slots__ = (*(o.name for o in OBSERVABLES), "snapshot")
+
+    def __init__(self, snapshot: Snapshot | None = None, **values: Any) -> None:
+        unknown = set(values) - BY_NAME.keys()
+        if unknown:
+            raise TypeError(f"Sample has no field {sorted(unknown)[0]!r}")
+        for o in OBSERVABLES:
+            if o.name in values:
+                setattr(self, o.name, values[o.name])
+            elif o.default is not None:
+                setattr(self, o.name, o.default)
+            else:
+                raise TypeError(f"Sample needs {o.name!r}")
+        self.snapshot = snapshot
+
+    def __getattr__(self, name: str) -> Any:  # for type checkers: fields are table rows
+        raise AttributeError(name)
+
+    def __setattr__(self, name: str, value: Any) -> None:  # (__slots__ reject other names)
+        object.__setattr__(self, name, value)
+
+    def __repr__(self) -> str:
+        return f"Sample(rho={self.rho!r}, Z={self.Z!r}, Pi={self.Pi!r}, ...)"
 
     @classmethod
     def field_names(cls) -> list[str]:
-        return [f.name for f in fields(cls) if f.name != "snapshot"]
+        """The table's names, in its order (what realization files store)."""
+        return [o.name for o in OBSERVABLES]
+
+
+Sample.__doc__ = (Sample.__doc__ or "").format(table=describe(4).lstrip())

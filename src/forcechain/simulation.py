@@ -3,18 +3,20 @@
 from __future__ import annotations
 
 import math
+import os
 import tempfile
 import warnings
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from . import _core
-from .config import K_N_SIM, Config, ConfigError
+from .config import K_N_SIM, Config
 from .initial import initial_state, masses, side_for_density
 from .io.atomic import atomic_path
+from .observables import from_engine
 from .samples import Contacts, Sample, Snapshot
 
 CHECKPOINT_FORMAT = 1
@@ -97,6 +99,42 @@ def _wall_params(config: Config, L0: float | None, center: tuple[float, float]) 
         w.cx, w.cy = center
         w.mass = config.wall_mass
     return w
+
+
+def backends() -> dict[str, Any]:
+    """The engine drivers this build has, by name: the CPU driver (cpp/src/cpu/) today;
+    a GPU driver will add its System class here."""
+    return {"cpu": _core.System}
+
+
+def backend() -> str:
+    """The driver new Simulations use: FORCECHAIN_BACKEND (inherited by worker
+    processes), else "cpu". The test suite runs once per available driver
+    (tests/conftest.py, fixture ``backend``)."""
+    name = os.environ.get("FORCECHAIN_BACKEND", "cpu")
+    if name not in backends():
+        raise ValueError(
+            f"FORCECHAIN_BACKEND: unknown driver {name!r} (this build has {', '.join(backends())})"
+        )
+    return name
+
+
+def state_arrays(state: _core.State) -> dict[str, Any]:
+    """The engine state as named arrays (what checkpoints store), ``step`` included."""
+    data = {name: getattr(state, name) for name in _core.State.ARRAYS}
+    data["step"] = np.int64(state.step)
+    return data
+
+
+def state_from_arrays(data: dict[str, Any]) -> _core.State:
+    """The inverse of state_arrays (extra keys ignored; arrays cast to the engine's
+    dtypes). A state saved by another integrator restarts this one (bench.py)."""
+    state = _core.State()
+    state.step = int(data["step"])
+    for name in _core.State.ARRAYS:
+        dtype = getattr(state, name).dtype
+        setattr(state, name, np.ascontiguousarray(np.asarray(data[name], dtype=dtype)))
+    return state
 
 
 def _f64(a: Any, shape: tuple[int, ...], name: str) -> np.ndarray:
@@ -193,8 +231,10 @@ class Simulation:
         self.damping_bound = damping_bound(config.integrator)
         self._stability_warned = False
         self.failure_dir: Path | None = None
+        #: called with a short status line as the protocol goes (report_status)
+        self.on_status: Callable[[str], None] | None = None
         m = masses(config, diameters)
-        self._sys = _core.System(
+        self._sys = backends()[backend()](
             _system_params(config, _wall_params(config, L0, center)),
             np.ascontiguousarray(positions[:, 0]),
             np.ascontiguousarray(positions[:, 1]),
@@ -304,36 +344,19 @@ class Simulation:
         """Put the disks at new positions (N, 2) [d] (and velocities [d / tau_c], angular
         velocities (N,) [1 / tau_c]) keeping the contact history and bridges: for
         controlled set-ups in tests and scripts."""
-        st = self._sys.state()
         pos = _f64(positions, (self.N, 2), "positions")
         vel = self.velocities if velocities is None else _f64(velocities, (self.N, 2), "velocities")
-        if angular_velocities is not None:
-            st["omega"] = _f64(angular_velocities, (self.N,), "angular_velocities")
-        if self.config.integrator != "verlet" and (
-            velocities is not None or angular_velocities is not None
-        ):
-            g = st["gear"].reshape(12, self.N).copy()
-            g[0], g[4] = vel[:, 0] * self.config.dt, vel[:, 1] * self.config.dt
-            g[8] = st["omega"] * self.config.dt
-            st["gear"] = g.ravel()
-        self._sys.set_state(
-            int(st["step"]),
+        omega = (
+            self.angular_velocities
+            if angular_velocities is None
+            else _f64(angular_velocities, (self.N,), "angular_velocities")
+        )
+        self._sys.move_disks(
             np.ascontiguousarray(pos[:, 0]),
             np.ascontiguousarray(pos[:, 1]),
-            st["theta"],
             np.ascontiguousarray(vel[:, 0]),
             np.ascontiguousarray(vel[:, 1]),
-            st["omega"],
-            st["gear"],
-            st["force"],
-            st["hist_i"],
-            st["hist_j"],
-            st["hist_wall"],
-            st["hist_xi"],
-            st["hist_flags"],
-            st["wall_segment"],
-            st["wall_x0"],
-            st["wall_y0"],
+            omega,
         )
 
     def rho_at_step(self, step: int) -> float:
@@ -377,45 +400,10 @@ class Simulation:
         return self._make_sample(raw, rho)
 
     def _make_sample(self, raw: dict[str, Any], rho: float | None) -> Sample:
-        u = self.config.force_unit
+        """The engine's sample (simulation units) as a Sample: the observables table
+        converts it (observables.from_engine)."""
         actual = raw["rho_inner"] if self.config.area == "inner" else raw["rho_centerline"]
-        fx, fy = raw["F_star_x"], raw["F_star_y"]
-        return Sample(
-            step=int(raw["step"]),
-            t=raw["t"],
-            rho=actual if rho is None else rho,
-            rho_inner=raw["rho_inner"],
-            rho_centerline=raw["rho_centerline"],
-            L=raw["L"],
-            walls=raw["walls"],
-            n_contacts=int(raw["n_contacts"]),
-            n_wall_contacts=int(raw["n_wall_contacts"]),
-            Z=raw["Z"],
-            Z_w=raw["Z_w"],
-            contact_number_histogram=raw["contact_number_histogram"],
-            n_rattlers=int(raw["n_rattlers"]),
-            f_mean=raw["f_mean"] * u,
-            percolates_x=fx >= 0,
-            percolates_y=fy >= 0,
-            percolates=max(fx, fy) >= 0,
-            F_star_x=fx,
-            F_star_y=fy,
-            F_star=max(fx, fy),
-            Pi=raw["Pi"] * u,
-            Pi_walls=raw["Pi_walls"] * u,
-            stress=raw["stress"] * u,
-            principal_stress=raw["principal_stress"] * u,
-            tau_a=raw["tau_a"],
-            pressure_stress=raw["pressure_stress"] * u,
-            angle_histogram=raw["angle_histogram"],
-            E_kin=raw["E_kin"],
-            E_rot=raw["E_rot"],
-            E_el=raw["E_el"],
-            max_overlap=raw["max_overlap"],
-            damping_number=raw["damping_number"],
-            n_bridges=int(raw["n_bridges"]),
-            E_bridge=raw["E_bridge"],
-        )
+        return Sample(**from_engine(raw, self.config.force_unit, actual if rho is None else rho))
 
     def snapshot(self, rho: float | None = None, raw: dict[str, Any] | None = None) -> Snapshot:
         """Full state now: disks, walls, per-disk forces and every contact."""
@@ -479,82 +467,20 @@ class Simulation:
         return out
 
     def compress(self) -> Iterator[Sample]:
-        """Run the configured protocol, yielding a Sample at every grid point (with a
-        Snapshot attached where one is due). Resumes where a restored run stopped."""
+        """Run the configured protocol (protocols.py), yielding a Sample at every grid
+        point (with a Snapshot attached where one is due). Resumes where a restored run
+        stopped."""
+        from .protocols import PROTOCOLS
+
         if not self.has_walls:
             raise ValueError("compress() needs walls: use Simulation(config, seed) or walls=True")
-        if self.config.protocol == "quasistatic":
-            yield from self._quasistatic()
-            return
-        if self.wall_speed <= 0:
-            raise ConfigError("v_c", "must be > 0 for continuous compression")
-        grid, steps = self.sample_grid()
-        snaps = self.snapshot_indices(grid)
-        while self._next_sample < len(grid):
-            k = self._next_sample
-            if steps[k] > self.step_count:
-                self.step(int(steps[k] - self.step_count))
-            raw = self._raw_sample()
-            sample = self._make_sample(raw, float(grid[k]))
-            self._guard(sample)
-            if k in snaps:
-                sample.snapshot = self.snapshot(float(grid[k]), raw)
-            self._next_sample = k + 1
-            yield sample
+        yield from PROTOCOLS[self.config.protocol](self)
 
-    def _relax(self, check_spanning: bool) -> tuple[int, int]:
-        """Walls stopped: step until the network stops spanning (if checked), the disks
-        are at rest, or max_relax_time passes; test every relax_check_every steps.
-        Returns (reason code, steps)."""
-        cfg = self.config
-        every = cfg.relax_check_every
-        limit = int(math.ceil(cfg.max_relax_time / cfg.dt))
-        done = 0
-        while True:
-            n = min(every, limit - done)
-            self.step(n)
-            done += n
-            # cheap checks (no full sample): geometry-only spanning, kinetic energy
-            if check_spanning and not self._sys.contact_network_spans():
-                return 1, done
-            if self._sys.kinetic_energy_per_disk() < cfg.rest_energy:
-                return 2, done
-            if done >= limit:
-                return 3, done
-
-    def _quasistatic(self) -> Iterator[Sample]:
-        """SPEC §7 quasi-static protocol: compress by d_rho_sample at v_c, then, if the
-        contact network spans (or once rho_p is known: always), stop the walls and relax;
-        sample at the end of every increment."""
-        cfg = self.config
-        if cfg.wall_speed <= 0:
-            raise ConfigError("v_c", "must be > 0 for the quasi-static protocol")
-        grid = self.rho_grid()
-        snaps = self.snapshot_indices(grid)
-        while self._next_sample < len(grid):
-            k = self._next_sample
-            self.set_wall_speed(cfg.wall_speed)
-            target = int(self.sample_grid()[1][k])  # steps of the current wall segment
-            if target > self.step_count:
-                self.step(target - self.step_count)
-            self.set_wall_speed(0.0)
-            reason, steps = 0, 0
-            known = not math.isnan(self.qs_rho_p)
-            raw = self._raw_sample()
-            if known or max(raw["F_star_x"], raw["F_star_y"]) >= 0:
-                reason, steps = self._relax(check_spanning=not known)
-                raw = self._raw_sample()
-                spans = max(raw["F_star_x"], raw["F_star_y"]) >= 0
-                if not known and spans and reason in (2, 3):
-                    self.qs_rho_p = float(grid[k])
-            sample = self._make_sample(raw, float(grid[k]))
-            sample.relax_reason, sample.relax_steps = reason, steps
-            sample.relax_time = steps * cfg.dt
-            self._guard(sample)
-            if k in snaps:
-                sample.snapshot = self.snapshot(float(grid[k]), raw)
-            self._next_sample = k + 1
-            yield sample
+    def report_status(self, status: str) -> None:
+        """What the protocol is doing now ("rho 0.8120 relaxing"), for progress displays:
+        passed to ``on_status`` if set."""
+        if self.on_status is not None:
+            self.on_status(status)
 
     def _guard(self, sample: Sample) -> None:
         """SPEC §5 stability guard: warn once per realization when a protocol sample's
@@ -582,11 +508,9 @@ class Simulation:
         """Write the full state atomically (temporary file, fsync, rename). ``extra``
         arrays travel in the same file (``checkpoint_extra`` reads them back)."""
         path = Path(path)
-        st = self._sys.state()
-        data = {k: v for k, v in st.items() if k != "step"}
+        data = state_arrays(self._sys.state())
         for key, value in (extra or {}).items():
             data[EXTRA_PREFIX + key] = np.asarray(value)
-        data["step"] = np.int64(st["step"])
         data["format"] = np.int64(CHECKPOINT_FORMAT)
         data["config_toml"] = np.array(self.config.to_toml())
         data["seed"] = np.uint64(self.seed)  # realization seeds use all 64 bits
@@ -625,25 +549,7 @@ class Simulation:
             None if math.isnan(L0) else L0,
             (float(data["center"][0]), float(data["center"][1])),
         )
-        self._sys.set_state(
-            int(data["step"]),
-            data["x"],
-            data["y"],
-            data["theta"],
-            data["vx"],
-            data["vy"],
-            data["omega"],
-            data["gear"],
-            data["force"],
-            data["hist_i"].astype(np.int32),
-            data["hist_j"].astype(np.int32),
-            data["hist_wall"].astype(np.int32),
-            data["hist_xi"],
-            data["hist_flags"].astype(np.uint8),
-            data["wall_segment"],
-            data["wall_x0"],
-            data["wall_y0"],
-        )
+        self._sys.set_state(state_from_arrays(data))
         self._next_sample = int(data["next_sample"])
         self.qs_rho_p = float(data["qs_rho_p"]) if "qs_rho_p" in data else math.nan
         self.lattice = str(data["lattice"])

@@ -21,14 +21,14 @@ def test_with_integrator_keeps_the_state_and_the_springs() -> None:
     c1 = gear.contacts()  # same springs: the same tangential forces, bit for bit
     np.testing.assert_array_equal(c1.ft, c0.ft)
     np.testing.assert_array_equal(c1.fn, c0.fn)
-    st = gear._sys.state()
-    g = st["gear"].reshape(12, gear.N)
-    dt = cfg.dt
-    np.testing.assert_allclose(g[0], verlet.velocities[:, 0] * dt, rtol=0, atol=0)
-    # r2 = a dt^2 / 2 from the stored Verlet forces (f * (1/m) there, f / m here: at most
-    # two roundings apart, so 1e-15 relative)
-    fx = verlet._sys.state()["force"].reshape(3, verlet.N)[0]
-    np.testing.assert_allclose(g[1], 0.5 * fx / verlet.masses * dt * dt, rtol=1e-15)
+    # the Gear start of the engine (r1 = v dt, r2 = a dt^2/2 from the current forces): a
+    # first Gear step moves each disk by v dt + a dt^2/2 + c0 D, D = O(dt^3) here
+    x0, v0, a0 = gear.positions, gear.velocities, gear.current_forces() / cfg.force_unit
+    a0 = a0 / gear.masses[:, None]
+    gear.step(1)
+    predicted = x0 + v0 * cfg.dt + 0.5 * a0 * cfg.dt**2
+    step = np.abs(gear.positions - x0).max()
+    assert np.abs(gear.positions - predicted).max() < 1e-2 * step
     gear.step(100)  # and it runs
 
 

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import forcechain as fc
+from forcechain.simulation import state_arrays
 
 SCRIPT = """
 import hashlib, sys
@@ -29,7 +30,7 @@ print(h.hexdigest())
 
 
 def state_bytes(sim: fc.Simulation) -> bytes:
-    st = sim._sys.state()
+    st = state_arrays(sim._sys.state())
     return b"".join(np.ascontiguousarray(v).tobytes() for k, v in sorted(st.items()) if k != "step")
 
 

@@ -95,3 +95,29 @@ def test_elastic_energy_matches_the_forces() -> None:
     k_t = cfg.kt_ratio * K_N_SIM
     expected = np.sum((c.fn / u) ** 2 / (2 * K_N_SIM) + (c.ft / u) ** 2 / (2 * k_t))
     assert sim.sample().E_el == pytest.approx(expected, rel=1e-12)
+
+
+def test_the_engine_and_the_table_name_the_same_observables() -> None:
+    """One table (observables.py): every engine row the engine fills, nothing else, with
+    the declared shapes; a Sample has exactly the table's fields with its dtypes."""
+    from forcechain import observables
+
+    sim = fc.Simulation(fc.Config().replace(N=100, v_c=0.01), 1)
+    sim.step(2000)
+    raw = sim._sys.sample()
+    engine_rows = {o.name for o in observables.OBSERVABLES if o.source == "engine"}
+    assert set(raw) == engine_rows | set(observables.ENGINE_EXTRA)
+    for o in observables.OBSERVABLES:
+        if o.source == "engine":
+            assert np.shape(raw[o.name]) == o.shape, o.name
+    s = sim.sample()
+    assert fc.Sample.field_names() == [o.name for o in observables.OBSERVABLES]
+    for o in observables.OBSERVABLES:
+        value = getattr(s, o.name)
+        if o.shape:
+            assert value.shape == o.shape and value.dtype == np.dtype(o.dtype), o.name
+        else:
+            assert isinstance(value, {"f8": float, "i8": int, "bool": bool}[o.dtype]), o.name
+    # units of forces: the engine's m d / tau_c^2 times force_unit gives m g
+    assert s.Pi == raw["Pi"] * sim.config.force_unit
+    assert s.area == pytest.approx((s.L - 1) ** 2, rel=1e-14)

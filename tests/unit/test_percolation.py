@@ -138,3 +138,25 @@ def test_contact_percolation_flags_match_connected_components() -> None:
         assert sim._sys.contact_network_spans() == s.percolates
         seen.add(s.percolates)
     assert seen == {True, False}
+
+
+def test_snapshot_spanning_cluster_agrees_with_the_engine_threshold() -> None:
+    """The file-side spanning rule (analysis/network.py, used by the figures) and the
+    engine's exact threshold F* state the same rule: the disks above F <f> span for F
+    just below F*, and not just above it."""
+    from forcechain.analysis.network import spanning_disks
+
+    cfg = fc.Config().replace(N=300, v_c=0.01, rho_start=0.62, rho_end=0.86)
+    sim = fc.Simulation(cfg, 5)
+    checked = 0
+    for s in sim.compress():
+        if s.F_star <= 0.2 or s.rho < 0.83:
+            continue
+        snap = sim.snapshot()
+        c = snap.contacts
+        f_mean = snap.f.mean()
+        for side, F in ((-1, s.F_star * (1 - 1e-9)), (1, s.F_star * (1 + 1e-9))):
+            members = snap.f > F * f_mean
+            assert spanning_disks(members, c.i, c.j).any() == (side < 0)
+        checked += 1
+    assert checked >= 3

@@ -17,7 +17,7 @@ QS = dict(
     rho_end=0.86,
     d_rho_sample=0.005,
     d_rho_snapshot=0.5,
-    rest_energy=1e-7,
+    rest_ratio=1e-6,
     max_relax_time=60.0,
     relax_check_every=50,
 )
@@ -26,7 +26,11 @@ QS = dict(
 @pytest.fixture(scope="module")
 def qs_run() -> tuple[fc.Simulation, list[fc.Sample]]:
     sim = fc.Simulation(fc.Config().replace(**QS), 2)
-    return sim, list(sim.compress())
+    samples, sim.rest_states = [], []  # with the engine's rest quantities of each sample
+    for s in sim.compress():
+        samples.append(s)
+        sim.rest_states.append(sim._sys.relaxation_state())
+    return sim, samples
 
 
 def test_relaxations_are_consistent_with_the_samples(qs_run) -> None:
@@ -34,7 +38,7 @@ def test_relaxations_are_consistent_with_the_samples(qs_run) -> None:
     cfg = sim.config
     assert np.isfinite(sim.qs_rho_p)
     reached = False
-    for s in samples:
+    for s, rest_state in zip(samples, sim.rest_states, strict=True):
         reached = reached or s.rho >= sim.qs_rho_p
         assert s.relax_time == pytest.approx(s.relax_steps * cfg.dt)
         if s.relax_reason == 0:  # no relaxation: the network did not span
@@ -42,8 +46,11 @@ def test_relaxations_are_consistent_with_the_samples(qs_run) -> None:
         elif s.relax_reason == 1:  # stopped as soon as spanning was lost (checked every 50)
             assert not s.percolates and not reached
             assert s.relax_steps % cfg.relax_check_every == 0
-        elif s.relax_reason == 2:  # at rest
-            assert (s.E_kin + s.E_rot) / sim.N < cfg.rest_energy
+        elif s.relax_reason == 2:  # at rest: non-rattlers' kinetic below rest_ratio E_el
+            spans, kinetic, elastic = rest_state
+            assert kinetic <= cfg.rest_ratio * elastic and elastic > 0
+            assert kinetic <= (s.E_kin + s.E_rot) * (1 + 1e-12)  # a part of the total
+            assert elastic == pytest.approx(s.E_el, rel=1e-12)  # E_el of the sample
         else:
             assert s.relax_reason == 3
             assert s.relax_steps == int(np.ceil(cfg.max_relax_time / cfg.dt))

@@ -139,7 +139,7 @@ def interrupted(tmp_path: Path, after_samples: int = 30) -> Path:
     class Stop(Exception):
         pass
 
-    def stop(k: int, done: int, total: int) -> None:
+    def stop(k: int, done: int, total: int, status: str = "") -> None:
         if done == after_samples:
             raise Stop
 

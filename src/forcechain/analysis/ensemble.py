@@ -12,27 +12,14 @@ from typing import Any
 import h5py
 import numpy as np
 
+from .. import observables as _obs
 from ..io.atomic import atomic_path
 from ..io.rundir import Ensemble, identity_hash, open_run
 from .transitions import inflection_point, kink_point, percolation_point
 
-#: Sample fields summarised as mean and standard error at every rho.
-MEAN_FIELDS = (
-    "Z",
-    "Z_w",
-    "Pi",
-    "tau_a",
-    "E_kin",
-    "E_rot",
-    "E_el",
-    "E_bridge",
-    "f_mean",
-    "n_rattlers",
-    "pressure_stress",
-    "damping_number",
-)
-#: Fields that files written before they existed lack (skipped there, not an error).
-OPTIONAL_FIELDS = ("damping_number",)
+#: Sample fields summarised as mean and standard error at every rho, and those files
+#: written before they existed lack: from the observables table (observables.py).
+MEAN_FIELDS, OPTIONAL_FIELDS = _obs.MEAN_FIELDS, _obs.OPTIONAL_FIELDS
 
 
 def percolation_probability(F_star: np.ndarray, F: float | np.ndarray) -> np.ndarray:
@@ -172,6 +159,7 @@ def topology_report(ens: Ensemble, threshold: float = BETTI_THRESHOLD) -> dict[s
     error over realizations (lists of length n_snapshots). Empty without diagrams."""
     from .. import topology as tp
     from ..io.hdf5 import PERSISTENCE_KEYS as keys
+
     reals = [r for _, r in sorted(ens.realizations.items())]
     snaps = [r["snapshots"] for r in reals]
     if not snaps or not all(s and all(k in x for x in s for k in keys) for s in snaps):
@@ -222,7 +210,7 @@ def analyze_ensemble(ens: Ensemble) -> Analysis:
     F_p = median_threshold(F_star, P_c)
     curves = Curves(rho=rho, P_c=P_c, F_p=F_p, F_star=F_star)
     present = set.intersection(*(set(r["samples"]) for r in ens.realizations.values()))
-    for name in MEAN_FIELDS + ("contact_number_histogram", "angle_histogram", "Pi_walls"):
+    for name in MEAN_FIELDS + _obs.MEAN_VECTORS:
         if name in OPTIONAL_FIELDS and name not in present:
             continue
         curves.mean[name], curves.sem[name] = _mean_sem(ens.samples(name).astype(float))

@@ -15,31 +15,13 @@ from typing import Any
 import h5py
 import numpy as np
 
+from ..observables import SAMPLE_UNITS as _SAMPLE_UNITS
 from ..samples import Contacts, Snapshot
 from .atomic import atomic_path
 from .integrity import record_checksum
 
-#: Units of the sample fields (SPEC §1, §8); fields not listed are dimensionless.
-SAMPLE_UNITS = {
-    "t": "tau_c",
-    "L": "d",
-    "walls": "d",
-    "f_mean": "m g",
-    "Pi": "m g / d",
-    "Pi_walls": "m g / d",
-    "stress": "m g / d",
-    "principal_stress": "m g / d",
-    "pressure_stress": "m g / d",
-    "E_kin": "m d^2 / tau_c^2",
-    "E_rot": "m d^2 / tau_c^2",
-    "E_el": "m d^2 / tau_c^2",
-    "max_overlap": "d",
-    "F_star": "<f>",
-    "F_star_x": "<f>",
-    "F_star_y": "<f>",
-    "relax_time": "tau_c",
-    "E_bridge": "m d^2 / tau_c^2",
-}
+#: Units of the sample fields: the observables table (observables.py).
+SAMPLE_UNITS = _SAMPLE_UNITS
 SNAPSHOT_UNITS = {
     "positions": "d",
     "diameters": "d",

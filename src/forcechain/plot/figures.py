@@ -20,6 +20,7 @@ from matplotlib.colors import Normalize  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
 from ..analysis.ensemble import Analysis  # noqa: E402
+from ..analysis.network import spanning_disks  # noqa: E402
 from ..io.hdf5 import PERSISTENCE_KEYS  # noqa: E402
 from ..io.rundir import Ensemble  # noqa: E402
 
@@ -67,21 +68,6 @@ def _mark(ax: Any, result: Analysis) -> None:
             lw=1.2,
             label=f"rho_J = {result.rho_J:.4f} ± {result.rho_J_err:.4f}",
         )
-
-
-def spanning_disks(members: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
-    """Disks of the clusters (contacts among ``members``) that join left to right or
-    bottom to top; i, j the contacts (j < 0: walls -1..-4)."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
-    n = len(members)
-    inner = (j >= 0) & members[i] & members[np.maximum(j, 0)]
-    graph = coo_matrix((np.ones(inner.sum()), (i[inner], j[inner])), shape=(n, n))
-    _, label = connected_components(graph, directed=False)
-    touching = {w: set(label[i[(j == w) & members[i]]].tolist()) for w in (-1, -2, -3, -4)}
-    span = (touching[-1] & touching[-2]) | (touching[-3] & touching[-4])
-    return members & np.isin(label, list(span))
 
 
 def force_network(

@@ -8,7 +8,7 @@
 #endif
 
 /// Force inlining of the small law functions into the drivers' pair loops (measured:
-/// without it GCC keeps evaluatePair out of line and the dense step costs ~10 % more).
+/// without it GCC keeps the pair evaluation out of line and the dense step costs ~10 % more).
 #if defined(__GNUC__)
 #define FC_INLINE inline __attribute__((always_inline))
 #else

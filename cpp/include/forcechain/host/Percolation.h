@@ -4,13 +4,11 @@
 #include <cstdint>
 #include <vector>
 
-#include "forcechain/analysis/UnionFind.h"
 #include "forcechain/core/Real.h"
+#include "forcechain/host/UnionFind.h"
+#include "forcechain/walls/WallKinematics.h"  // WallBit
 
 namespace forcechain {
-
-/// Bits of wallTouch: the disk is in contact with the left/right/bottom/top wall.
-enum WallBit : std::uint8_t { kLeft = 1, kRight = 2, kBottom = 4, kTop = 8 };
 
 struct Thresholds {
   Real x;  ///< F*_x in units of <f>; -1 if even the contact network does not span in x

@@ -23,6 +23,12 @@ bool setInstructionSet(const std::string& name);
 /// "sse2", "avx2", "avx512f": the copies this CPU can run, lowest first.
 std::vector<std::string> supportedInstructionSets();
 const char* instructionSetName(InstructionSet isa);
+/// The name of the copy running now.
+const char* kernelInstructionSet();
+
+/// OpenMP threads of one realization's step (1 without OpenMP), and setting them.
+int engineThreads();
+void setEngineThreads(int n);
 
 }  // namespace forcechain
 

@@ -1,0 +1,110 @@
+#pragma once
+/// One listed pair, evaluated the way every driver evaluates it: the SIMD slot kernel,
+/// the scalar loops, the wall pairs, the read-only contact list. The zero-spring rule
+/// ("a pair that does not act keeps no history") lives here and nowhere else.
+#include "forcechain/contact/ContactLaw.h"
+
+namespace forcechain {
+
+/// Do two disks at squared distance @p r2 [d^2] with radius sum @p rsum [d] overlap?
+/// The one touching test (contact network, percolation, law).
+FC_HOSTDEV FC_INLINE bool touches(Real r2, Real rsum) { return r2 < rsum * rsum; }
+
+/// Does a listed pair act? Touching, or (Wet) joined by a capillary bridge that may
+/// still hold beyond touching. Pairs that do not act are exactly those whose slot
+/// evaluation yields zeros and a cleared history, so a driver may skip them with
+/// releaseSlot() instead of evaluating them.
+template <bool Wet>
+FC_HOSTDEV FC_INLINE bool pairMayAct(Real r2, Real rsum, const ContactHistory& h) {
+  if constexpr (Wet)
+    return touches(r2, rsum) || (h.flags & kBridge);
+  else
+    return touches(r2, rsum);
+}
+
+/// The zero-spring rule: what evaluating a pair that does not act does to its history.
+/// (Tested before writing: the skipped slots of a dilute list are mostly clear already.)
+FC_HOSTDEV FC_INLINE void releaseSlot(ContactHistory& h, bool advance) {
+  if (advance && (h.flags || h.xi.x != 0 || h.xi.y != 0)) h = ContactHistory{{0, 0}, 0};
+}
+
+/// The dry law of a listed pair, branch-free: every quantity selected on the touching
+/// test, so a loop over slots vectorises; a pair that does not touch gives exact zeros
+/// and, when advancing, a zero spring (the invariant that lets the law read the spring
+/// without a flag). Flags are left alone. Returns whether the pair touches.
+FC_HOSTDEV FC_INLINE bool drySlot(const ContactParams& p, const Body& bi, const Body& bj, Real mbar,
+                                  Real dt, bool advance, ContactHistory& h, ContactResult& out) {
+  const Vec2 rij = bi.r - bj.r;
+  const Real r2 = norm2(rij);
+  const Real rsum = bi.radius + bj.radius;
+  const bool touching = touches(r2, rsum);
+  Vec2 xi = h.xi;  // zero unless the pair touched at the last step
+  ContactResult c;
+  touchingContact(p, rij, r2, rsum, bi.radius, bj.radius, bi.v - bj.v, bi.omega, bj.omega, mbar,
+                  dt, advance, xi, c);
+  const Real z = 0;
+  out.forceI = Vec2{touching ? c.forceI.x : z, touching ? c.forceI.y : z};
+  out.torqueI = touching ? c.torqueI : z;
+  out.torqueJ = touching ? c.torqueJ : z;
+  out.fn = touching ? c.fn : z;
+  out.ft = touching ? c.ft : z;
+  out.overlap = touching ? c.overlap : z;
+  out.n = c.n;
+  out.fb = 0;
+  out.touching = touching;
+  if (advance) {  // a contact that ends loses its spring
+    h.xi.x = touching ? xi.x : z;
+    h.xi.y = touching ? xi.y : z;
+  }
+  return touching;
+}
+
+/// The dry law plus the capillary bridge (SPEC §4). A bridge forms at a touch, acts
+/// while s <= s_c (also when the disks do not overlap) and breaks beyond; it re-forms
+/// only at a new touch. Returns true when any force acts.
+FC_HOSTDEV FC_INLINE bool wetSlot(const ContactParams& p, const BridgeParams& b, const Body& bi,
+                                  const Body& bj, Real mbar, Real dt, bool advance,
+                                  ContactHistory& h, ContactResult& out) {
+  const bool bridged = h.flags & kBridge;
+  const bool touching = drySlot(p, bi, bj, mbar, dt, advance, h, out);
+  if (touching) {
+    if (advance) h.flags = kTouching | kBridge;  // a touch forms (or keeps) the bridge
+  } else {
+    if (!bridged) {
+      releaseSlot(h, advance);
+      return false;
+    }
+    const Vec2 rij = bi.r - bj.r;
+    const Real r = std::sqrt(norm2(rij));
+    const Real s = r - (bi.radius + bj.radius);
+    if (s > ruptureDistance(b, bridgeRadius(b, bi.radius, bj.radius))) {  // rupture
+      releaseSlot(h, advance);
+      return false;
+    }
+    if (advance) h = ContactHistory{{0, 0}, kBridge};  // the bridge outlives the contact
+    out.n = (Real(1) / r) * rij;
+    out.overlap = -s;
+  }
+  const Real fb = bridgeForce(b, bridgeRadius(b, bi.radius, bj.radius), -out.overlap);
+  out.fb = fb;
+  out.forceI = out.forceI - fb * out.n;  // pulls i toward j
+  return true;
+}
+
+/// Evaluate the listed pair (i, j): force on i (j gets the opposite), torques, overlap.
+/// The one entry point of every pair loop of every driver. Dry: drySlot; Wet: wetSlot.
+/// @param mbar reduced mass [m]; @param dt [tau_c]; @param advance true in a time step
+/// (the history evolves), false for a read-only evaluation (observables).
+/// Returns true when any force acts (touching, or a bridge holds).
+template <bool Wet>
+FC_HOSTDEV FC_INLINE bool evaluateSlot(const ContactParams& p, const BridgeParams& b,
+                                       const Body& bi, const Body& bj, Real mbar, Real dt,
+                                       bool advance, ContactHistory& h, ContactResult& out) {
+  if constexpr (Wet)
+    return b.enabled ? wetSlot(p, b, bi, bj, mbar, dt, advance, h, out)
+                     : drySlot(p, bi, bj, mbar, dt, advance, h, out);
+  else
+    return drySlot(p, bi, bj, mbar, dt, advance, h, out);
+}
+
+}  // namespace forcechain

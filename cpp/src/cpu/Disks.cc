@@ -1,0 +1,36 @@
+#include "Disks.h"
+
+#include <stdexcept>
+
+namespace forcechain {
+
+Disks::Disks(std::vector<Real> x_, std::vector<Real> y_, std::vector<Real> d_,
+             std::vector<Real> m_, std::vector<Real> vx_, std::vector<Real> vy_,
+             std::vector<Real> w_)
+    : x(std::move(x_)), y(std::move(y_)), vx(std::move(vx_)), vy(std::move(vy_)),
+      w(std::move(w_)), d(std::move(d_)), m(std::move(m_)) {
+  const size_t N = x.size();
+  if (y.size() != N || d.size() != N || m.size() != N || vx.size() != N || vy.size() != N ||
+      w.size() != N)
+    throw std::invalid_argument("all particle arrays must have the same length");
+  th.assign(N, 0);
+  rad.resize(N);
+  invM.resize(N);
+  invI.resize(N);
+  for (size_t i = 0; i < N; ++i) {
+    rad[i] = Real(0.5) * d[i];
+    invM[i] = 1 / m[i];
+    invI[i] = 1 / (m[i] * d[i] * d[i] / 8);  // uniform disk, I = m d^2 / 8 (SPEC §2)
+  }
+  fx.assign(N, 0);
+  fy.assign(N, 0);
+  tq.assign(N, 0);
+}
+
+void Disks::pack() {
+  const int N = size();
+  kin.resize(N);
+  for (int i = 0; i < N; ++i) kin[i] = Kin{x[i], y[i], vx[i], vy[i], w[i], rad[i]};
+}
+
+}  // namespace forcechain

@@ -1,0 +1,174 @@
+#include "Integrators.h"
+
+#include <algorithm>
+
+#include "Multiversion.h"
+#include "forcechain/integrate/VelocityVerlet.h"
+
+namespace forcechain {
+
+namespace {
+
+/// Gear predictor over disks [b, e) of one coordinate (restrict: vectorisable).
+FC_INLINE void gearPredictRangeBody(int b, int e, Real* __restrict r0, Real* __restrict r1,
+                                    Real* __restrict r2, Real* __restrict r3,
+                                    const Real* __restrict r4) {
+  for (int i = b; i < e; ++i) gearPredict(r0[i], r1[i], r2[i], r3[i], r4[i]);
+}
+FC_MULTIVERSION(void, gearPredictRange,
+                (int b, int e, Real* __restrict r0, Real* __restrict r1, Real* __restrict r2,
+                 Real* __restrict r3, const Real* __restrict r4),
+                (b, e, r0, r1, r2, r3, r4))
+
+/// Gear corrector over disks [b, e) of one coordinate; also writes the velocity.
+FC_INLINE void gearCorrectRangeBody(int b, int e, const GearCoefficients& c, Real halfDt2,
+                                    Real invDt, const Real* __restrict force,
+                                    const Real* __restrict invMass, Real* __restrict r0,
+                                    Real* __restrict r1, Real* __restrict r2,
+                                    Real* __restrict r3, Real* __restrict r4,
+                                    Real* __restrict v) {
+  for (int i = b; i < e; ++i) {
+    gearCorrect(c, force[i] * invMass[i], halfDt2, r0[i], r1[i], r2[i], r3[i], r4[i]);
+    v[i] = r1[i] * invDt;
+  }
+}
+FC_MULTIVERSION(void, gearCorrectRange,
+                (int b, int e, const GearCoefficients& c, Real halfDt2, Real invDt,
+                 const Real* __restrict force, const Real* __restrict invMass,
+                 Real* __restrict r0, Real* __restrict r1, Real* __restrict r2,
+                 Real* __restrict r3, Real* __restrict r4, Real* __restrict v),
+                (b, e, c, halfDt2, invDt, force, invMass, r0, r1, r2, r3, r4, v))
+
+FC_INLINE void verletKickDriftRangeBody(int b, int e, Real dt, const Real* __restrict force,
+                                        const Real* __restrict invMass, Real* __restrict q,
+                                        Real* __restrict v) {
+  for (int i = b; i < e; ++i) verletKickDrift(q[i], v[i], force[i] * invMass[i], dt);
+}
+FC_MULTIVERSION(void, verletKickDriftRange,
+                (int b, int e, Real dt, const Real* __restrict force,
+                 const Real* __restrict invMass, Real* __restrict q, Real* __restrict v),
+                (b, e, dt, force, invMass, q, v))
+
+FC_INLINE void verletKickRangeBody(int b, int e, Real dt, const Real* __restrict force,
+                                   const Real* __restrict invMass, Real* __restrict v) {
+  for (int i = b; i < e; ++i) verletKick(v[i], force[i] * invMass[i], dt);
+}
+FC_MULTIVERSION(void, verletKickRange,
+                (int b, int e, Real dt, const Real* __restrict force,
+                 const Real* __restrict invMass, Real* __restrict v),
+                (b, e, dt, force, invMass, v))
+
+}  // namespace
+
+Real dampingBound(Integrator integrator) {
+  switch (integrator) {
+    case Integrator::Gear: return kGear5DampingBound;
+    case Integrator::Gear4: return kGear4DampingBound;
+    default: return kVerletDampingBound;
+  }
+}
+
+TimeIntegrator::TimeIntegrator(Integrator kind, Real dt, Real gearC0, int n)
+    : m_kind(kind),
+      m_dt(dt),
+      m_n(static_cast<size_t>(n)),
+      m_gc(kind == Integrator::Gear4 ? gear4Coefficients() : gearCoefficients(gearC0)) {
+  if (usesGear()) m_gear.assign(12 * m_n, 0);
+}
+
+void TimeIntegrator::start(const Disks& D) {
+  if (!usesGear()) return;  // Verlet's state is the forces, already there
+  const Real dt = m_dt, h2 = Real(0.5) * dt * dt;
+  const Real* v[3] = {D.vx.data(), D.vy.data(), D.w.data()};
+  const Real* a[3] = {D.fx.data(), D.fy.data(), D.tq.data()};
+  const Real* inv[3] = {D.invM.data(), D.invM.data(), D.invI.data()};
+  for (int c = 0; c < 3; ++c) {
+    Real *r1 = gear(c, 1), *r2 = gear(c, 2);
+    for (size_t i = 0; i < m_n; ++i) {
+      r1[i] = v[c][i] * dt;
+      r2[i] = a[c][i] * inv[c][i] * h2;
+    }
+    std::fill_n(gear(c, 3), m_n, Real(0));
+    std::fill_n(gear(c, 4), m_n, Real(0));
+  }
+}
+
+void TimeIntegrator::velocitiesChanged(const Disks& D) {
+  if (!usesGear()) return;
+  const Real* v[3] = {D.vx.data(), D.vy.data(), D.w.data()};
+  for (int c = 0; c < 3; ++c) {
+    Real* r1 = gear(c, 1);
+    for (size_t i = 0; i < m_n; ++i) r1[i] = v[c][i] * m_dt;
+  }
+}
+
+void TimeIntegrator::predict(Disks& D, int b, int e) {
+  const Real dt = m_dt, invDt = 1 / dt;
+  Real* q[3] = {D.x.data(), D.y.data(), D.th.data()};
+  Real* v[3] = {D.vx.data(), D.vy.data(), D.w.data()};
+  const Real* a[3] = {D.fx.data(), D.fy.data(), D.tq.data()};
+  const Real* inv[3] = {D.invM.data(), D.invM.data(), D.invI.data()};
+  Kin* __restrict kin = D.kin.data();
+  const Real* __restrict rad = D.rad.data();
+  if (usesGear()) {
+    // one coordinate at a time over contiguous arrays: these loops vectorise
+    Real* G = m_gear.data();
+    const size_t N = m_n;
+    for (int c = 0; c < 3; ++c) {
+      Real* g = G + 4 * c * N;
+      gearPredictRange(b, e, q[c], g, g + N, g + 2 * N, g + 3 * N);
+    }
+    const Real* __restrict x = q[0];
+    const Real* __restrict y = q[1];
+    for (int i = b; i < e; ++i)  // forces see the predicted positions and velocities
+      kin[i] = Kin{x[i], y[i], G[i] * invDt, G[4 * N + i] * invDt, G[8 * N + i] * invDt, rad[i]};
+  } else {
+    for (int c = 0; c < 3; ++c) verletKickDriftRange(b, e, dt, a[c], inv[c], q[c], v[c]);
+    const Real *__restrict x = q[0], *__restrict y = q[1];
+    const Real *__restrict vx = v[0], *__restrict vy = v[1], *__restrict w = v[2];
+    for (int i = b; i < e; ++i) kin[i] = Kin{x[i], y[i], vx[i], vy[i], w[i], rad[i]};
+  }
+}
+
+void TimeIntegrator::correct(Disks& D, int b, int e) {
+  const Real dt = m_dt, invDt = 1 / dt, h2 = Real(0.5) * dt * dt;
+  Real* q[3] = {D.x.data(), D.y.data(), D.th.data()};
+  Real* v[3] = {D.vx.data(), D.vy.data(), D.w.data()};
+  const Real* a[3] = {D.fx.data(), D.fy.data(), D.tq.data()};
+  const Real* inv[3] = {D.invM.data(), D.invM.data(), D.invI.data()};
+  if (usesGear()) {
+    for (int c = 0; c < 3; ++c)
+      gearCorrectRange(b, e, m_gc, h2, invDt, a[c], inv[c], q[c], gear(c, 1), gear(c, 2),
+                       gear(c, 3), gear(c, 4), v[c]);
+  } else {
+    for (int c = 0; c < 3; ++c) verletKickRange(b, e, dt, a[c], inv[c], v[c]);
+  }
+}
+
+void TimeIntegrator::save(const Disks& D, SystemState& s) const {
+  if (usesGear()) {
+    s.gear = m_gear;  // checkpoint layout: 12 blocks of N
+  } else {
+    s.force = D.fx;
+    s.force.insert(s.force.end(), D.fy.begin(), D.fy.end());
+    s.force.insert(s.force.end(), D.tq.begin(), D.tq.end());
+  }
+}
+
+bool TimeIntegrator::load(const SystemState& s, Disks& D) {
+  const size_t N = m_n;
+  if (usesGear()) {
+    if (s.gear.size() != 12 * N) return false;
+    m_gear = s.gear;
+    if (m_kind == Integrator::Gear4)  // the 4-value scheme keeps r4 = 0
+      for (int c = 0; c < 3; ++c) std::fill_n(gear(c, 4), N, Real(0));
+  } else {
+    if (s.force.size() != 3 * N) return false;
+    D.fx.assign(s.force.begin(), s.force.begin() + N);
+    D.fy.assign(s.force.begin() + N, s.force.begin() + 2 * N);
+    D.tq.assign(s.force.begin() + 2 * N, s.force.end());
+  }
+  return true;
+}
+
+}  // namespace forcechain

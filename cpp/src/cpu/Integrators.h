@@ -1,0 +1,55 @@
+#pragma once
+/// SPEC §5 time integration over disk ranges: 5-value Gear, 4-value Gear (the 5-value
+/// loops with r4 = 0), velocity Verlet. Each range loop is compiled per instruction set.
+#include <vector>
+
+#include "Disks.h"
+#include "State.h"
+#include "forcechain/integrate/Gear5.h"
+
+namespace forcechain {
+
+/// SPEC §5: 5-value Gear, 4-value Gear, velocity Verlet.
+enum class Integrator { Gear, Gear4, Verlet };
+
+/// The integrator's damping bound on dt * lambda_max (SPEC §5 stability guard).
+Real dampingBound(Integrator integrator);
+
+class TimeIntegrator {
+ public:
+  TimeIntegrator() = default;
+  TimeIntegrator(Integrator kind, Real dt, Real gearC0, int n);
+
+  Integrator kind() const { return m_kind; }
+  bool usesGear() const { return m_kind != Integrator::Verlet; }
+
+  /// Start from the disks' positions, velocities and current forces (as at the start of
+  /// a run: Gear r1 = v dt, r2 = a dt^2/2, r3 = r4 = 0; Verlet keeps the forces).
+  void start(const Disks& disks);
+  /// Gear: predict; Verlet: kick and drift. Then pack the kinematics the forces see.
+  void predict(Disks& disks, int b, int e);
+  /// Gear: correct (and write the velocities); Verlet: the second half kick.
+  void correct(Disks& disks, int b, int e);
+  /// The disks' velocities changed from outside (Gear: r1 = v dt follows).
+  void velocitiesChanged(const Disks& disks);
+
+  /// Put the integrator's arrays into a state (checkpoints) and take them back. A state
+  /// without them (another integrator's) restarts this one with start().
+  void save(const Disks& disks, SystemState& s) const;
+  /// Returns false when @p s lacks this integrator's arrays: the caller then computes
+  /// the current forces and calls start().
+  bool load(const SystemState& s, Disks& disks);
+
+ private:
+  Real* gear(int coordinate, int k) { return m_gear.data() + (4 * coordinate + k - 1) * m_n; }
+  const Real* gear(int coordinate, int k) const {
+    return m_gear.data() + (4 * coordinate + k - 1) * m_n;
+  }
+  Integrator m_kind = Integrator::Verlet;
+  Real m_dt = 0;
+  size_t m_n = 0;
+  GearCoefficients m_gc{};
+  std::vector<Real> m_gear;  ///< r_k of coordinate c (x, y, theta) in block 4c + k - 1
+};
+
+}  // namespace forcechain

@@ -1,0 +1,149 @@
+#include "NeighborList.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace forcechain {
+
+namespace {
+/// The history of (i, j) in sorted rows, or a zero one.
+ContactHistory carried(const std::vector<int>& start, const std::vector<int>& nbr,
+                       const std::vector<ContactHistory>& hist, int i, int j) {
+  if (start.empty()) return ContactHistory{{0, 0}, 0};
+  auto b = nbr.begin() + start[i], e = nbr.begin() + start[i + 1];
+  auto it = std::lower_bound(b, e, j);
+  if (it != e && *it == j) return hist[it - nbr.begin()];
+  return ContactHistory{{0, 0}, 0};
+}
+}  // namespace
+
+void NeighborList::clear() {
+  rowStart.clear();
+  nbr.clear();
+  hist.clear();
+  wRowStart.clear();
+  wNbr.clear();
+  wHist.clear();
+  m_valid = false;
+}
+
+void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
+  const int N = D.n;
+  Real dmax = 0;
+  for (int i = 0; i < N; ++i) dmax = std::max(dmax, 2 * D.radius[i]);
+  Real xmin = std::numeric_limits<Real>::max(), ymin = xmin;
+  Real xmax = -xmin, ymax = -xmin;
+  auto extend = [&](Real px, Real py) {
+    xmin = std::min(xmin, px);
+    xmax = std::max(xmax, px);
+    ymin = std::min(ymin, py);
+    ymax = std::max(ymax, py);
+  };
+  std::vector<Real> px(D.x, D.x + N), py(D.y, D.y + N);
+  for (int i = 0; i < N; ++i) extend(px[i], py[i]);
+  const int nw = walls.count();
+  const Real* wx = walls.x().data();
+  const Real* wy = walls.y().data();
+  for (int k = 0; k < nw; ++k) extend(wx[k], wy[k]);
+  if (N == 0) return;
+  const Real cell = std::max(dmax, 2 * kWallRadius) + skin;
+  m_cells.build(px.data(), py.data(), N, xmin, ymin, xmax, ymax, cell);
+  if (nw) m_wallCells.build(wx, wy, nw, xmin, ymin, xmax, ymax, cell);
+
+  // The old history, looked up by (i, j) while the new rows are filled.
+  const std::vector<int> oldStart = std::move(rowStart), oldNbr = std::move(nbr);
+  const std::vector<ContactHistory> oldHist = std::move(hist);
+  const std::vector<int> oldWStart = std::move(wRowStart), oldWNbr = std::move(wNbr);
+  const std::vector<ContactHistory> oldWHist = std::move(wHist);
+
+  rowStart.assign(N + 1, 0);
+  wRowStart.assign(N + 1, 0);
+  nbr.clear();
+  wNbr.clear();
+  hist.clear();
+  wHist.clear();
+  pairMbar.clear();
+  wMbar.clear();
+  std::vector<int> row;
+  for (int i = 0; i < N; ++i) {
+    row.clear();
+    const Real xi = px[i], yi = py[i], ri = D.radius[i];
+    m_cells.forEachNear(xi, yi, [&](int j) {
+      if (j <= i) return;
+      const Real dx = xi - px[j], dy = yi - py[j], rc = ri + D.radius[j] + skin;
+      if (dx * dx + dy * dy < rc * rc) row.push_back(j);
+    });
+    std::sort(row.begin(), row.end());
+    for (int j : row) {
+      nbr.push_back(j);
+      pairMbar.push_back(D.mass[i] * D.mass[j] / (D.mass[i] + D.mass[j]));
+      hist.push_back(carried(oldStart, oldNbr, oldHist, i, j));
+    }
+    rowStart[i + 1] = static_cast<int>(nbr.size());
+    if (nw) {
+      row.clear();
+      const Real rc = ri + kWallRadius + skin;
+      m_wallCells.forEachNear(xi, yi, [&](int k) {
+        const Real dx = xi - wx[k], dy = yi - wy[k];
+        if (dx * dx + dy * dy < rc * rc) row.push_back(k);
+      });
+      std::sort(row.begin(), row.end());
+      for (int k : row) {
+        wNbr.push_back(k);
+        wMbar.push_back(1 / (D.inverseMass[i] + walls.inverseMass()));
+        wHist.push_back(carried(oldWStart, oldWNbr, oldWHist, i, k));
+      }
+    }
+    wRowStart[i + 1] = static_cast<int>(wNbr.size());
+  }
+  // reverse index: for disk j, the pair slots (i, j) with i < j, in increasing slot order
+  const size_t P = nbr.size();
+  revStart.assign(N + 1, 0);
+  for (size_t k = 0; k < P; ++k) ++revStart[nbr[k] + 1];
+  for (int i = 0; i < N; ++i) revStart[i + 1] += revStart[i];
+  revPair.resize(P);
+  std::vector<int> fill(revStart.begin(), revStart.end() - 1);
+  for (size_t k = 0; k < P; ++k) revPair[fill[nbr[k]]++] = static_cast<int>(k);
+  pairI.resize(P);
+  for (int i = 0; i < N; ++i)
+    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) pairI[k] = i;
+  m_refX = std::move(px);
+  m_refY = std::move(py);
+  m_wRefX = walls.x();
+  m_wRefY = walls.y();
+  m_valid = true;
+  ++m_rebuilds;
+}
+
+Real NeighborList::maxDisplacement2(const Real* x, const Real* y, int b, int e) const {
+  Real d2 = 0;
+  for (int i = b; i < e; ++i) {
+    const Real dx = x[i] - m_refX[i], dy = y[i] - m_refY[i];
+    d2 = std::max(d2, dx * dx + dy * dy);
+  }
+  return d2;
+}
+
+Real NeighborList::maxWallDisplacement(const Walls& walls) const {
+  Real maxW = 0;
+  const Real* wx = walls.x().data();
+  const Real* wy = walls.y().data();
+  for (int k = 0; k < walls.count(); ++k) {
+    const Real dx = wx[k] - m_wRefX[k], dy = wy[k] - m_wRefY[k];
+    maxW = std::max(maxW, dx * dx + dy * dy);
+  }
+  return std::sqrt(maxW);
+}
+
+ContactHistory* NeighborList::find(int i, int j, bool wall) {
+  const auto& start = wall ? wRowStart : rowStart;
+  const auto& row = wall ? wNbr : nbr;
+  if (start.empty()) return nullptr;
+  auto b = row.begin() + start[i], e = row.begin() + start[i + 1];
+  auto it = std::lower_bound(b, e, j);
+  if (it == e || *it != j) return nullptr;
+  return &(wall ? wHist : hist)[it - row.begin()];
+}
+
+}  // namespace forcechain

@@ -1,0 +1,57 @@
+#pragma once
+/// The CPU driver's Verlet list with the contact history: a half list of interior pairs
+/// (row i holds j > i, ascending) and a list of wall pairs per disk, each slot with its
+/// reduced mass and its history. A rebuild carries every history over by (i, j), so
+/// the list's extent (the skin, the rebuild times) never changes a result.
+#include <vector>
+
+#include "Walls.h"
+#include "forcechain/contact/Contact.h"
+#include "forcechain/host/CellList.h"
+
+namespace forcechain {
+
+/// Per-disk properties the list needs: radius [d], mass [m], 1/mass [1/m].
+struct DiskView {
+  const Real *x, *y;  ///< current centres [d], shape (N,)
+  const Real *radius, *mass, *inverseMass;
+  int n;
+};
+
+class NeighborList {
+ public:
+  /// Build from the current positions; histories of pairs that stay listed carry over.
+  void rebuild(const DiskView& disks, const Walls& walls, Real skin);
+  /// Forget the list and its history (the next rebuild starts from zero springs).
+  void clear();
+  bool valid() const { return m_valid; }
+  std::int64_t rebuilds() const { return m_rebuilds; }
+
+  /// Largest squared displacement of disks [b, e) since the build [d^2].
+  Real maxDisplacement2(const Real* x, const Real* y, int b, int e) const;
+  /// Largest displacement of a wall disk since the build [d].
+  Real maxWallDisplacement(const Walls& walls) const;
+
+  /// History of the listed pair (i, j) (wall: j a wall-disk index), or nullptr.
+  ContactHistory* find(int i, int j, bool wall);
+
+  int rows() const { return static_cast<int>(rowStart.empty() ? 0 : rowStart.size() - 1); }
+
+  // interior pairs: slots [rowStart[i], rowStart[i+1]) of row i, partner nbr[k]
+  std::vector<int> rowStart, nbr, pairI;  ///< pairI[k]: row of slot k
+  std::vector<int> revStart, revPair;     ///< for disk j: the slots (i, j), i < j, ascending
+  std::vector<Real> pairMbar;             ///< reduced mass [m] per slot
+  std::vector<ContactHistory> hist;       ///< per slot
+  // wall pairs: slots [wRowStart[i], wRowStart[i+1]), wall disk wNbr[k]
+  std::vector<int> wRowStart, wNbr;
+  std::vector<Real> wMbar;
+  std::vector<ContactHistory> wHist;
+
+ private:
+  std::vector<Real> m_refX, m_refY, m_wRefX, m_wRefY;  // positions at the build
+  bool m_valid = false;
+  std::int64_t m_rebuilds = 0;
+  CellList m_cells, m_wallCells;
+};
+
+}  // namespace forcechain

@@ -1,0 +1,298 @@
+/// Read-only evaluation of the current state and the per-sample observables (SPEC §8).
+#include <algorithm>
+#include <cmath>
+
+#include "System.h"
+#include "forcechain/host/UnionFind.h"
+#include "forcechain/host/DampingRate.h"
+#include "forcechain/host/Percolation.h"
+#include "forcechain/host/Stress.h"
+
+namespace forcechain {
+
+namespace {
+constexpr Real kPi = 3.14159265358979323846;
+constexpr int kMaxContactNumber = 12;  // histogram bins 0..12 (SPEC §8)
+constexpr int kAngleBins = 36;         // contact angles folded to [0, pi) (SPEC §8)
+}  // namespace
+
+namespace {
+template <bool Wet>
+void listContacts(const SystemParams& P, const Disks& D, const Walls& W, const NeighborList& L,
+                  ContactList& c) {
+  const ContactParams& cp = P.contact;
+  auto add = [&](int i, int j, int wallDisk, const Body& bi, const Body& bj, Real mbar,
+                 const ContactHistory& h0) {
+    ContactHistory h = h0;
+    ContactResult r;
+    const bool acts = evaluateSlot<Wet>(cp, P.bridge, bi, bj, mbar, P.dt, false, h, r);
+    if (acts && r.fb > 0) {
+      ++c.bridges;
+      c.bridgeEnergy +=
+          bridgeEnergy(P.bridge, bridgeRadius(P.bridge, bi.radius, bj.radius), -r.overlap);
+    }
+    if (!(acts && r.touching)) return;
+    c.mbar.push_back(mbar);
+    c.i.push_back(i);
+    c.j.push_back(j);
+    c.wallDisk.push_back(wallDisk);
+    c.fn.push_back(r.fn);
+    c.ft.push_back(r.ft);
+    c.overlap.push_back(r.overlap);
+    c.nx.push_back(r.n.x);
+    c.ny.push_back(r.n.y);
+    c.fx.push_back(r.forceI.x);
+    c.fy.push_back(r.forceI.y);
+    c.distance.push_back(bi.radius + bj.radius - r.overlap);
+    // elastic energy of the normal and tangential springs
+    const Real xi2 = norm2(h.xi);  // zero unless touching
+    c.springEnergy.push_back(Real(0.5) * (cp.kn * r.overlap * r.overlap + cp.kt * xi2));
+  };
+  const WallView wv = W.view();
+  for (int i = 0; i < D.size(); ++i) {
+    const Body bi{{D.x[i], D.y[i]}, {D.vx[i], D.vy[i]}, D.w[i], D.rad[i]};
+    for (int k = L.rowStart[i]; k < L.rowStart[i + 1]; ++k) {
+      const int j = L.nbr[k];
+      const Body bj{{D.x[j], D.y[j]}, {D.vx[j], D.vy[j]}, D.w[j], D.rad[j]};
+      add(i, j, -1, bi, bj, L.pairMbar[k], L.hist[k]);
+    }
+    for (int k = L.wRowStart[i]; k < L.wRowStart[i + 1]; ++k) {
+      const int w = L.wNbr[k];
+      const Body bw{{wv.x[w], wv.y[w]}, {wv.vx[w], wv.vy[w]}, 0, kWallRadius};
+      add(i, W.id()[w], w, bi, bw, L.wMbar[k], L.wHist[k]);
+    }
+  }
+}
+}  // namespace
+
+ContactList System::contacts() {
+  maybeRebuild();
+  ContactList c;
+  m_p.bridge.enabled ? listContacts<true>(m_p, m_disks, m_walls, m_list, c)
+                     : listContacts<false>(m_p, m_disks, m_walls, m_list, c);
+  return c;
+}
+
+bool System::contactNetworkSpans() {
+  maybeRebuild();
+  const int N = size();
+  const Disks& D = m_disks;
+  const NeighborList& L = m_list;
+  const Real* wx = m_walls.x().data();
+  const Real* wy = m_walls.y().data();
+  UnionFind ufx(N + 2), ufy(N + 2);  // virtual nodes N (left / bottom), N + 1 (right / top)
+  for (int i = 0; i < N; ++i) {
+    for (int k = L.rowStart[i]; k < L.rowStart[i + 1]; ++k) {
+      const int j = L.nbr[k];
+      const Real dx = D.x[i] - D.x[j], dy = D.y[i] - D.y[j];
+      if (touches(dx * dx + dy * dy, D.rad[i] + D.rad[j])) {
+        ufx.unite(i, j);
+        ufy.unite(i, j);
+      }
+    }
+    for (int k = L.wRowStart[i]; k < L.wRowStart[i + 1]; ++k) {
+      const int w = L.wNbr[k];
+      const Real dx = D.x[i] - wx[w], dy = D.y[i] - wy[w];
+      if (!touches(dx * dx + dy * dy, D.rad[i] + kWallRadius)) continue;
+      switch (m_walls.id()[w]) {
+        case -1: ufx.unite(i, N); break;
+        case -2: ufx.unite(i, N + 1); break;
+        case -3: ufy.unite(i, N); break;
+        default: ufy.unite(i, N + 1); break;
+      }
+    }
+  }
+  return ufx.connected(N, N + 1) || ufy.connected(N, N + 1);
+}
+
+RelaxationState System::relaxationState() {
+  // one pass over the list: touching pairs give the contact network (spanning, contact
+  // counts for the rattlers) and the elastic energy of their springs
+  maybeRebuild();
+  const int N = size();
+  const Disks& D = m_disks;
+  const NeighborList& L = m_list;
+  const ContactParams& cp = m_p.contact;
+  const WallView wv = m_walls.view();
+  UnionFind ufx(N + 2), ufy(N + 2);  // virtual nodes N (left / bottom), N + 1 (right / top)
+  std::vector<int> contacts(N, 0);
+  RelaxationState out;
+  auto spring = [&](Real rsum, Real r2, const ContactHistory& h) {
+    const Real x = rsum - std::sqrt(r2);
+    return Real(0.5) * (cp.kn * x * x + cp.kt * norm2(h.xi));
+  };
+  for (int i = 0; i < N; ++i) {
+    for (int k = L.rowStart[i]; k < L.rowStart[i + 1]; ++k) {
+      const int j = L.nbr[k];
+      const Real dx = D.x[i] - D.x[j], dy = D.y[i] - D.y[j], r2 = dx * dx + dy * dy;
+      if (!touches(r2, D.rad[i] + D.rad[j])) continue;
+      ufx.unite(i, j);
+      ufy.unite(i, j);
+      ++contacts[i];
+      ++contacts[j];
+      out.elasticEnergy += spring(D.rad[i] + D.rad[j], r2, L.hist[k]);
+    }
+    for (int k = L.wRowStart[i]; k < L.wRowStart[i + 1]; ++k) {
+      const int w = L.wNbr[k];
+      const Real dx = D.x[i] - wv.x[w], dy = D.y[i] - wv.y[w], r2 = dx * dx + dy * dy;
+      if (!touches(r2, D.rad[i] + kWallRadius)) continue;
+      ++contacts[i];
+      out.elasticEnergy += spring(D.rad[i] + kWallRadius, r2, L.wHist[k]);
+      switch (m_walls.id()[w]) {
+        case -1: ufx.unite(i, N); break;
+        case -2: ufx.unite(i, N + 1); break;
+        case -3: ufy.unite(i, N); break;
+        default: ufy.unite(i, N + 1); break;
+      }
+    }
+  }
+  out.spans = ufx.connected(N, N + 1) || ufy.connected(N, N + 1);
+  for (int i = 0; i < N; ++i)
+    if (contacts[i] >= 2)  // not a rattler (SPEC §8)
+      out.kineticEnergy += Real(0.5) * (D.m[i] * (D.vx[i] * D.vx[i] + D.vy[i] * D.vy[i]) +
+                                        D.w[i] * D.w[i] / D.invI[i]);
+  return out;
+}
+
+Real System::kineticEnergyPerDisk() const {
+  const Disks& D = m_disks;
+  Real e = 0;
+  for (int i = 0; i < size(); ++i)
+    e += Real(0.5) * (D.m[i] * (D.vx[i] * D.vx[i] + D.vy[i] * D.vy[i]) + D.w[i] * D.w[i] / D.invI[i]);
+  return size() ? e / size() : 0;
+}
+
+SampleData System::sample() {
+  // Names, units and meanings: the table in src/forcechain/observables.py (forces here in
+  // m d / tau_c^2; Python converts them to m g).
+  const ContactList c = contacts();
+  const Disks& D = m_disks;
+  const WallParams& W = m_walls.params();
+  const int N = size();
+  SampleData out;
+  Real Ap = 0;
+  for (int i = 0; i < N; ++i) Ap += kPi * D.d[i] * D.d[i] / 4;
+  Real L, area, rhoCenterline;
+  std::vector<Real> walls(4);
+  if (W.enabled) {
+    L = side();
+    area = (L - 1) * (L - 1);  // inner area, SPEC §3
+    rhoCenterline = Ap / (L * L);
+    // wall centre lines: c -/+ L/2 for both motions (a rigid wall's ends cross the
+    // corners, but its centre line is where the homothetic wall's is)
+    const Real h = Real(0.5) * L;
+    walls = {W.cx - h, W.cx + h, W.cy - h, W.cy + h};
+  } else {
+    // no walls: the area is the bounding box of the disks (docs/model.md, "Observables")
+    Real xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
+    for (int i = 0; i < N; ++i) {
+      xmin = std::min(xmin, D.x[i] - D.rad[i]);
+      xmax = std::max(xmax, D.x[i] + D.rad[i]);
+      ymin = std::min(ymin, D.y[i] - D.rad[i]);
+      ymax = std::max(ymax, D.y[i] + D.rad[i]);
+    }
+    area = N ? (xmax - xmin) * (ymax - ymin) : 0;
+    L = rhoCenterline = std::nan("");
+    walls.assign(4, std::nan(""));
+  }
+
+  std::vector<int> nInterior(N, 0), nAll(N, 0);
+  std::vector<std::uint8_t> touch(N, 0);
+  std::vector<int> ci, cj;
+  std::vector<Real> f(N, 0);
+  std::vector<Real> angleHistogram(kAngleBins, 0), contactNumberHistogram(kMaxContactNumber + 1, 0);
+  Real piW[4] = {0, 0, 0, 0};
+  StressAccumulator stress;
+  Real maxOverlap = 0, Eel = 0, Ekin = 0, Erot = 0;
+  std::int64_t nContacts = 0, nWallContacts = 0, nRattlers = 0;
+  std::vector<DampingForm> damping;
+  damping.reserve(c.size());
+  const ContactParams& cp = m_p.contact;
+  for (size_t k = 0; k < c.size(); ++k) {
+    const int i = c.i[k], j = c.j[k];
+    const Real fnAbs = std::fabs(c.fn[k]);
+    // lever arms as in the law: d/2 less leverShrink x
+    const Real shrink = cp.leverShrink * c.overlap[k];
+    const int jj = j >= 0 ? j : i;  // wall pairs: j's entries are unused
+    damping.push_back(dampingForm(i, j, c.nx[k], c.ny[k], D.rad[i] - shrink, D.rad[jj] - shrink,
+                                  D.m[i], 1 / D.invI[i], D.m[jj], 1 / D.invI[jj], c.mbar[k],
+                                  cp.gammaN, cp.gammaT));
+    f[i] += fnAbs;
+    ++nAll[i];
+    Eel += c.springEnergy[k];
+    maxOverlap = std::max(maxOverlap, c.overlap[k]);
+    if (j >= 0) {
+      f[j] += fnAbs;
+      ++nAll[j];
+      ++nInterior[i];
+      ++nInterior[j];
+      ++nContacts;
+      ci.push_back(i);
+      cj.push_back(j);
+      stress.add(c.fx[k], c.fy[k], c.nx[k], c.ny[k], c.distance[k]);
+      Real phi = std::atan2(c.ny[k], c.nx[k]);
+      if (phi < 0) phi += kPi;
+      int bin = static_cast<int>(phi / (kPi / kAngleBins));
+      angleHistogram[std::clamp(bin, 0, kAngleBins - 1)] += 1;
+    } else {
+      ++nWallContacts;
+      touch[i] |= static_cast<std::uint8_t>(1u << (-j - 1));  // -1..-4 -> L, R, B, T
+      // force on the wall disk is -F_i; its outward wall-normal component, per wall the
+      // disk belongs to (corner disks to two walls)
+      const std::uint8_t mask = m_walls.mask()[c.wallDisk[k]];
+      if (mask & kLeft) piW[0] += c.fx[k];
+      if (mask & kRight) piW[1] -= c.fx[k];
+      if (mask & kBottom) piW[2] += c.fy[k];
+      if (mask & kTop) piW[3] -= c.fy[k];
+    }
+  }
+  Real fsum = 0;
+  for (int i = 0; i < N; ++i) {
+    fsum += f[i];
+    contactNumberHistogram[std::min(nInterior[i], kMaxContactNumber)] += 1;
+    if (nAll[i] < 2) ++nRattlers;
+    Ekin += Real(0.5) * D.m[i] * (D.vx[i] * D.vx[i] + D.vy[i] * D.vy[i]);
+    Erot += Real(0.5) / D.invI[i] * D.w[i] * D.w[i];
+  }
+  const Real fMean = N ? fsum / N : 0;
+  const Thresholds th = percolationThresholds(f, ci, cj, touch, fMean);
+  const Real innerLength = W.enabled ? L - 1 : std::nan("");
+  std::vector<Real> piWalls(4);
+  for (int w = 0; w < 4; ++w) piWalls[w] = piW[w] / innerLength;
+  const StressSummary ss = stress.summary(area);
+
+  out.put("step", static_cast<Real>(m_step));
+  out.put("t", time());
+  out.put("L", L);
+  out.put("area", area);
+  out.put("rho_inner", Ap / area);
+  out.put("rho_centerline", rhoCenterline);
+  out.put("walls", std::move(walls));
+  out.put("n_contacts", static_cast<Real>(nContacts));
+  out.put("n_wall_contacts", static_cast<Real>(nWallContacts));
+  out.put("n_rattlers", static_cast<Real>(nRattlers));
+  out.put("n_bridges", static_cast<Real>(c.bridges));
+  out.put("Z", N ? 2.0 * nContacts / N : 0);
+  out.put("Z_w", N ? (2.0 * nContacts + nWallContacts) / N : 0);
+  out.put("contact_number_histogram", std::move(contactNumberHistogram));
+  out.put("f_mean", fMean);
+  out.put("F_star_x", th.x);
+  out.put("F_star_y", th.y);
+  out.put("Pi", 0.25 * (piWalls[0] + piWalls[1] + piWalls[2] + piWalls[3]));
+  out.put("Pi_walls", std::move(piWalls));
+  out.put("stress", std::vector<Real>{ss.sigma[0], ss.sigma[1], ss.sigma[2]});
+  out.put("principal_stress", std::vector<Real>{ss.s1, ss.s2});
+  out.put("tau_a", ss.anisotropy);
+  out.put("pressure_stress", ss.pressure);
+  out.put("angle_histogram", std::move(angleHistogram));
+  out.put("E_kin", Ekin);
+  out.put("E_rot", Erot);
+  out.put("E_el", Eel);
+  out.put("E_bridge", c.bridgeEnergy);
+  out.put("max_overlap", maxOverlap);
+  out.put("damping_number", m_p.dt * largestDampingRate(damping, N));
+  out.put("f", std::move(f));
+  return out;
+}
+
+}  // namespace forcechain

@@ -1,0 +1,63 @@
+#pragma once
+/// The pair loops of the CPU driver, each through evaluateSlot (contact/PairSlot.h):
+///  - evaluateSlots: the dry law over a range of half-list slots, every slot evaluated
+///    (touching or not) and its result selected, so the loop has no branch and
+///    vectorises (one copy per instruction set, Multiversion.h);
+///  - the scalar loops (wet, or few pairs touching): skip pairs that cannot act,
+///    evaluate the others one at a time.
+/// Every per-disk sum runs in one order (pairs (k, i), k < i, in increasing k; own
+/// pairs (i, j) in increasing j; walls), so both give the same bits.
+#include "Disks.h"
+#include "NeighborList.h"
+#include "Walls.h"
+#include "forcechain/contact/PairSlot.h"
+
+namespace forcechain {
+
+/// Per-slot results of the half list (slot k is the pair pairI[k] < nbr[k]).
+struct SlotResults {
+  std::vector<Real> fx, fy;  ///< force on i [m d / tau_c^2], shape (P,)
+  std::vector<Real> ti, tj;  ///< torques on i and j [m d^2 / tau_c^2]
+  std::vector<Real> overlap; ///< overlap where touching, else 0 [d]
+  void resize(size_t P);
+};
+
+/// The law's inputs of one step.
+struct PairLaw {
+  ContactParams contact;
+  BridgeParams bridge;
+  Real dt;  ///< [tau_c]
+};
+
+/// The dry law for slots [kb, ke) into @p out. Returns the largest overlap [d].
+Real evaluateSlots(const PairLaw& law, bool advance, int kb, int ke, const Kin* kin,
+                   NeighborList& list, SlotResults& out);
+
+/// Slots of rows [b, e) one pair at a time into @p out (pairs that cannot act: zeros).
+/// Returns the number of pairs that act.
+template <bool Wet>
+int scalarSlots(const PairLaw& law, bool advance, int b, int e, const Kin* kin,
+                NeighborList& list, SlotResults& out, Real& maxOverlap);
+
+/// Rows [b, e) one pair at a time, scattering into the disks' force arrays (Newton's
+/// third law; they must start at zero), walls included. Returns the acting pairs.
+template <bool Wet>
+int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& disks,
+               const WallView& walls, NeighborList& list, Real& maxOverlap);
+
+/// Per-disk sums of rows [b, e) from the slot results, in the fixed order, walls added.
+template <bool Wet>
+void gatherRows(const PairLaw& law, bool advance, int b, int e, Disks& disks,
+                const WallView& walls, NeighborList& list, const SlotResults& slots,
+                Real& maxOverlap);
+
+/// Add the wall pairs of disk i to (fx, fy, tq).
+template <bool Wet>
+void wallPairs(const PairLaw& law, bool advance, int i, const Kin* kin, const WallView& walls,
+               NeighborList& list, Real& fx, Real& fy, Real& tq, Real& maxOverlap);
+
+/// The SIMD kernel pays off where at least this share of the listed pairs touch (dense
+/// 0.82: ~70 %; the dilute start: ~0). Only the cost depends on it, never the bits.
+inline bool isDense(int acting, int listed) { return 4 * acting >= listed && listed > 0; }
+
+}  // namespace forcechain

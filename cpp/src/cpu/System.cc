@@ -1,0 +1,261 @@
+#include "System.h"
+
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "forcechain/core/Health.h"
+#include "forcechain/neighbor/RebuildCriterion.h"
+
+namespace forcechain {
+
+namespace {
+constexpr std::int64_t kHealthEvery = 1024;  // steps between numerical-health checks
+constexpr int kMinDisksThreaded = 1000;  // fewer disks: one thread (barriers would dominate)
+}  // namespace
+
+System::System(const SystemParams& params, std::vector<Real> x, std::vector<Real> y,
+               std::vector<Real> d, std::vector<Real> m, std::vector<Real> vx,
+               std::vector<Real> vy, std::vector<Real> w)
+    : m_p(params),
+      m_disks(std::move(x), std::move(y), std::move(d), std::move(m), std::move(vx),
+              std::move(vy), std::move(w)),
+      m_walls(params.walls),
+      m_integrator(params.integrator, params.dt, params.gearC0, m_disks.size()) {
+  // Forces of the initial state without advancing the history (as LAMMPS's setup).
+  m_disks.pack();
+  computeForces(false);
+  m_integrator.start(m_disks);
+}
+
+void System::setWallSpeed(Real vc) { m_walls.setSpeed(vc, time()); }
+
+// ---------------------------------------------------------------- neighbour list
+
+void System::rebuildNeighbors() {
+  m_list.rebuild(m_disks.view(), m_walls, m_p.skin);
+  m_slots.resize(m_list.nbr.size());
+}
+
+bool System::needsRebuild(Real maxDisk) const {
+  return listNeedsRebuild(maxDisk, m_list.maxWallDisplacement(m_walls), m_p.skin,
+                          m_p.bridgeRange);
+}
+
+void System::maybeRebuild() {
+  if (!m_list.valid()) return rebuildNeighbors();
+  const Disks& D = m_disks;
+  if (needsRebuild(std::sqrt(m_list.maxDisplacement2(D.x.data(), D.y.data(), 0, size()))))
+    rebuildNeighbors();
+}
+
+void System::neighborPairs(std::vector<int>& pi, std::vector<int>& pj, std::vector<int>& wi,
+                           std::vector<int>& wj) const {
+  pi.clear(); pj.clear(); wi.clear(); wj.clear();
+  const NeighborList& L = m_list;
+  if (L.rowStart.empty()) return;
+  for (int i = 0; i < size(); ++i) {
+    for (int k = L.rowStart[i]; k < L.rowStart[i + 1]; ++k) {
+      pi.push_back(i);
+      pj.push_back(L.nbr[k]);
+    }
+    for (int k = L.wRowStart[i]; k < L.wRowStart[i + 1]; ++k) {
+      wi.push_back(i);
+      wj.push_back(L.wNbr[k]);
+    }
+  }
+}
+
+// ---------------------------------------------------------------- forces (SPEC §4)
+
+void System::computeForces(bool advance) {
+  // one thread (the threaded step has its own phases, same bits)
+  maybeRebuild();
+  Real maxOverlap = 0;
+  m_p.bridge.enabled ? forcesSerial<true>(advance, maxOverlap)
+                     : forcesSerial<false>(advance, maxOverlap);
+  m_maxOverlapSeen = std::max(m_maxOverlapSeen, maxOverlap);
+}
+
+template <bool Wet>
+void System::forcesSerial(bool advance, Real& maxOverlap) {
+  // Dry and dense (at least 1 in 4 listed pairs touched at the last step): the SIMD
+  // kernel writes every slot's result, then each disk gathers its sum in the fixed order
+  // (the threaded step's two phases, on one thread). Otherwise (wet, or dilute) the
+  // scalar loop. Same law, same order, same bits.
+  const int N = size();
+  const WallView walls = m_walls.view();
+  if (!Wet && m_serialDense) {
+    pairSlots<false>(0, N, advance, maxOverlap, m_serialDense);
+    gatherRows<false>(law(), advance, 0, N, m_disks, walls, m_list, m_slots, maxOverlap);
+    return;
+  }
+  std::fill(m_disks.fx.begin(), m_disks.fx.end(), Real(0));
+  std::fill(m_disks.fy.begin(), m_disks.fy.end(), Real(0));
+  std::fill(m_disks.tq.begin(), m_disks.tq.end(), Real(0));
+  const int acting = scalarRows<Wet>(law(), advance, 0, N, m_disks, walls, m_list, maxOverlap);
+  if (!Wet) m_serialDense = isDense(acting, static_cast<int>(m_list.nbr.size()));
+}
+
+template <bool Wet>
+void System::pairSlots(int b, int e, bool advance, Real& maxOverlap, std::uint8_t& dense) {
+  // The slots of rows [b, e), each written by exactly one thread. Dry and dense: the SIMD
+  // kernel; else one pair at a time (same law, same bits). @p dense: this thread's
+  // choice, updated from the share of touching pairs.
+  const int kb = m_list.rowStart[b], ke = m_list.rowStart[e];
+  if constexpr (!Wet) {
+    if (dense) {
+      maxOverlap = std::max(
+          maxOverlap, evaluateSlots(law(), advance, kb, ke, m_disks.kin.data(), m_list, m_slots));
+      int touching = 0;
+      for (int k = kb; k < ke; ++k) touching += m_slots.overlap[k] > 0;
+      dense = isDense(touching, ke - kb);
+      return;
+    }
+  }
+  const int acting =
+      scalarSlots<Wet>(law(), advance, b, e, m_disks.kin.data(), m_list, m_slots, maxOverlap);
+  if constexpr (!Wet) dense = isDense(acting, ke - kb);
+}
+
+void System::currentForces(std::vector<Real>& fx, std::vector<Real>& fy, std::vector<Real>& tq) {
+  Disks& D = m_disks;
+  std::vector<Real> keepX = D.fx, keepY = D.fy, keepT = D.tq;
+  const Real keepOverlap = m_maxOverlapSeen;
+  computeForces(false);
+  fx.swap(D.fx);
+  fy.swap(D.fy);
+  tq.swap(D.tq);
+  D.fx = std::move(keepX);
+  D.fy = std::move(keepY);
+  D.tq = std::move(keepT);
+  m_maxOverlapSeen = keepOverlap;
+}
+
+// ---------------------------------------------------------------- time loop (SPEC §5)
+
+std::string System::step(std::int64_t n) {
+#if defined(_OPENMP)
+  // Threads pay off only with enough disks per thread (a step must outweigh ~2 barriers).
+  if (omp_get_max_threads() > 1 && size() >= kMinDisksThreaded) return stepThreaded(n);
+#endif
+  const Real dt = m_p.dt;
+  for (std::int64_t s = 0; s < n; ++s) {
+    const Real tNext = (m_step + 1) * dt;
+    m_integrator.predict(m_disks, 0, size());
+    m_walls.placeAt(tNext);
+    computeForces(true);
+    m_integrator.correct(m_disks, 0, size());
+    ++m_step;
+    if ((m_step % kHealthEvery) == 0 || s + 1 == n) {
+      std::string err = health();
+      if (!err.empty()) {
+        m_disks.pack();
+        return err;
+      }
+    }
+  }
+  // observables and contacts() evaluate the state at the end of the step
+  m_disks.pack();
+  return {};
+}
+
+std::string System::stepThreaded(std::int64_t n) {
+#if defined(_OPENMP)
+  // One parallel region for all n steps; each thread owns a fixed block of disks (and
+  // so of list rows and wall pairs). Per step: predict + pack own disks | barrier |
+  // (walls, thread 0) | barrier | (rebuild, one thread) | pair slots of own rows | barrier |
+  // sums of own disks (the serial order, so the bits of one thread), correct own disks.
+  const int nt = omp_get_max_threads();
+  const int N = size();
+  std::vector<Real> disp(nt, 0), overlapSeen(nt, 0);
+  std::string err;
+  const std::int64_t base = m_step;
+  std::int64_t done = 0;
+  const Real dt = m_p.dt;
+  const bool wet = m_p.bridge.enabled;
+  const PairLaw pairLaw = law();
+#pragma omp parallel num_threads(nt)
+  {
+    const int t = omp_get_thread_num(), T = omp_get_num_threads();
+    const int b = static_cast<int>(static_cast<long>(N) * t / T);
+    const int e = static_cast<int>(static_cast<long>(N) * (t + 1) / T);
+    Real maxOverlap = 0;
+    std::uint8_t dense = 1;  // SIMD kernel or one pair at a time, by the touching share
+    for (std::int64_t s = 0; s < n; ++s) {
+      const Real tNext = (base + s + 1) * dt;
+      m_integrator.predict(m_disks, b, e);
+      disp[t] = m_list.valid()
+                    ? m_list.maxDisplacement2(m_disks.x.data(), m_disks.y.data(), b, e)
+                    : Real(0);  // own disks
+      // Every thread finished last step's wall forces before the last barrier, and reads
+      // this step's walls through a view taken after the next one.
+      if (t == 0) m_walls.placeAt(tNext);
+#pragma omp barrier
+      const WallView walls = m_walls.view();
+      // every thread reaches the same decision from the same numbers
+      bool rebuild = !m_list.valid();
+      if (!rebuild) {
+        Real maxI = 0;
+        for (int u = 0; u < T; ++u) maxI = std::max(maxI, disp[u]);
+        rebuild = needsRebuild(std::sqrt(maxI));
+      }
+      if (rebuild) {
+#pragma omp single
+        rebuildNeighbors();
+      }
+      wet ? pairSlots<true>(b, e, true, maxOverlap, dense)
+          : pairSlots<false>(b, e, true, maxOverlap, dense);
+#pragma omp barrier
+      wet ? gatherRows<true>(pairLaw, true, b, e, m_disks, walls, m_list, m_slots, maxOverlap)
+          : gatherRows<false>(pairLaw, true, b, e, m_disks, walls, m_list, m_slots, maxOverlap);
+      m_integrator.correct(m_disks, b, e);
+      overlapSeen[t] = maxOverlap;
+      if (((base + s + 1) % kHealthEvery) == 0 || s + 1 == n) {
+#pragma omp barrier
+#pragma omp single
+        {
+          m_step = base + s + 1;
+          done = s + 1;
+          for (int u = 0; u < T; ++u) m_maxOverlapSeen = std::max(m_maxOverlapSeen, overlapSeen[u]);
+          err = health();
+        }
+        if (!err.empty()) break;
+      }
+    }
+  }
+  m_step = base + done;
+  m_disks.pack();
+  return err;
+#else
+  return step(n);
+#endif
+}
+
+std::string System::health() const {
+  // non-finite values over all disks first (the cause an overlap or escape would hide),
+  // then the overlap limit, then escapes
+  const Disks& D = m_disks;
+  const WallParams& W = m_walls.params();
+  const Real half = W.enabled ? Real(0.5) * side() : 0;
+  for (int i = 0; i < size(); ++i)
+    if (diskHealth(D.x[i], D.y[i], D.vx[i], D.vy[i], D.w[i], false, 0, 0, 0) != DiskHealth::Ok)
+      return "non-finite position or velocity of disk " + std::to_string(i) + " at step " +
+             std::to_string(m_step);
+  if (m_maxOverlapSeen > m_p.maxOverlap)
+    return "an overlap of " + std::to_string(m_maxOverlapSeen) + " d exceeds the limit of " +
+           std::to_string(m_p.maxOverlap) + " d (step " + std::to_string(m_step) + ")";
+  if (W.enabled)
+    for (int i = 0; i < size(); ++i)
+      if (diskHealth(D.x[i], D.y[i], D.vx[i], D.vy[i], D.w[i], true, W.cx, W.cy, half) ==
+          DiskHealth::Escaped)
+        return "disk " + std::to_string(i) + " escaped the walls at step " +
+               std::to_string(m_step);
+  return {};
+}
+
+}  // namespace forcechain

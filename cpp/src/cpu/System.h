@@ -1,0 +1,140 @@
+#pragma once
+/// The CPU driver: one realization's disks, walls, Verlet list with the contact
+/// history, and the time loop (one thread, or OpenMP over blocks of disks with the
+/// same bits). Physics comes from the header-only kernels in cpp/include/forcechain/;
+/// this class only composes its parts:
+///   Disks (Disks.h)            state, properties, forces, packed kinematics
+///   Walls (Walls.h)            wall disks of the current segment (walls/WallKinematics.h)
+///   NeighborList (...)         half list + wall pairs with their history
+///   TimeIntegrator (...)       Gear / Verlet over disk ranges
+///   pair loops (PairKernel.h)  evaluateSlot over the list: SIMD slots, scalar rows
+///   observables (Observables.cc), state (State.h, State.cc)
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "Disks.h"
+#include "Integrators.h"
+#include "NeighborList.h"
+#include "PairKernel.h"
+#include "State.h"
+#include "Walls.h"
+
+namespace forcechain {
+
+struct SystemParams {
+  ContactParams contact{};
+  BridgeParams bridge{};
+  Real bridgeRange = 0;           ///< largest rupture distance s_c of any pair [d]
+  Real dt = 0.02;                 ///< [tau_c]
+  Integrator integrator = Integrator::Verlet;
+  Real gearC0 = Real(19) / 90;
+  Real skin = 0.15;               ///< Verlet-list skin [d]; never changes results
+  Real maxOverlap = 0.5;          ///< failure threshold on any overlap [d]
+  WallParams walls{};
+};
+
+/// Every contact of the current state (read-only evaluation), each once.
+/// j >= 0: interior disk; j in -1..-4: left, right, bottom, top wall (wallDisk >= 0).
+struct ContactList {
+  std::int64_t bridges = 0;  ///< pairs joined by a capillary bridge (touching or not)
+  Real bridgeEnergy = 0;     ///< their potential energy, sum of bridgeEnergy(s)
+  std::vector<int> i, j, wallDisk;
+  std::vector<Real> fn, ft, overlap, nx, ny, fx, fy, distance, springEnergy;
+  std::vector<Real> mbar;  ///< the pair's reduced mass [m] (wall pairs: with wall_mass)
+  size_t size() const { return i.size(); }
+};
+
+/// The per-sample observables of SPEC §8 in simulation units, by name (the table is
+/// src/forcechain/observables.py; tests/unit/test_observables.py checks the names).
+/// Scalars and fixed-length vectors; f is the per-disk force f_i, shape (N,).
+struct SampleData {
+  std::vector<std::pair<const char*, Real>> scalars;
+  std::vector<std::pair<const char*, std::vector<Real>>> vectors;
+  void put(const char* name, Real v) { scalars.emplace_back(name, v); }
+  void put(const char* name, std::vector<Real> v) { vectors.emplace_back(name, std::move(v)); }
+};
+
+/// What the quasi-static protocol's rest test reads (SPEC §7, docs/model.md).
+struct RelaxationState {
+  bool spans = false;       ///< the network of touching pairs spans (x or y)
+  Real kineticEnergy = 0;   ///< translation + rotation of the non-rattlers [m d^2 / tau_c^2]
+  Real elasticEnergy = 0;   ///< normal and tangential springs of all contacts [m d^2 / tau_c^2]
+};
+
+class System {
+ public:
+  /// @param x, y centres [d]; @param d diameters [d]; @param m masses [m]; shape (N,) each.
+  System(const SystemParams& params, std::vector<Real> x, std::vector<Real> y,
+         std::vector<Real> d, std::vector<Real> m, std::vector<Real> vx,
+         std::vector<Real> vy, std::vector<Real> w);
+
+  /// Advance n steps; stops early on numerical failure. Returns "" or the failure reason.
+  std::string step(std::int64_t n);
+
+  int size() const { return m_disks.size(); }
+  std::int64_t stepCount() const { return m_step; }
+  Real time() const { return m_step * m_p.dt; }
+  const SystemParams& params() const { return m_p; }
+  const Disks& disks() const { return m_disks; }
+
+  // walls
+  const Walls& walls() const { return m_walls; }
+  Real sideAt(Real t) const { return m_walls.sideAt(t); }
+  Real side() const { return sideAt(time()); }
+  /// Change the wall speed from now on; the walls continue from where they are.
+  void setWallSpeed(Real vc);
+
+  ContactList contacts();
+  SampleData sample();
+  /// Cheap checks for the quasi-static protocol: does the network of touching pairs
+  /// span (x or y, walls as in SPEC §8)? Kinetic energy per disk (translation +
+  /// rotation) [m d^2 / tau_c^2].
+  bool contactNetworkSpans();
+  Real kineticEnergyPerDisk() const;
+  /// Spanning, the non-rattlers' kinetic energy and the elastic energy, in one pass.
+  RelaxationState relaxationState();
+  /// Total force and torque on every disk in the current state, history untouched
+  /// (a read-only evaluation; the integrator's stored forces are kept).
+  void currentForces(std::vector<Real>& fx, std::vector<Real>& fy, std::vector<Real>& tq);
+
+  SystemState state() const;
+  void setState(const SystemState& s);
+  /// Put the disks at new positions [d] with new velocities [d / tau_c] and angular
+  /// velocities [1 / tau_c], shape (N,) each, keeping the contact history.
+  void moveDisks(const std::vector<Real>& x, const std::vector<Real>& y,
+                 const std::vector<Real>& vx, const std::vector<Real>& vy,
+                 const std::vector<Real>& w);
+
+  /// Interior pairs and wall pairs currently in the Verlet list (for tests).
+  void rebuildNeighbors();
+  void neighborPairs(std::vector<int>& pi, std::vector<int>& pj, std::vector<int>& wi,
+                     std::vector<int>& wj) const;
+  std::int64_t rebuildCount() const { return m_list.rebuilds(); }
+
+ private:
+  void maybeRebuild();
+  bool needsRebuild(Real maxDiskDisplacement) const;
+  void computeForces(bool advance);
+  // Wet: capillary bridges on. A compile-time switch, so dry runs keep the plain law.
+  template <bool Wet>
+  void forcesSerial(bool advance, Real& maxOverlap);
+  // the threaded step's first phase over rows [b, e): per-slot results
+  template <bool Wet>
+  void pairSlots(int b, int e, bool advance, Real& maxOverlap, std::uint8_t& dense);
+  std::string stepThreaded(std::int64_t n);
+  PairLaw law() const { return PairLaw{m_p.contact, m_p.bridge, m_p.dt}; }
+  std::string health() const;
+
+  SystemParams m_p;
+  std::int64_t m_step = 0;
+  Disks m_disks;
+  Walls m_walls;
+  NeighborList m_list;
+  SlotResults m_slots;
+  TimeIntegrator m_integrator;
+  std::uint8_t m_serialDense = 1;  // one thread: SIMD kernel + gather (1) or scalar loop
+  Real m_maxOverlapSeen = 0;
+};
+
+}  // namespace forcechain

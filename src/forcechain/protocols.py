@@ -1,0 +1,130 @@
+"""The compression protocols of SPEC §7 as step targets and stop conditions.
+
+A protocol is a generator over a ``Simulation``: for each point ``k`` of the sample grid
+it names the step the walls must reach, what to do there (nothing, or relax with the
+walls stopped until a stop condition holds) and yields the ``Sample``. The progress
+lives on the Simulation (``_next_sample``, ``qs_rho_p``), so checkpoints resume a
+protocol where it stopped. ``Simulation.compress()`` runs the configured one.
+
+How to add a protocol: a generator here with the same shape, its name in ``PROTOCOLS``
+and in ``config.py``'s allowed values, a test in ``tests/unit/``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterator
+from typing import TYPE_CHECKING
+
+from .config import ConfigError
+from .observables import RELAX_REASONS
+
+if TYPE_CHECKING:
+    from .samples import Sample
+    from .simulation import Simulation
+
+#: relax() results, the codes of Sample.relax_reason
+UNSPANNED, REST, TIME_LIMIT = 1, 2, 3
+assert RELAX_REASONS[UNSPANNED] == "unspanned" and RELAX_REASONS[REST] == "rest"
+
+
+def _sample_at(sim: Simulation, k: int, rho: float, snaps: set[int]) -> Sample:
+    raw = sim._raw_sample()
+    sample = sim._make_sample(raw, rho)
+    sim._guard(sample)
+    if k in snaps:
+        sample.snapshot = sim.snapshot(rho, raw)
+    return sample
+
+
+def continuous(sim: Simulation) -> Iterator[Sample]:
+    """Walls at v_c throughout; sample where they cross each grid point."""
+    if sim.wall_speed <= 0:
+        raise ConfigError("v_c", "must be > 0 for continuous compression")
+    grid, steps = sim.sample_grid()
+    snaps = sim.snapshot_indices(grid)
+    while sim._next_sample < len(grid):
+        k = sim._next_sample
+        sim.report_status(f"rho {grid[k]:.4f}")
+        if steps[k] > sim.step_count:
+            sim.step(int(steps[k] - sim.step_count))
+        sample = _sample_at(sim, k, float(grid[k]), snaps)
+        sim._next_sample = k + 1
+        yield sample
+
+
+def at_rest(sim: Simulation, kinetic: float, elastic: float) -> bool:
+    """SPEC §7 (b), chosen from measurement (docs/model.md, "Rest"): the kinetic energy
+    of the non-rattlers (translation + rotation) is below ``rest_ratio`` times the
+    elastic energy of the contacts; or, if ``rest_energy`` > 0, the kinetic energy per
+    disk of all disks is below it [m d^2 / tau_c^2]. kinetic, elastic: the engine's
+    relaxation_state() [m d^2 / tau_c^2]."""
+    cfg = sim.config
+    if kinetic <= cfg.rest_ratio * elastic:
+        return True
+    return cfg.rest_energy > 0 and sim._sys.kinetic_energy_per_disk() < cfg.rest_energy
+
+
+def relax(
+    sim: Simulation,
+    check_spanning: bool,
+    rest: Callable[[Simulation, float, float], bool] = at_rest,
+) -> tuple[int, int]:
+    """Walls stopped: step until the contact network stops spanning (if checked), the
+    disks are at rest, or max_relax_time passes, testing every relax_check_every steps.
+    Returns (reason code, steps)."""
+    cfg = sim.config
+    every = cfg.relax_check_every
+    limit = int(math.ceil(cfg.max_relax_time / cfg.dt))
+    done = 0
+    while True:
+        n = min(every, limit - done)
+        sim.step(n)
+        done += n
+        spans, kinetic, elastic = sim._sys.relaxation_state()
+        if check_spanning and not spans:
+            return UNSPANNED, done
+        if rest(sim, kinetic, elastic):
+            return REST, done
+        if done >= limit:
+            return TIME_LIMIT, done
+        sim.report_status(f"relaxing {done * cfg.dt:.0f} tau_c")
+
+
+def quasistatic(sim: Simulation) -> Iterator[Sample]:
+    """SPEC §7 quasi-static: compress by d_rho_sample at v_c; if the contact network
+    spans (or once rho_p is known: always), stop the walls and relax; sample at the end
+    of every increment. rho_p: the first increment whose relaxation ends at rest or at
+    the time limit with the network still spanning."""
+    cfg = sim.config
+    if cfg.wall_speed <= 0:
+        raise ConfigError("v_c", "must be > 0 for the quasi-static protocol")
+    grid = sim.rho_grid()
+    snaps = sim.snapshot_indices(grid)
+    while sim._next_sample < len(grid):
+        k = sim._next_sample
+        sim.report_status(f"rho {grid[k]:.4f}")
+        sim.set_wall_speed(cfg.wall_speed)
+        target = int(sim.sample_grid()[1][k])  # steps of the current wall segment
+        if target > sim.step_count:
+            sim.step(target - sim.step_count)
+        sim.set_wall_speed(0.0)
+        reason, steps = 0, 0
+        known = not math.isnan(sim.qs_rho_p)
+        if known or sim._sys.relaxation_state()[0]:
+            sim.report_status(f"rho {grid[k]:.4f} relaxing")
+            reason, steps = relax(sim, check_spanning=not known)
+            if not known and reason in (REST, TIME_LIMIT) and sim._sys.relaxation_state()[0]:
+                sim.qs_rho_p = float(grid[k])
+        sample = _sample_at(sim, k, float(grid[k]), snaps)
+        sample.relax_reason, sample.relax_steps = reason, steps
+        sample.relax_time = steps * cfg.dt
+        sim._next_sample = k + 1
+        yield sample
+
+
+#: protocol name (config key ``protocol``) -> generator
+PROTOCOLS: dict[str, Callable[[Simulation], Iterator[Sample]]] = {
+    "continuous": continuous,
+    "quasistatic": quasistatic,
+}
