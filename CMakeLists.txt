@@ -23,7 +23,8 @@ find_package(nanobind CONFIG REQUIRED)
 # includes the same kernels from cpp/include/forcechain/.
 add_library(forcechain_cpu STATIC
   cpp/src/cpu/Disks.cc cpp/src/cpu/Walls.cc cpp/src/cpu/NeighborList.cc
-  cpp/src/cpu/Integrators.cc cpp/src/cpu/PairKernel.cc cpp/src/cpu/System.cc
+  cpp/src/cpu/Integrators.cc cpp/src/cpu/PairKernel.cc cpp/src/cpu/PairLoops.cc
+  cpp/src/cpu/System.cc
   cpp/src/cpu/State.cc cpp/src/cpu/Observables.cc cpp/src/cpu/Multiversion.cc)
 target_include_directories(forcechain_cpu PUBLIC cpp/include cpp/src/cpu)
 set_target_properties(forcechain_cpu PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -25,6 +25,7 @@ Disks::Disks(std::vector<Real> x_, std::vector<Real> y_, std::vector<Real> d_,
   fx.assign(N, 0);
   fy.assign(N, 0);
   tq.assign(N, 0);
+  kin.resize(N);
 }
 
 void Disks::pack() {

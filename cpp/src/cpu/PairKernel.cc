@@ -21,7 +21,7 @@ struct SlotPointers {
 
 template <bool Advance>
 FC_INLINE Real slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
-  const Kin* __restrict kin = a.kin;
+  const Real* __restrict kin = &a.kin[0].x;  // 6 per disk (Kin): plain indexing vectorises best
   const int* __restrict I = a.i;
   const int* __restrict J = a.j;
   const Real* __restrict mbar = a.mbar;
@@ -36,9 +36,11 @@ FC_INLINE Real slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
   const Real dt = law.dt;
 #pragma GCC ivdep  // the arrays never overlap (GCC ignores restrict on locals)
   for (int k = kb; k < ke; ++k) {
-    ContactResult c;  // indexed loads of kin: gathers for the vectoriser
-    evaluateSlot<false>(cp, bp, bodyOf(kin[I[k]]), bodyOf(kin[J[k]]), mbar[k], dt, Advance,
-                        hist[k], c);
+    const int oi = 6 * I[k], oj = 6 * J[k];  // indexed loads: gathers for the vectoriser
+    const Body bi{{kin[oi], kin[oi + 1]}, {kin[oi + 2], kin[oi + 3]}, kin[oi + 4], kin[oi + 5]};
+    const Body bj{{kin[oj], kin[oj + 1]}, {kin[oj + 2], kin[oj + 3]}, kin[oj + 4], kin[oj + 5]};
+    ContactResult c;
+    evaluateSlot<false>(cp, bp, bi, bj, mbar[k], dt, Advance, hist[k], c);
     fx[k] = c.forceI.x;
     fy[k] = c.forceI.y;
     ti[k] = c.torqueI;
@@ -78,138 +80,5 @@ Real evaluateSlots(const PairLaw& law, bool advance, int kb, int ke, const Kin* 
                        out.tj.data(),  out.overlap.data()};
   return advance ? slotsAdvance(law, kb, ke, a) : slotsEvaluate(law, kb, ke, a);
 }
-
-template <bool Wet>
-void wallPairs(const PairLaw& law, bool advance, int i, const Kin* kin, const WallView& walls,
-               NeighborList& list, Real& fx, Real& fy, Real& tq, Real& maxOverlap) {
-  const Body bi = bodyOf(kin[i]);
-  for (int k = list.wRowStart[i]; k < list.wRowStart[i + 1]; ++k) {
-    const int w = list.wNbr[k];
-    const Body bw{{walls.x[w], walls.y[w]}, {walls.vx[w], walls.vy[w]}, 0, kWallRadius};
-    ContactHistory& h = list.wHist[k];
-    ContactHistory hl = h;
-    ContactResult c;
-    if (evaluateSlot<Wet>(law.contact, law.bridge, bi, bw, list.wMbar[k], law.dt, advance, hl,
-                          c)) {
-      fx += c.forceI.x;
-      fy += c.forceI.y;
-      tq += c.torqueI;
-      maxOverlap = std::max(maxOverlap, c.overlap);
-    }
-    if (advance) h = hl;
-  }
-}
-
-template <bool Wet>
-int scalarSlots(const PairLaw& law, bool advance, int b, int e, const Kin* kin,
-                NeighborList& list, SlotResults& out, Real& maxOverlap) {
-  int acting = 0;
-  for (int i = b; i < e; ++i) {
-    const Body bi = bodyOf(kin[i]);
-    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
-      const Kin& kj = kin[list.nbr[k]];
-      const Real dx = bi.r.x - kj.x, dy = bi.r.y - kj.y;
-      ContactHistory& h = list.hist[k];
-      if (!pairMayAct<Wet>(dx * dx + dy * dy, bi.radius + kj.rad, h)) {
-        releaseSlot(h, advance);
-        out.fx[k] = out.fy[k] = out.ti[k] = out.tj[k] = 0;
-        continue;
-      }
-      ++acting;
-      ContactHistory hl = h;
-      ContactResult c;
-      const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, bi, bodyOf(kj),
-                                          list.pairMbar[k], law.dt, advance, hl, c);
-      if (advance) h = hl;
-      out.fx[k] = acts ? c.forceI.x : 0;
-      out.fy[k] = acts ? c.forceI.y : 0;
-      out.ti[k] = acts ? c.torqueI : 0;
-      out.tj[k] = acts ? c.torqueJ : 0;
-      if (acts) maxOverlap = std::max(maxOverlap, c.overlap);
-    }
-  }
-  return acting;
-}
-
-template <bool Wet>
-int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const WallView& walls,
-               NeighborList& list, Real& maxOverlap) {
-  const Kin* __restrict kin = D.kin.data();
-  Real* __restrict Fx = D.fx.data();
-  Real* __restrict Fy = D.fy.data();
-  Real* __restrict Tq = D.tq.data();
-  int acting = 0;
-  for (int i = b; i < e; ++i) {
-    const Body bi = bodyOf(kin[i]);
-    Real fx = Fx[i], fy = Fy[i], tq = Tq[i];  // pairs (k, i), k < i, are already in
-    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
-      const int j = list.nbr[k];
-      const Kin& kj = kin[j];
-      const Real dx = bi.r.x - kj.x, dy = bi.r.y - kj.y;
-      ContactHistory& h = list.hist[k];
-      if (!pairMayAct<Wet>(dx * dx + dy * dy, bi.radius + kj.rad, h)) {  // the common case
-        releaseSlot(h, advance);
-        continue;
-      }
-      ++acting;
-      ContactHistory hl = h;
-      ContactResult c;
-      const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, bi, bodyOf(kj),
-                                          list.pairMbar[k], law.dt, advance, hl, c);
-      if (advance) h = hl;
-      if (!acts) continue;  // a bridge that ruptured this step
-      fx += c.forceI.x;
-      fy += c.forceI.y;
-      tq += c.torqueI;
-      Fx[j] -= c.forceI.x;
-      Fy[j] -= c.forceI.y;
-      Tq[j] += c.torqueJ;
-      maxOverlap = std::max(maxOverlap, c.overlap);
-    }
-    if (list.wRowStart[i] != list.wRowStart[i + 1])
-      wallPairs<Wet>(law, advance, i, kin, walls, list, fx, fy, tq, maxOverlap);
-    Fx[i] = fx;
-    Fy[i] = fy;
-    Tq[i] = tq;
-  }
-  return acting;
-}
-
-template <bool Wet>
-void gatherRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const WallView& walls,
-                NeighborList& list, const SlotResults& s, Real& maxOverlap) {
-  for (int i = b; i < e; ++i) {
-    Real fx = 0, fy = 0, tq = 0;
-    for (int r = list.revStart[i]; r < list.revStart[i + 1]; ++r) {
-      const int k = list.revPair[r];
-      fx -= s.fx[k];
-      fy -= s.fy[k];
-      tq += s.tj[k];
-    }
-    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
-      fx += s.fx[k];
-      fy += s.fy[k];
-      tq += s.ti[k];
-    }
-    if (list.wRowStart[i] != list.wRowStart[i + 1])
-      wallPairs<Wet>(law, advance, i, D.kin.data(), walls, list, fx, fy, tq, maxOverlap);
-    D.fx[i] = fx;
-    D.fy[i] = fy;
-    D.tq[i] = tq;
-  }
-}
-
-template int scalarSlots<false>(const PairLaw&, bool, int, int, const Kin*, NeighborList&,
-                                SlotResults&, Real&);
-template int scalarSlots<true>(const PairLaw&, bool, int, int, const Kin*, NeighborList&,
-                               SlotResults&, Real&);
-template int scalarRows<false>(const PairLaw&, bool, int, int, Disks&, const WallView&,
-                               NeighborList&, Real&);
-template int scalarRows<true>(const PairLaw&, bool, int, int, Disks&, const WallView&,
-                              NeighborList&, Real&);
-template void gatherRows<false>(const PairLaw&, bool, int, int, Disks&, const WallView&,
-                                NeighborList&, const SlotResults&, Real&);
-template void gatherRows<true>(const PairLaw&, bool, int, int, Disks&, const WallView&,
-                               NeighborList&, const SlotResults&, Real&);
 
 }  // namespace forcechain

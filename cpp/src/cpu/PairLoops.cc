@@ -1,0 +1,164 @@
+/// The scalar pair loops of the CPU driver (PairKernel.h): wall pairs, rows one pair at a
+/// time, and the per-disk gather of the slot results. Compiled without the SIMD kernel's
+/// -fno-trapping-math: GCC then leaves these loops scalar, which measured faster.
+#include <algorithm>
+
+#include "PairKernel.h"
+
+namespace forcechain {
+
+namespace {
+FC_INLINE Body bodyOf(const Kin& k) { return Body{{k.x, k.y}, {k.vx, k.vy}, k.w, k.rad}; }
+}  // namespace
+
+template <bool Wet>
+void wallPairs(const PairLaw& law, bool advance, int i, const Kin* kin, const WallView& walls,
+               NeighborList& list, Real& fx, Real& fy, Real& tq, Real& maxOverlap) {
+  const Body bi = bodyOf(kin[i]);
+  for (int k = list.wRowStart[i]; k < list.wRowStart[i + 1]; ++k) {
+    const int w = list.wNbr[k];
+    ContactHistory& h = list.wHist[k];
+    const Real dx = bi.r.x - walls.x[w], dy = bi.r.y - walls.y[w];
+    if (!pairMayAct<Wet>(dx * dx + dy * dy, bi.radius + kWallRadius, h)) {  // most wall pairs
+      releaseSlot(h, advance);
+      continue;
+    }
+    const Body bw{{walls.x[w], walls.y[w]}, {walls.vx[w], walls.vy[w]}, 0, kWallRadius};
+    ContactHistory hl = h;
+    ContactResult c;
+    if (evaluateSlot<Wet>(law.contact, law.bridge, bi, bw, list.wMbar[k], law.dt, advance, hl,
+                          c)) {
+      fx += c.forceI.x;
+      fy += c.forceI.y;
+      tq += c.torqueI;
+      maxOverlap = std::max(maxOverlap, c.overlap);
+    }
+    if (advance) h = hl;
+  }
+}
+
+template <bool Wet>
+int scalarSlots(const PairLaw& law, bool advance, int b, int e, const Kin* kin,
+                NeighborList& list, SlotResults& out, Real& maxOverlap) {
+  int acting = 0;
+  for (int i = b; i < e; ++i) {
+    const Body bi = bodyOf(kin[i]);
+    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
+      const Kin& kj = kin[list.nbr[k]];
+      const Real dx = bi.r.x - kj.x, dy = bi.r.y - kj.y;
+      ContactHistory& h = list.hist[k];
+      if (!pairMayAct<Wet>(dx * dx + dy * dy, bi.radius + kj.rad, h)) {
+        releaseSlot(h, advance);
+        out.fx[k] = out.fy[k] = out.ti[k] = out.tj[k] = 0;
+        continue;
+      }
+      ++acting;
+      ContactHistory hl = h;
+      ContactResult c;
+      const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, bi, bodyOf(kj),
+                                          list.pairMbar[k], law.dt, advance, hl, c);
+      if (advance) h = hl;
+      out.fx[k] = acts ? c.forceI.x : 0;
+      out.fy[k] = acts ? c.forceI.y : 0;
+      out.ti[k] = acts ? c.torqueI : 0;
+      out.tj[k] = acts ? c.torqueJ : 0;
+      if (acts) maxOverlap = std::max(maxOverlap, c.overlap);
+    }
+  }
+  return acting;
+}
+
+template <bool Wet>
+int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const WallView& walls,
+               NeighborList& list, Real& maxOverlap) {
+  const Kin* __restrict kin = D.kin.data();
+  Real* __restrict Fx = D.fx.data();
+  Real* __restrict Fy = D.fy.data();
+  Real* __restrict Tq = D.tq.data();
+  int acting = 0;
+  for (int i = b; i < e; ++i) {
+    const Body bi = bodyOf(kin[i]);
+    Real fx = Fx[i], fy = Fy[i], tq = Tq[i];  // pairs (k, i), k < i, are already in
+    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
+      const int j = list.nbr[k];
+      const Kin& kj = kin[j];
+      const Real dx = bi.r.x - kj.x, dy = bi.r.y - kj.y;
+      ContactHistory& h = list.hist[k];
+      if (!pairMayAct<Wet>(dx * dx + dy * dy, bi.radius + kj.rad, h)) {  // the common case
+        releaseSlot(h, advance);
+        continue;
+      }
+      ++acting;
+      ContactHistory hl = h;
+      ContactResult c;
+      const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, bi, bodyOf(kj),
+                                          list.pairMbar[k], law.dt, advance, hl, c);
+      if (advance) h = hl;
+      if (!acts) continue;  // a bridge that ruptured this step
+      fx += c.forceI.x;
+      fy += c.forceI.y;
+      tq += c.torqueI;
+      Fx[j] -= c.forceI.x;
+      Fy[j] -= c.forceI.y;
+      Tq[j] += c.torqueJ;
+      maxOverlap = std::max(maxOverlap, c.overlap);
+    }
+    if (list.wRowStart[i] != list.wRowStart[i + 1])
+      wallPairs<Wet>(law, advance, i, kin, walls, list, fx, fy, tq, maxOverlap);
+    Fx[i] = fx;
+    Fy[i] = fy;
+    Tq[i] = tq;
+  }
+  return acting;
+}
+
+template <bool Wet>
+void gatherRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const WallView& walls,
+                NeighborList& list, const SlotResults& s, Real& maxOverlap) {
+  // raw pointers, loaded once: the wall pairs' call would otherwise reload every vector
+  const int* __restrict revStart = list.revStart.data();
+  const int* __restrict revPair = list.revPair.data();
+  const int* __restrict rowStart = list.rowStart.data();
+  const int* __restrict wRowStart = list.wRowStart.data();
+  const Real* __restrict sfx = s.fx.data();
+  const Real* __restrict sfy = s.fy.data();
+  const Real* __restrict sti = s.ti.data();
+  const Real* __restrict stj = s.tj.data();
+  Real* __restrict Fx = D.fx.data();
+  Real* __restrict Fy = D.fy.data();
+  Real* __restrict Tq = D.tq.data();
+  for (int i = b; i < e; ++i) {
+    Real fx = 0, fy = 0, tq = 0;
+    for (int r = revStart[i]; r < revStart[i + 1]; ++r) {
+      const int k = revPair[r];
+      fx -= sfx[k];
+      fy -= sfy[k];
+      tq += stj[k];
+    }
+    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) {
+      fx += sfx[k];
+      fy += sfy[k];
+      tq += sti[k];
+    }
+    if (wRowStart[i] != wRowStart[i + 1])
+      wallPairs<Wet>(law, advance, i, D.kin.data(), walls, list, fx, fy, tq, maxOverlap);
+    Fx[i] = fx;
+    Fy[i] = fy;
+    Tq[i] = tq;
+  }
+}
+
+template int scalarSlots<false>(const PairLaw&, bool, int, int, const Kin*, NeighborList&,
+                                SlotResults&, Real&);
+template int scalarSlots<true>(const PairLaw&, bool, int, int, const Kin*, NeighborList&,
+                               SlotResults&, Real&);
+template int scalarRows<false>(const PairLaw&, bool, int, int, Disks&, const WallView&,
+                               NeighborList&, Real&);
+template int scalarRows<true>(const PairLaw&, bool, int, int, Disks&, const WallView&,
+                              NeighborList&, Real&);
+template void gatherRows<false>(const PairLaw&, bool, int, int, Disks&, const WallView&,
+                                NeighborList&, const SlotResults&, Real&);
+template void gatherRows<true>(const PairLaw&, bool, int, int, Disks&, const WallView&,
+                               NeighborList&, const SlotResults&, Real&);
+
+}  // namespace forcechain
