@@ -1,7 +1,8 @@
 """Golden-observable cases: short, dense, frictional runs recorded with the engine before
 the speed work (issue "Speed"), replayed by test_golden.py.
 
-Regenerate only on purpose (a physics change), never to make a failing test pass:
+Regenerate only on purpose (a physics change), never to make a failing test pass, and
+with the engine before the speed work (it reproduces the stored bits):
     python tests/regression/golden_cases.py [CASE ...]  # writes tests/regression/golden/
 The stored files were written by the engine of commit ae6b2bd (the scalar engine before
 the speed work; verlet_clip_normal was added later, run with that engine's checkout).
@@ -22,6 +23,7 @@ GOLDEN_DIR = Path(__file__).parent / "golden"
 STEPS = 4000  # 80 tau_c: rho goes 0.62 -> ~0.80 with rigid walls at v_c = 0.012 d/tau_c
 EVERY = 250
 SCALARS = ("Z", "Pi", "E_kin", "E_rot", "E_el", "F_star_x", "F_star_y", "max_overlap")
+EARLY = 1000  # steps over which positions are kept every EVERY (round-off still < 1e-10 d)
 
 
 def cases() -> dict[str, fc.Config]:
@@ -41,13 +43,16 @@ def cases() -> dict[str, fc.Config]:
 def record(config: fc.Config) -> dict[str, np.ndarray]:
     """Observables every EVERY steps and the full state at the end."""
     sim = fc.Simulation(config, config.seed)
-    rows = []
+    rows, early = [], []
     for _ in range(STEPS // EVERY):
         sim.step(EVERY)
         s = sim.sample()
         rows.append([getattr(s, k) for k in SCALARS])
+        if sim.step_count <= EARLY:
+            early.append(sim.positions)
     return {
         "scalars": np.array(rows),
+        "early_positions": np.array(early),
         "positions": sim.positions,
         "velocities": sim.velocities,
         "angular_velocities": sim.angular_velocities,

@@ -73,7 +73,10 @@ TimeIntegrator::TimeIntegrator(Integrator kind, Real dt, Real gearC0, int n)
       m_dt(dt),
       m_n(static_cast<size_t>(n)),
       m_gc(kind == Integrator::Gear4 ? gear4Coefficients() : gearCoefficients(gearC0)) {
-  if (usesGear()) m_gear.assign(12 * m_n, 0);
+  if (usesGear()) {
+    m_gear.assign(12 * m_n, 0);
+    m_velocity.assign(3 * m_n, 0);
+  }
 }
 
 void TimeIntegrator::start(const Disks& D) {
@@ -102,14 +105,29 @@ void TimeIntegrator::velocitiesChanged(const Disks& D) {
   }
 }
 
-void TimeIntegrator::predict(Disks& D, int b, int e) {
+namespace {
+/// Pack disks [b, e) for the pair loops; the largest squared displacement from ref.
+FC_INLINE Real packRange(int b, int e, Kin* __restrict kin, const Real* __restrict x,
+                         const Real* __restrict y, const Real* __restrict vx,
+                         const Real* __restrict vy, const Real* __restrict w,
+                         const Real* __restrict rad, const Real* refX, const Real* refY) {
+  for (int i = b; i < e; ++i) kin[i] = Kin{x[i], y[i], vx[i], vy[i], w[i], rad[i]};
+  if (!refX) return 0;
+  Real d2 = 0;
+  for (int i = b; i < e; ++i) {
+    const Real dx = x[i] - refX[i], dy = y[i] - refY[i];
+    d2 = std::max(d2, dx * dx + dy * dy);
+  }
+  return d2;
+}
+}  // namespace
+
+Real TimeIntegrator::predict(Disks& D, int b, int e, const Real* refX, const Real* refY) {
   const Real dt = m_dt, invDt = 1 / dt;
   Real* q[3] = {D.x.data(), D.y.data(), D.th.data()};
   Real* v[3] = {D.vx.data(), D.vy.data(), D.w.data()};
   const Real* a[3] = {D.fx.data(), D.fy.data(), D.tq.data()};
   const Real* inv[3] = {D.invM.data(), D.invM.data(), D.invI.data()};
-  Kin* __restrict kin = D.kin.data();
-  const Real* __restrict rad = D.rad.data();
   if (usesGear()) {
     // one coordinate at a time over contiguous arrays: these loops vectorise
     Real* G = m_gear.data();
@@ -118,16 +136,18 @@ void TimeIntegrator::predict(Disks& D, int b, int e) {
       Real* g = G + 4 * c * N;
       gearPredictRange(b, e, q[c], g, g + N, g + 2 * N, g + 3 * N);
     }
-    const Real* __restrict x = q[0];
-    const Real* __restrict y = q[1];
-    for (int i = b; i < e; ++i)  // forces see the predicted positions and velocities
-      kin[i] = Kin{x[i], y[i], G[i] * invDt, G[4 * N + i] * invDt, G[8 * N + i] * invDt, rad[i]};
-  } else {
-    for (int c = 0; c < 3; ++c) verletKickDriftRange(b, e, dt, a[c], inv[c], q[c], v[c]);
-    const Real *__restrict x = q[0], *__restrict y = q[1];
-    const Real *__restrict vx = v[0], *__restrict vy = v[1], *__restrict w = v[2];
-    for (int i = b; i < e; ++i) kin[i] = Kin{x[i], y[i], vx[i], vy[i], w[i], rad[i]};
+    // forces see the predicted positions and velocities
+    Real* vel[3] = {m_velocity.data(), m_velocity.data() + N, m_velocity.data() + 2 * N};
+    for (int c = 0; c < 3; ++c) {
+      const Real* __restrict r1 = G + 4 * c * N;
+      Real* __restrict out = vel[c];
+      for (int i = b; i < e; ++i) out[i] = r1[i] * invDt;
+    }
+    return packRange(b, e, D.kin.data(), q[0], q[1], vel[0], vel[1], vel[2], D.rad.data(), refX,
+                     refY);
   }
+  for (int c = 0; c < 3; ++c) verletKickDriftRange(b, e, dt, a[c], inv[c], q[c], v[c]);
+  return packRange(b, e, D.kin.data(), q[0], q[1], v[0], v[1], v[2], D.rad.data(), refX, refY);
 }
 
 void TimeIntegrator::correct(Disks& D, int b, int e) {

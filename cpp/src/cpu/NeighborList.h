@@ -29,6 +29,9 @@ class NeighborList {
 
   /// Largest squared displacement of disks [b, e) since the build [d^2].
   Real maxDisplacement2(const Real* x, const Real* y, int b, int e) const;
+  /// Disk positions at the build [d], shape (N,); nullptr while the list is not valid.
+  const Real* refX() const { return m_valid ? m_refX.data() : nullptr; }
+  const Real* refY() const { return m_valid ? m_refY.data() : nullptr; }
   /// Largest displacement of a wall disk since the build [d].
   Real maxWallDisplacement(const Walls& walls) const;
 

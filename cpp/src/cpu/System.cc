@@ -14,6 +14,10 @@
 namespace forcechain {
 
 namespace {
+SystemParams withParams(SystemParams p) {
+  p.contact = withReciprocals(p.contact);
+  return p;
+}
 constexpr std::int64_t kHealthEvery = 1024;  // steps between numerical-health checks
 constexpr int kMinDisksThreaded = 1000;  // fewer disks: one thread (barriers would dominate)
 }  // namespace
@@ -21,7 +25,7 @@ constexpr int kMinDisksThreaded = 1000;  // fewer disks: one thread (barriers wo
 System::System(const SystemParams& params, std::vector<Real> x, std::vector<Real> y,
                std::vector<Real> d, std::vector<Real> m, std::vector<Real> vx,
                std::vector<Real> vy, std::vector<Real> w)
-    : m_p(params),
+    : m_p(withParams(params)),
       m_disks(std::move(x), std::move(y), std::move(d), std::move(m), std::move(vx),
               std::move(vy), std::move(w)),
       m_walls(params.walls),
@@ -73,8 +77,12 @@ void System::neighborPairs(std::vector<int>& pi, std::vector<int>& pj, std::vect
 // ---------------------------------------------------------------- forces (SPEC §4)
 
 void System::computeForces(bool advance) {
-  // one thread (the threaded step has its own phases, same bits)
   maybeRebuild();
+  pairForces(advance);
+}
+
+void System::pairForces(bool advance) {
+  // one thread (the threaded step has its own phases, same bits)
   Real maxOverlap = 0;
   m_p.bridge.enabled ? forcesSerial<true>(advance, maxOverlap)
                      : forcesSerial<false>(advance, maxOverlap);
@@ -146,9 +154,10 @@ std::string System::step(std::int64_t n) {
   const Real dt = m_p.dt;
   for (std::int64_t s = 0; s < n; ++s) {
     const Real tNext = (m_step + 1) * dt;
-    m_integrator.predict(m_disks, 0, size());
+    const Real d2 = m_integrator.predict(m_disks, 0, size(), m_list.refX(), m_list.refY());
     m_walls.placeAt(tNext);
-    computeForces(true);
+    if (!m_list.valid() || needsRebuild(std::sqrt(d2))) rebuildNeighbors();
+    pairForces(true);
     m_integrator.correct(m_disks, 0, size());
     ++m_step;
     if ((m_step % kHealthEvery) == 0 || s + 1 == n) {
@@ -188,10 +197,7 @@ std::string System::stepThreaded(std::int64_t n) {
     std::uint8_t dense = 1;  // SIMD kernel or one pair at a time, by the touching share
     for (std::int64_t s = 0; s < n; ++s) {
       const Real tNext = (base + s + 1) * dt;
-      m_integrator.predict(m_disks, b, e);
-      disp[t] = m_list.valid()
-                    ? m_list.maxDisplacement2(m_disks.x.data(), m_disks.y.data(), b, e)
-                    : Real(0);  // own disks
+      disp[t] = m_integrator.predict(m_disks, b, e, m_list.refX(), m_list.refY());  // own disks
       // Every thread finished last step's wall forces before the last barrier, and reads
       // this step's walls through a view taken after the next one.
       if (t == 0) m_walls.placeAt(tNext);

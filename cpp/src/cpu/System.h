@@ -115,7 +115,8 @@ class System {
  private:
   void maybeRebuild();
   bool needsRebuild(Real maxDiskDisplacement) const;
-  void computeForces(bool advance);
+  void computeForces(bool advance);  // rebuild if needed, then pairForces
+  void pairForces(bool advance);
   // Wet: capillary bridges on. A compile-time switch, so dry runs keep the plain law.
   template <bool Wet>
   void forcesSerial(bool advance, Real& maxOverlap);

@@ -20,7 +20,16 @@ struct ContactParams {
   // the drivers' loops over packed contacts vectorise (GCC keeps no invariant selects).
   Real normalFloor = -std::numeric_limits<Real>::infinity();  ///< least normal force: 0 with option clip_normal, else -inf
   Real leverShrink = 0;  ///< lever arm d/2 - leverShrink x: 1/2 (lever_arm "contact") or 0
+  /// 1 / kt [tau_c^2 / m], set by the driver from kt (withReciprocals): the spring reset
+  /// multiplies by it instead of dividing (issue 13: the same operation in every copy).
+  Real invKt = 0;
 };
+
+/// @p p with its reciprocals filled in (drivers call this once per parameter set).
+inline ContactParams withReciprocals(ContactParams p) {
+  p.invKt = 1 / p.kt;
+  return p;
+}
 
 inline void setClipNormal(ContactParams& p, bool on) {
   p.normalFloor = on ? Real(0) : -std::numeric_limits<Real>::infinity();

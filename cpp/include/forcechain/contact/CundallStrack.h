@@ -7,7 +7,8 @@ namespace forcechain {
 
 /// Tangential force on i [m d / tau_c^2].
 /// @param xi   spring [d], advanced (xi += v_t dt, projected on the tangent plane) and,
-///             when sliding, reset to -(F_t + gamma_t mbar v_t)/k_t, if @p advance.
+///             when sliding, reset to -(F_t + gamma_t mbar v_t)/k_t (times p.invKt), if
+///             @p advance.
 /// @param vt   tangential relative velocity at the contact [d / tau_c]
 /// @param fnAbs |F_n| for the Coulomb cap (contact normal force only, never cohesion)
 /// Branch-free (both regimes computed, then selected) so that a driver's loop over
@@ -29,7 +30,7 @@ FC_HOSTDEV FC_INLINE Vec2 tangentialForce(const ContactParams& p, Vec2& xi, Vec2
   const Real scale = sliding ? capScale : Real(1);
   f = scale * f;
   if (advance) {
-    const Vec2 reset = {-(f.x + damp * vt.x) / p.kt, -(f.y + damp * vt.y) / p.kt};
+    const Vec2 reset = {-(f.x + damp * vt.x) * p.invKt, -(f.y + damp * vt.y) * p.invKt};
     xi = {sliding ? reset.x : s.x, sliding ? reset.y : s.y};
   }
   return f;
