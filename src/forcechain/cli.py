@@ -230,11 +230,20 @@ def report(summaries: list[Any], every: float, show_table: bool = True) -> bool:
                 f"{ens.config.integrator} integrator's damping bound in "
                 f"{sum(s.over_damping_bound.values())} samples (SPEC §5; see summary.json)"
             )
-        if s.engine_seconds:
+        if s.engine_seconds and len(summaries) == 1:
             out.print(
                 f"  wall {s.wall_seconds:.1f} s on {s.workers} worker(s), engine "
                 f"{s.engine_seconds:.1f} s summed: runner overhead {100 * s.overhead:+.0f} %"
             )
+        elif s.engine_seconds:  # a sweep or study: the wall time belongs to all points
+            out.print(f"  engine {s.engine_seconds:.1f} s summed over its realizations")
+    engine = sum(s.engine_seconds for s in summaries)
+    if len(summaries) > 1 and engine:
+        wall, workers = summaries[0].wall_seconds, summaries[0].workers
+        out.print(
+            f"all {len(summaries)} ensembles: wall {wall:.1f} s on {workers} worker(s), engine "
+            f"{engine:.1f} s summed: runner overhead {100 * (wall * workers / engine - 1):+.0f} %"
+        )
     return failed
 
 
@@ -604,6 +613,118 @@ def presets_show(name: str) -> None:
             f"config key 'preset': unknown preset '{name}'; available: "
             f"{', '.join(preset_names() + sweep_preset_names())}"
         )
+
+
+@main.group()
+def study() -> None:
+    """Whole studies: many ensembles, Table I, the figures, one report (study list)."""
+
+
+@study.command("list")
+def study_list() -> None:
+    """The bundled studies."""
+    from .study import load_study, study_names
+
+    for name in study_names():
+        s = load_study(name, "quick")
+        out.print(f"{name:12s} {s.title} ({len(s.points)} ensemble points)")
+
+
+@study.command("show")
+@click.argument("name")
+def study_show(name: str) -> None:
+    """Print study NAME's TOML (copy it to edit)."""
+    from .study import study_text
+
+    try:
+        click.echo(study_text(name)[1])
+    except ConfigError as err:
+        fail(str(err))
+
+
+@study.command("run")
+@click.argument("source")
+@click.option("--scale", default="quick", show_default=True, help="A scale of the study file.")
+@click.option(
+    "--out",
+    "-o",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Study directory (default: runs/study-NAME-SCALE).",
+)
+@click.option("--jobs", "-j", type=int, default=None, help="Worker processes.")
+@click.option("--scheduler", default=None, metavar="ADDRESS", help="Dask scheduler address.")
+@click.option("--yes", is_flag=True, help="Start a scale that asks for confirmation (full).")
+@click.option("--force", is_flag=True, help="Start over where a point's config changed.")
+@click.option("--no-report", is_flag=True, help="Skip the report at the end.")
+def study_run(
+    source: str,
+    scale: str,
+    out_dir: Path | None,
+    jobs: int | None,
+    scheduler: str | None,
+    yes: bool,
+    force: bool,
+    no_report: bool,
+) -> None:
+    """Run every ensemble of a study (resumable, like run), then write its report."""
+    import time as _time
+
+    from .report import cost_line, make_report, measured_ns_per_particle_step, plan, write_manifest
+    from .study import load_study
+
+    try:
+        s = load_study(source, scale)
+        target = out_dir or Path("runs") / f"study-{s.name}-{scale}"
+        if s.confirm and not yes:
+            click.echo(cost_line(s, measured_ns_per_particle_step()))
+            fail(f"scale {scale!r} asks for confirmation: add --yes to start it")
+            return
+        runs, where = plan(s, target)
+        write_manifest(target, s, where, {})
+        start = _time.perf_counter()
+        summaries = execute(runs, jobs, scheduler, force)
+        wall = _time.perf_counter() - start
+        workers = summaries[0].workers if summaries else 0
+        write_manifest(target, s, where, {"wall_seconds": wall, "workers": workers})
+    except ConfigError as err:
+        fail(str(err))
+        return
+    except KeyboardInterrupt:
+        fail("interrupted; rerun the same command to resume", code=130)
+        return
+    except OSError as err:
+        fail(f"cannot write the study directory: {err}; free space and rerun to resume", code=1)
+        return
+    if report(summaries, 0.01, show_table=False):
+        sys.exit(1)
+    if not no_report:
+        page = make_report(target)
+        click.echo(f"report: {page}")
+
+
+@study.command("report")
+@click.argument("directory", type=click.Path(path_type=Path))
+@click.option(
+    "--compare",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="CSV of reference values (columns ensemble, rho_J, rho_p).",
+)
+def study_report(directory: Path, compare: Path | None) -> None:
+    """Table I, the figures and report.html of a study directory."""
+    from .report import make_report
+
+    try:
+        page = make_report(directory, compare)
+    except ConfigError as err:
+        fail(str(err))
+        return
+    click.echo(f"report: {page}")
+    table = directory / "table1.md"
+    if table.is_file():
+        click.echo(table.read_text())
 
 
 if __name__ == "__main__":

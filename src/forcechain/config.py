@@ -30,7 +30,14 @@ class ConfigError(ValueError):
 
     def __init__(self, key: str, message: str) -> None:
         self.key = key
+        self.message = message
         super().__init__(f"config key '{key}': {message}")
+
+    def __reduce__(self) -> tuple[type, tuple[str, str]]:
+        # picklable with both arguments: a worker process's error reaches the parent whole
+        # (the default pickle passed only the formatted text, failed to unpickle and broke
+        # the whole process pool)
+        return (type(self), (self.key, self.message))
 
 
 _CHOICES: dict[str, tuple[str, ...]] = {

@@ -156,3 +156,12 @@ def test_every_preset_and_sweep_preset_loads() -> None:
     assert [p.config.v_c for p in rate[:4]] == [2.5e-5, 2.5e-6, 1.25e-6, 5e-7]
     _, size = load_sweep("size")
     assert {(p.config.n_disks, p.config.size_scaling) for p in size} >= {(18000, "fixed_rate")}
+
+
+def test_config_error_survives_pickling() -> None:
+    """Workers send errors to the parent by pickle: a ConfigError must arrive whole."""
+    import pickle
+
+    err = fc.ConfigError("rho_start", "too dense")
+    back = pickle.loads(pickle.dumps(err))
+    assert isinstance(back, fc.ConfigError) and back.key == "rho_start" and str(back) == str(err)

@@ -24,12 +24,16 @@ from ..analysis.network import spanning_disks  # noqa: E402
 from ..io.hdf5 import PERSISTENCE_KEYS  # noqa: E402
 from ..io.rundir import Ensemble  # noqa: E402
 
+#: appended to every caption while set (a study's scale: "quick scale", see report.py)
+SCALE_LABEL = {"text": ""}
+
 
 def caption(ens: Ensemble, result: Analysis) -> str:
     c = ens.config
+    label = f" | {SCALE_LABEL['text']}" if SCALE_LABEL["text"] else ""
     return (
         f"N = {c.n_disks}, R = {result.R}, mu = {c.mu}, r_p = {c.r_p}, "
-        f"v_c = {c.wall_speed:.3g} d/tau_c, {c.protocol}, {c.integrator}, area = {c.area}"
+        f"v_c = {c.wall_speed:.3g} d/tau_c, {c.protocol}, {c.integrator}, area = {c.area}{label}"
     )
 
 

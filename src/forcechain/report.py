@@ -1,0 +1,410 @@
+"""Running a study and writing its report (``forcechain study run`` / ``study report``).
+
+A study directory holds one ordinary run directory per distinct ensemble point (points
+with the same configuration, e.g. the reference system in the friction and rate
+sweeps, share one), ``study.json`` (the study file, its scale, which address lives in
+which directory, timings) and, after ``report``: ``table1.md``, ``table1.csv``,
+``table1.tex``, ``figures/*.png|pdf`` and ``report.html``, one self-contained page
+(images inline) that opens from the file system.
+"""
+
+from __future__ import annotations
+
+import base64
+import csv
+import html
+import io
+import json
+import math
+import platform
+import shutil
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import __version__
+from .analysis.ensemble import Analysis, analyze
+from .config import ConfigError
+from .io.atomic import atomic_path
+from .io.rundir import identity_hash, open_run
+from .study import Study, load_study
+
+MANIFEST = "study.json"
+
+
+def plan(study: Study, out: Path) -> tuple[list[tuple[Any, Path]], dict[str, str]]:
+    """The distinct run directories and, per address, its directory (relative to out)."""
+    first: dict[str, str] = {}
+    where: dict[str, str] = {}
+    runs = []
+    for p in study.points:
+        key = identity_hash(p.config) + f"-R{p.config.realizations}"
+        if key not in first:
+            first[key] = p.address
+            runs.append((p.config, out / p.address))
+        where[p.address] = first[key]
+    return runs, where
+
+
+def measured_ns_per_particle_step(steps: int = 2000) -> float:
+    """One thread, the reference system at its start: ns per particle-step here."""
+    from .config import Config
+    from .simulation import Simulation
+
+    sim = Simulation(Config.preset("reference"), 1)
+    sim.step(200)
+    t0 = time.perf_counter()
+    sim.step(steps)
+    return (time.perf_counter() - t0) / (steps * sim.N) * 1e9
+
+
+def cost_line(study: Study, ns: float) -> str:
+    ps = study.particle_steps()
+    hours = ps * ns * 1e-9 / 3600
+    return (
+        f"study {study.name!r} at scale {study.scale!r}: {len(study.points)} ensemble points, "
+        f"{ps:.3g} particle-steps of compression (relaxations not counted); at {ns:.1f} ns "
+        f"per particle-step (measured now, one thread, dilute start: dense packings cost "
+        f"about twice that) that is {hours:.3g} core-hours or more"
+    )
+
+
+def write_manifest(out: Path, study: Study, where: dict[str, str], extra: dict[str, Any]) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    data = {
+        "name": study.name,
+        "title": study.title,
+        "scale": study.scale,
+        "scale_description": study.scale_description,
+        "study_toml": study.text,
+        "directories": where,
+        "version": __version__,
+        **extra,
+    }
+    with atomic_path(out / MANIFEST) as tmp:
+        tmp.write_text(json.dumps(data, indent=1))
+
+
+def read_manifest(out: Path) -> dict[str, Any]:
+    path = out / MANIFEST
+    if not path.is_file():
+        raise ConfigError("directory", f"{out} is not a study directory (no {MANIFEST})")
+    return json.loads(path.read_text())
+
+
+def study_from_manifest(out: Path) -> tuple[Study, dict[str, str], dict[str, Any]]:
+    m = read_manifest(out)
+    tmp = out / ".study.toml"
+    with atomic_path(tmp) as t:
+        t.write_text(m["study_toml"])
+    study = load_study(str(tmp), m["scale"])
+    study.name = m["name"]
+    return study, m["directories"], m
+
+
+# ---------------------------------------------------------------------- the report
+
+
+def _fmt(x: float, nd: int = 4) -> str:
+    return f"{x:.{nd}f}" if isinstance(x, float) and math.isfinite(x) else "-"
+
+
+def table_rows(study: Study, results: dict[str, Analysis], refs: list[str]) -> list[dict[str, Any]]:
+    rows = []
+    for ref in refs:
+        for p in study.ensemble_points(ref):
+            res = results[p.address]
+            lo, hi = res.rho_p_range
+            rows.append(
+                {
+                    "ensemble": p.address,
+                    "R": res.R,
+                    "rho_J": res.rho_J,
+                    "rho_J_err": res.rho_J_err,
+                    "rho_p": res.rho_p,
+                    "rho_p_lo": lo,
+                    "rho_p_hi": hi,
+                    "rho_J_minus_rho_p": res.rho_J - res.rho_p,
+                }
+            )
+    return rows
+
+
+def read_compare(path: Path) -> dict[str, dict[str, float]]:
+    """User reference values: a CSV with columns ensemble, rho_J, rho_p (either may be
+    empty); one row per ensemble address of the study."""
+    try:
+        with open(path, newline="") as fh:
+            reader = csv.DictReader(fh)
+            if not reader.fieldnames or "ensemble" not in reader.fieldnames:
+                raise ConfigError(
+                    "compare", f"{path}: needs a header with 'ensemble', 'rho_J', 'rho_p'"
+                )
+            out = {}
+            for row in reader:
+                vals = {}
+                for key in ("rho_J", "rho_p"):
+                    text = (row.get(key) or "").strip()
+                    try:
+                        vals[key] = float(text) if text else math.nan
+                    except ValueError:
+                        raise ConfigError(
+                            "compare",
+                            f"{path}: {key} of {row['ensemble']!r} is not a number: {text!r}",
+                        ) from None
+                out[row["ensemble"]] = vals
+            return out
+    except OSError as err:
+        raise ConfigError("compare", f"cannot read {path}: {err}") from None
+
+
+def table_text(
+    rows: list[dict[str, Any]], compare: dict[str, dict[str, float]] | None, scale: str
+) -> tuple[str, str, str]:
+    """Table I as Markdown, CSV and LaTeX."""
+    cmp_cols = compare is not None
+    head = ["ensemble", "R", "rho_J ± err", "rho_p [range]", "rho_J - rho_p"]
+    if cmp_cols:
+        head += ["rho_J (ref)", "Δ rho_J", "rho_p (ref)", "Δ rho_p"]
+    md = [f"Table I ({scale})", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    tex = [
+        f"% Table I ({scale}), forcechain {__version__}",
+        "\\begin{tabular}{l r c c r" + (" r r r r" if cmp_cols else "") + "}",
+        "\\hline",
+        " & ".join(
+            h.replace("rho", "$\\rho$")
+            .replace("±", "$\\pm$")
+            .replace("Δ", "$\\Delta$")
+            .replace("_J", "_J")
+            .replace("_p", "_p")
+            for h in head
+        )
+        + " \\\\",
+        "\\hline",
+    ]
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    csv_head = list(rows[0]) if rows else []
+    if cmp_cols:
+        csv_head += ["rho_J_ref", "d_rho_J", "rho_p_ref", "d_rho_p"]
+    w.writerow(csv_head)
+    for r in rows:
+        cells = [
+            r["ensemble"],
+            str(r["R"]),
+            f"{_fmt(r['rho_J'])} ± {_fmt(r['rho_J_err'])}",
+            f"{_fmt(r['rho_p'])} [{_fmt(r['rho_p_lo'])}, {_fmt(r['rho_p_hi'])}]",
+            _fmt(r["rho_J_minus_rho_p"]),
+        ]
+        extra: list[float] = []
+        if cmp_cols:
+            ref = (compare or {}).get(r["ensemble"], {})
+            rj, rp = ref.get("rho_J", math.nan), ref.get("rho_p", math.nan)
+            extra = [rj, r["rho_J"] - rj, rp, r["rho_p"] - rp]
+            cells += [_fmt(x) for x in extra]
+        md.append("| " + " | ".join(cells) + " |")
+        tex.append(
+            " & ".join(c.replace("±", "$\\pm$").replace("_", "\\_") for c in cells) + " \\\\"
+        )
+        w.writerow([*r.values(), *extra])
+    tex += ["\\hline", "\\end{tabular}"]
+    return "\n".join(md) + "\n", buf.getvalue(), "\n".join(tex) + "\n"
+
+
+def _machine() -> str:
+    cpu = platform.processor() or ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{platform.node()}: {cpu}, {platform.system()} {platform.release()}"
+
+
+def _engine_seconds(directory: Path) -> float:
+    ens = open_run(directory)
+    return float(
+        sum(float(r["attrs"].get("engine_seconds", 0.0)) for r in ens.realizations.values())
+    )
+
+
+def make_report(
+    out: Path, compare_csv: Path | None = None, formats: tuple[str, ...] = ("png", "pdf")
+) -> Path:
+    """Analyse every run directory of the study in ``out``; write Table I, the figures and
+    report.html. Returns the report's path."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from .plot import figures
+    from .plot import study as splot
+
+    study, where, manifest = study_from_manifest(out)
+    scale = study.scale_description or f"{study.scale} scale"
+    compare = read_compare(compare_csv) if compare_csv else None
+    results: dict[str, Analysis] = {}
+    by_dir: dict[str, Analysis] = {}
+    for p in study.points:
+        d = where[p.address]
+        if d not in by_dir:
+            by_dir[d] = analyze(out / d)
+        results[p.address] = by_dir[d]
+    figdir = out / "figures"
+    figdir.mkdir(exist_ok=True)
+    figures.SCALE_LABEL["text"] = scale
+    sections: list[tuple[str, list[Path], str]] = []  # (title, image files, note)
+    table_md = ""
+    try:
+        for n, fig in enumerate(study.figures):
+            kind = fig["kind"]
+            refs = fig.get("ensembles", [fig["ensemble"]] if "ensemble" in fig else [])
+            name = figdir / f"{n:02d}_{kind}"
+            if kind == "table":
+                rows = table_rows(study, results, refs)
+                table_md, table_csv, table_tex = table_text(rows, compare, scale)
+                for ext, text in (("md", table_md), ("csv", table_csv), ("tex", table_tex)):
+                    with atomic_path(out / f"table1.{ext}") as tmp:
+                        tmp.write_text(text)
+                continue
+            pts = [q for r in refs for q in study.ensemble_points(r)]
+            runs = [(q.address, results[q.address]) for q in pts]
+            if kind == "pc_z":
+                files = splot.pc_and_z(runs, name, scale, formats)
+                sections.append(("P_c and Z", files, ", ".join(a for a, _ in runs)))
+            elif kind == "anisotropy":
+                files = splot.anisotropy(runs, name, scale, formats)
+                sections.append(("Stress anisotropy tau_a(rho)", files, ""))
+            elif kind == "angles":
+                files = splot.angles(runs, name, scale, formats)
+                sections.append(("Contact-angle distributions", files, ""))
+            elif kind == "size":
+                sized = [
+                    (float(q.config.L or math.nan), q.config.size_scaling, results[q.address])
+                    for q in pts
+                ]
+                files = splot.size_scaling(sized, name, scale, formats)
+                sections.append(("rho_p and rho_J against L", files, ""))
+            elif kind == "cohesive":
+                files = splot.cohesive(runs[0][0], runs[0][1], name, scale, formats)
+                sections.append(("The cohesive relaxed system", files, runs[0][0]))
+            elif kind in ("network", "percolation"):
+                q = pts[0]
+                ens = open_run(out / where[q.address])
+                res = results[q.address]
+                if kind == "percolation":
+                    made = figures.plot_run(ens, res, (), 1.0, formats)
+                    files = []
+                    for f in made:  # into the study's figures, named by the kind
+                        if f.stem in ("P_rho_F", "Fp_Z"):
+                            files.append(figdir / f"{name.name}_{f.name}")
+                            shutil.copyfile(f, files[-1])
+                    sections.append((f"P(rho, F) with F_p and Z: {q.address}", files, ""))
+                else:
+                    snaps = ens.realizations[min(ens.realizations)]["snapshots"]
+                    if not snaps:
+                        sections.append((f"Force networks: {q.address}", [], "no snapshots"))
+                        continue
+                    target = float(fig.get("rho_network", 0.9))
+                    srho = np.array([s["rho"] for s in snaps])
+                    snap = snaps[int(np.argmin(np.abs(srho - target)))]
+                    # one figure, two panels: every contact (F = 0), disks above 1 <f>
+                    files = figures.force_network(ens, res, snap, 1.0, name, formats)
+                    title = f"Force networks at rho = {snap['rho']:.3f}, F = 0 and 1 <f>"
+                    sections.append((title, files, q.address))
+    finally:
+        figures.SCALE_LABEL["text"] = ""
+    page = _html(study, manifest, results, where, out, table_md, sections, scale)
+    page_path = out / "report.html"
+    with atomic_path(page_path) as tmp:
+        tmp.write_text(page)
+    return page_path
+
+
+def _img(path: Path) -> str:
+    data = base64.b64encode(path.read_bytes()).decode()
+    return f'<img alt="{html.escape(path.name)}" src="data:image/png;base64,{data}">'
+
+
+def _html(
+    study: Study,
+    manifest: dict[str, Any],
+    results: dict[str, Analysis],
+    where: dict[str, str],
+    out: Path,
+    table_md: str,
+    sections: list[tuple[str, list[Path], str]],
+    scale: str,
+) -> str:
+    e = html.escape
+    parts = [
+        "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
+        f"<title>{e(study.title)}</title>",
+        "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;"
+        "color:#222}"
+        "table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #bbb;padding:3px 8px}"
+        "img{max-width:100%;border:1px solid #ddd;margin:4px 0}.scale{color:#b00;font-weight:bold}"
+        "pre{background:#f6f6f6;padding:8px;overflow-x:auto;font-size:85%}</style></head><body>",
+        f"<h1>{e(study.title)}</h1>",
+        f"<p class='scale'>{e(scale)}</p>",
+        f"<p>forcechain {e(__version__)}, NumPy {e(np.__version__)}, "
+        f"Python {e(platform.python_version())}; machine: {e(_machine())}; "
+        f"report written {e(time.strftime('%Y-%m-%d %H:%M'))}.</p>",
+    ]
+    if table_md:
+        lines = [ln for ln in table_md.splitlines() if ln.startswith("|")]
+        parts.append("<h2>Table I</h2><table>")
+        for k, ln in enumerate(lines):
+            if k == 1:
+                continue
+            cells = [c.strip() for c in ln.strip("|").split("|")]
+            tag = "th" if k == 0 else "td"
+            parts.append("<tr>" + "".join(f"<{tag}>{e(c)}</{tag}>" for c in cells) + "</tr>")
+        parts.append("</table><p>Also table1.md, table1.csv, table1.tex.</p>")
+    for title, files, note in sections:
+        parts.append(f"<h2>{e(title)}</h2>")
+        if note:
+            parts.append(f"<p>{e(note)}</p>")
+        for f in files:
+            if f.suffix == ".png":
+                parts.append(_img(f))
+    # ensembles: configuration, timings, stability guard
+    parts.append(
+        "<h2>Ensembles</h2><table><tr><th>ensemble</th><th>directory</th><th>R</th>"
+        "<th>engine time [s]</th><th>damping-number warnings</th></tr>"
+    )
+    seen: dict[str, float] = {}
+    for address, res in results.items():
+        d = where[address]
+        if d not in seen:
+            seen[d] = _engine_seconds(out / d)
+        st = res.stability or {}
+        over = st.get("damping_samples_over_bound") or 0
+        warn = f"{over} samples over the bound ({st.get('integrator')})" if over else "none"
+        parts.append(
+            f"<tr><td>{e(address)}</td><td>{e(d)}</td><td>{res.R}</td>"
+            f"<td>{seen[d]:.1f}</td><td>{e(warn)}</td></tr>"
+        )
+    parts.append("</table>")
+    wall = manifest.get("wall_seconds")
+    total = sum(seen.values())
+    if wall:
+        parts.append(
+            f"<p>Whole study: {wall:.0f} s wall time, {total:.0f} s engine time in all "
+            f"ensembles (workers: {manifest.get('workers', '?')}).</p>"
+        )
+    parts.append("<h2>Configurations</h2>")
+    for d in sorted(seen):
+        toml = e((out / d / "config.toml").read_text())
+        parts.append(f"<details><summary>{e(d)}</summary><pre>{toml}</pre></details>")
+    parts.append(f"<details><summary>the study file</summary><pre>{e(study.text)}</pre></details>")
+    parts.append(
+        "<script>window.addEventListener('load',function(){var im=document.images,ok=0;"
+        "for(var i=0;i<im.length;i++){if(im[i].complete&&im[i].naturalWidth>0)ok++;}"
+        "document.body.setAttribute('data-images',ok+'/'+im.length);});</script>"
+    )
+    parts.append("</body></html>")
+    return "\n".join(parts)

@@ -1,0 +1,236 @@
+"""Studies: many ensembles and the tables and figures built from them, as one TOML file.
+
+A study file (``forcechain study show paper`` prints the bundled one)::
+
+    title = "..."
+    [scales.quick]               # what a scale changes, for every ensemble
+    set = { N = 300, realizations = 2 }
+    speedup = 40                 # every wall speed v_c multiplied (rates keep their ratios)
+    [scales.full]
+    confirm = true               # prints the cost and asks for --yes
+
+    [[ensemble]]
+    name = "friction"
+    sweep = "friction"           # a sweep preset or file: one ensemble per point
+    [[ensemble]]
+    name = "reference"
+    preset = "reference"         # or: file = "my.toml"; or: base + [[ensemble.point]]
+    set = { snapshot_rho = [0.9] }
+    [ensemble.scales.quick]      # this ensemble's own changes at a scale
+    sweep = { L = [15.0, 20.0] } # replaces sweep axes; set = {...} adds overrides
+
+    [[figure]]
+    kind = "pc_z"                # see FIGURE_KINDS
+    ensembles = ["reference", "rate/protocol=quasistatic"]
+
+Ensemble points are addressed as ``NAME`` (a single point) or ``NAME/POINT`` (a sweep's
+sub-directory name). Each point runs in ``OUT/NAME/POINT`` (or ``OUT/NAME``), so a study
+directory is a set of ordinary run directories: resumable and analysable one by one.
+Unknown entries, kinds or references exit 2 with one line naming them.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from .config import Config, ConfigError, preset_names
+from .sweep import load_sweep, sweep_preset_names
+
+#: figure kinds a study can ask for, and the references each needs
+FIGURE_KINDS = {
+    "table": "Table I: rho_J and rho_p of every ensemble point (Markdown, CSV, LaTeX)",
+    "network": "force networks at rho_network, thresholds 0 and 1 <f> (ensemble)",
+    "percolation": "P(rho, F) with F_p and Z (ensemble)",
+    "pc_z": "P_c and Z of several ensembles side by side (ensembles)",
+    "size": "rho_p and rho_J against L, both scalings (ensemble: a size sweep)",
+    "anisotropy": "tau_a(rho) of several systems, each with its rho_J (ensembles)",
+    "angles": "polar contact-angle distributions below and above jamming (ensembles)",
+    "cohesive": "P_c and Z, then Pi and Z, with rho_p and rho_J (ensemble)",
+}
+_TOP = {"title", "description", "scales", "ensemble", "figure"}
+_ENSEMBLE = {"name", "preset", "file", "sweep", "base", "set", "point", "scales", "description"}
+_SCALE = {"set", "speedup", "confirm", "description"}
+_ENSEMBLE_SCALE = {"set", "sweep"}
+_FIGURE = {"kind", "ensemble", "ensembles", "rho_network", "title"}
+
+
+@dataclass(frozen=True)
+class StudyPoint:
+    """One ensemble of the study: its address ``NAME`` or ``NAME/POINT``, its config."""
+
+    address: str
+    ensemble: str
+    config: Config
+
+    def directory(self, out: Path) -> Path:
+        return out / self.address
+
+
+@dataclass
+class Study:
+    name: str
+    title: str
+    scale: str
+    points: list[StudyPoint]
+    figures: list[dict[str, Any]]
+    confirm: bool = False
+    scale_description: str = ""
+    text: str = field(default="", repr=False)
+
+    def point(self, address: str) -> StudyPoint:
+        for p in self.points:
+            if p.address == address:
+                return p
+        raise ConfigError("figure", f"no ensemble point {address!r} in study {self.name!r}")
+
+    def ensemble_points(self, name: str) -> list[StudyPoint]:
+        found = [p for p in self.points if p.ensemble == name or p.address == name]
+        if not found:
+            raise ConfigError("figure", f"no ensemble {name!r} in study {self.name!r}")
+        return found
+
+    def particle_steps(self) -> float:
+        """Particle-steps of the whole study: N x steps from rho_start to rho_end x R."""
+        return sum(p.config.realizations * particle_steps(p.config) for p in self.points)
+
+
+def particle_steps(cfg: Config) -> float:
+    """N x time steps of one realization's compression (relaxations not counted)."""
+    from .initial import side_for_density
+
+    area = cfg.n_disks * math.pi / 4 * (1 + cfg.r_p**2 / 3)  # <d^2> of the size law, d = 1
+    travel = side_for_density(cfg, area, cfg.rho_start) - side_for_density(cfg, area, cfg.rho_end)
+    steps = travel / (2 * cfg.wall_speed) / cfg.dt
+    return float(cfg.n_disks * steps)
+
+
+def study_names() -> list[str]:
+    files = resources.files("forcechain.presets.studies").iterdir()
+    return sorted(p.name[:-5] for p in files if p.name.endswith(".toml"))
+
+
+def study_text(source: str) -> tuple[str, str, Path]:
+    """(name, TOML text, directory that relative paths refer to)."""
+    if source in study_names():
+        text = resources.files("forcechain.presets.studies").joinpath(f"{source}.toml").read_text()
+        return source, text, Path(".")
+    path = Path(source)
+    if not path.is_file():
+        raise ConfigError(
+            "file", f"no such study file or study: {source}; studies: {', '.join(study_names())}"
+        )
+    return path.stem, path.read_text(), path.parent
+
+
+def _check(table: dict[str, Any], allowed: set[str], where: str) -> None:
+    unknown = set(table) - allowed
+    if unknown:
+        raise ConfigError(
+            sorted(unknown)[0], f"unknown entry in {where} (allowed: {', '.join(sorted(allowed))})"
+        )
+
+
+def _base(entry: dict[str, Any], where: Path) -> Config:
+    if "preset" in entry:
+        if entry["preset"] not in preset_names():
+            raise ConfigError(
+                "preset", f"unknown preset {entry['preset']!r} in ensemble {entry['name']!r}"
+            )
+        return Config.preset(entry["preset"])
+    if "file" in entry:
+        return Config.from_toml(where / entry["file"])
+    name = entry.get("base", "reference")
+    return Config.preset(name) if name in preset_names() else Config.from_toml(where / name)
+
+
+def _points(
+    entry: dict[str, Any], where: Path, scale_sweep: dict[str, Any]
+) -> list[tuple[str, Config]]:
+    """(point name, config) of one ensemble entry; '' for a single point."""
+    if "sweep" in entry:
+        source = entry["sweep"]
+        if source not in sweep_preset_names() and not (where / source).is_file():
+            raise ConfigError("sweep", f"unknown sweep {source!r} in ensemble {entry['name']!r}")
+        _, pts = load_sweep(source if source in sweep_preset_names() else str(where / source))
+        if scale_sweep:  # the scale replaces some axes: rebuild the product over the others
+            axes: dict[str, list[Any]] = {}
+            for p in pts:
+                for k, v in p.changes.items():
+                    axes.setdefault(k, [])
+                    if v not in axes[k]:
+                        axes[k].append(v)
+            axes.update(scale_sweep)
+            base = pts[0].config
+            combos = [dict(zip(axes, c, strict=True)) for c in itertools.product(*axes.values())]
+            return [("_".join(f"{k}={v}" for k, v in c.items()), base.replace(**c)) for c in combos]
+        return [(p.name, p.config) for p in pts]
+    base = _base(entry, where)
+    explicit = entry.get("point", [])
+    if not explicit:
+        return [("", base)]
+    return [("_".join(f"{k}={v}" for k, v in p.items()), base.replace(**p)) for p in explicit]
+
+
+def load_study(source: str, scale: str = "quick") -> Study:
+    """A bundled study or a study file, expanded at ``scale`` into its ensemble points."""
+    name, text, where = study_text(source)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError("file", f"{source} is not valid TOML: {err}") from None
+    _check(data, _TOP, "a study file")
+    scales = data.get("scales", {})
+    if scale not in scales:
+        raise ConfigError(
+            "scale", f"study {name!r} has no scale {scale!r} (has {', '.join(scales)})"
+        )
+    for sname, sc in scales.items():
+        _check(sc, _SCALE, f"[scales.{sname}]")
+    sc = scales[scale]
+    points: list[StudyPoint] = []
+    names = set()
+    for entry in data.get("ensemble", []):
+        if "name" not in entry:
+            raise ConfigError("ensemble", "every [[ensemble]] needs a name")
+        ens = entry["name"]
+        _check(entry, _ENSEMBLE, f"ensemble {ens!r}")
+        if ens in names:
+            raise ConfigError("ensemble", f"two ensembles named {ens!r}")
+        names.add(ens)
+        own = entry.get("scales", {}).get(scale, {})
+        _check(own, _ENSEMBLE_SCALE, f"[ensemble.scales.{scale}] of {ens!r}")
+        for point, cfg in _points(entry, where, own.get("sweep", {})):
+            cfg = cfg.replace(**{**sc.get("set", {}), **entry.get("set", {}), **own.get("set", {})})
+            if "speedup" in sc:
+                cfg = cfg.replace(v_c=cfg.v_c * float(sc["speedup"]))
+            address = f"{ens}/{point}" if point else ens
+            points.append(StudyPoint(address, ens, cfg))
+    if not points:
+        raise ConfigError("ensemble", f"study {name!r} names no [[ensemble]]")
+    figures = data.get("figure", [])
+    study = Study(
+        name=name,
+        title=data.get("title", name),
+        scale=scale,
+        points=points,
+        figures=figures,
+        confirm=bool(sc.get("confirm", False)),
+        scale_description=sc.get("description", ""),
+        text=text,
+    )
+    for fig in figures:
+        _check(fig, _FIGURE, "a [[figure]]")
+        kind = fig.get("kind")
+        if kind not in FIGURE_KINDS:
+            raise ConfigError(
+                "kind", f"unknown figure kind {kind!r} (kinds: {', '.join(FIGURE_KINDS)})"
+            )
+        for ref in ([fig["ensemble"]] if "ensemble" in fig else []) + fig.get("ensembles", []):
+            study.ensemble_points(ref)  # exits 2 on an unknown reference
+    return study
