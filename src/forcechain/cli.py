@@ -418,11 +418,20 @@ def sweep(
     "-o",
     type=click.Path(dir_okay=False, path_type=Path),
     default=None,
-    help="Output file (default: DIRECTORY/realization_K.xyz).",
+    help="Output file (default: DIRECTORY/realization_K.gsd).",
 )
-def export(directory: Path, realization: int, out: Path | None) -> None:
-    """Export a realization's snapshots to extended XYZ (OVITO opens it)."""
-    from .io.export import write_xyz
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["gsd", "xyz"]),
+    default=None,
+    help="gsd: disks and the contact network as bonds with their forces; xyz: disks "
+    "only (default: from the output's suffix, else gsd).",
+)
+def export(directory: Path, realization: int, out: Path | None, fmt: str | None) -> None:
+    """Export a realization's snapshots for OVITO: GSD with the force network as bonds
+    (colour bonds by normal_force to see force chains), or extended XYZ."""
+    from .io.export import write_gsd, write_xyz
     from .io.hdf5 import read_realization
     from .io.rundir import realization_path
 
@@ -434,10 +443,11 @@ def export(directory: Path, realization: int, out: Path | None) -> None:
     except (OSError, ValueError) as err:
         fail(f"config key 'file': cannot read {path}: {err}")
         return
-    target = out or directory / f"realization_{realization:04d}.xyz"
-    frames = write_xyz(target, data["snapshots"])
-    out_console = Console()
-    out_console.print(f"{frames} frames written to {target}")
+    fmt = fmt or (out.suffix.lstrip(".") if out and out.suffix in (".gsd", ".xyz") else "gsd")
+    target = out or directory / f"realization_{realization:04d}.{fmt}"
+    writer = write_gsd if fmt == "gsd" else write_xyz
+    frames = writer(target, data["snapshots"])
+    Console().print(f"{frames} frames written to {target}")
 
 
 def run_directories(paths: tuple[Path, ...]) -> list[Path]:

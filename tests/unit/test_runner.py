@@ -222,6 +222,51 @@ def test_export_to_extended_xyz(reference_run: Path, tmp_path: Path) -> None:
         )
 
 
+def test_export_force_network_to_gsd_reads_back_in_ovito(
+    reference_run: Path, tmp_path: Path
+) -> None:
+    """The contact network as bonds with their forces, read by OVITO's own module: the
+    particle and bond counts, radii, per-disk and per-bond forces of every frame, and
+    every wall bond ending on a wall disk that touches its disk."""
+    ovito_io = pytest.importorskip("ovito.io")
+    target = tmp_path / "r.gsd"
+    res = subprocess.run(
+        [*CLI, "export", str(reference_run), "-k", "1", "-o", str(target)],
+        capture_output=True,
+        text=True,
+    )
+    assert res.returncode == 0, res.stderr
+    snaps = fc.open(reference_run).realizations[1]["snapshots"]
+    pipeline = ovito_io.import_file(str(target))
+    assert pipeline.source.num_frames == len(snaps) == 6
+    checked = 0
+    for frame, snap in enumerate(snaps):
+        data = pipeline.compute(frame)
+        n, nw = len(snap["diameters"]), len(snap["wall_positions"])
+        assert data.particles.count == n + nw
+        np.testing.assert_allclose(data.particles["Radius"][:n], snap["diameters"] / 2, rtol=1e-6)
+        np.testing.assert_allclose(data.particles["f_i"][:n], snap["f"], rtol=1e-12)
+        bonds = data.particles.bonds
+        i, j = snap["contacts/i"], snap["contacts/j"]
+        if len(i) == 0:  # the dilute start: no contacts, no bonds
+            assert bonds is None or bonds.count == 0
+            continue
+        assert bonds.count == len(i)
+        checked += 1
+        np.testing.assert_allclose(bonds["normal_force"], snap["contacts/fn"], rtol=1e-12)
+        np.testing.assert_allclose(bonds["tangential_force"], snap["contacts/ft"], rtol=1e-12)
+        topo = np.asarray(bonds["Topology"])
+        np.testing.assert_array_equal(topo[:, 0], i)
+        np.testing.assert_array_equal(topo[j >= 0, 1], j[j >= 0])
+        pos = np.asarray(data.particles["Position"])[:, :2]
+        wall = j < 0
+        gap = np.linalg.norm(pos[topo[wall, 0]] - pos[topo[wall, 1]], axis=1)
+        reach = snap["diameters"][i[wall]] / 2 + 0.5 - snap["contacts/overlap"][wall]
+        np.testing.assert_allclose(gap, reach, atol=1e-5)  # float32 positions
+        assert np.all(topo[wall, 1] >= n)
+    assert checked >= 3
+
+
 @pytest.mark.parametrize(
     "args,needle",
     [
