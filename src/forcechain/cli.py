@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 import sys
 import tomllib
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -36,6 +38,21 @@ out = Console(soft_wrap=True)  # lines stay whole when piped (one note, one line
 def fail(message: str, code: int = 2) -> None:
     click.echo(f"forcechain: error: {message}", err=True)
     sys.exit(code)
+
+
+@contextmanager
+def user_errors(where: list[Path]) -> Iterator[None]:
+    """Bad input exits 2 with its one line, Ctrl-C 130 (rerun resumes), a full or
+    read-only disk 1 naming the directory (``where[0]`` once known)."""
+    try:
+        yield
+    except ConfigError as err:
+        fail(str(err))
+    except KeyboardInterrupt:
+        fail("interrupted; rerun the same command to resume", code=130)
+    except OSError as err:
+        place = where[0] if where else "the output directory"
+        fail(f"cannot write in {place}: {err}; free space and rerun to resume", code=1)
 
 
 def parse_value(text: str) -> Any:
@@ -312,7 +329,8 @@ def run(
     Rerunning the same command resumes an interrupted directory, recomputes damaged
     realization files, and several runs may share one directory (they split the
     realizations)."""
-    try:
+    where: list[Path] = []
+    with user_errors(where):
         cfg = load_config(source, overrides)
         if realizations is not None:
             cfg = cfg.replace(realizations=realizations)
@@ -321,16 +339,8 @@ def run(
         if checkpoint_every < 1:
             raise ConfigError("checkpoint-every", f"must be >= 1, got {checkpoint_every}")
         target = out or Path("runs") / Path(source).stem
+        where.append(target)
         summaries = execute([(cfg, target)], jobs, scheduler, force, checkpoint_every)
-    except ConfigError as err:
-        fail(str(err))
-        return
-    except KeyboardInterrupt:
-        fail("interrupted; rerun the same command to resume", code=130)
-        return
-    except OSError as err:
-        fail(f"cannot write in {target}: {err}; free space and rerun to resume", code=1)
-        return
     failed = report(summaries, every)
     if not no_analyze:
         analyse_after_run(summaries[0], failed)
@@ -387,25 +397,18 @@ def sweep(
     points through one pool of workers."""
     from .sweep import load_sweep
 
-    try:
+    where: list[Path] = []
+    with user_errors(where):
         name, points = load_sweep(source)
         changes = parse_overrides(overrides)
         if realizations is not None:
             changes["realizations"] = realizations
         target = out or Path("runs") / f"sweep-{name}"
+        where.append(target)
         plan = [
             (p.config.replace(**changes) if changes else p.config, target / p.name) for p in points
         ]
         summaries = execute(plan, jobs, scheduler, force)
-    except ConfigError as err:
-        fail(str(err))
-        return
-    except KeyboardInterrupt:
-        fail("interrupted; rerun the same command to resume", code=130)
-        return
-    except OSError as err:
-        fail(f"cannot write in {target}: {err}; free space and rerun to resume", code=1)
-        return
     if report(summaries, 0.01, show_table=False):
         sys.exit(1)
 
@@ -684,29 +687,22 @@ def study_run(
     from .report import cost_line, make_report, measured_ns_per_particle_step, plan, write_manifest
     from .study import load_study
 
-    try:
+    where: list[Path] = []
+    with user_errors(where):
         s = load_study(source, scale)
         target = out_dir or Path("runs") / f"study-{s.name}-{scale}"
+        where.append(target)
         if s.confirm and not yes:
             click.echo(cost_line(s, measured_ns_per_particle_step()))
             fail(f"scale {scale!r} asks for confirmation: add --yes to start it")
             return
-        runs, where = plan(s, target)
-        write_manifest(target, s, where, {})
+        runs, directories = plan(s, target)
+        write_manifest(target, s, directories, {})
         start = _time.perf_counter()
         summaries = execute(runs, jobs, scheduler, force)
         wall = _time.perf_counter() - start
         workers = summaries[0].workers if summaries else 0
-        write_manifest(target, s, where, {"wall_seconds": wall, "workers": workers})
-    except ConfigError as err:
-        fail(str(err))
-        return
-    except KeyboardInterrupt:
-        fail("interrupted; rerun the same command to resume", code=130)
-        return
-    except OSError as err:
-        fail(f"cannot write the study directory: {err}; free space and rerun to resume", code=1)
-        return
+        write_manifest(target, s, directories, {"wall_seconds": wall, "workers": workers})
     if report(summaries, 0.01, show_table=False):
         sys.exit(1)
     if not no_report:

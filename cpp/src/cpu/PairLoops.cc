@@ -37,34 +37,56 @@ void wallPairs(const PairLaw& law, bool advance, int i, const Kin* kin, const Wa
   }
 }
 
+namespace {
+/// The scalar pair loop of row i, the one both scalar paths run: pairs that cannot act
+/// are screened out (pairMayAct) and keep no history (releaseSlot); the others go
+/// through evaluateSlot. onPair(k, j, c) sees each pair that acts, onIdle(k) the others.
+/// Returns the pairs evaluated (for the dense/dilute choice).
+template <bool Wet, class OnPair, class OnIdle>
+FC_INLINE int scalarRow(const PairLaw& law, bool advance, int i, const Kin* kin,
+                        NeighborList& list, OnPair&& onPair, OnIdle&& onIdle) {
+  const Body bi = bodyOf(kin[i]);
+  int evaluated = 0;
+  for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
+    const int j = list.nbr[k];
+    const Kin& kj = kin[j];
+    const Real dx = bi.r.x - kj.x, dy = bi.r.y - kj.y;
+    ContactHistory& h = list.hist[k];
+    if (!pairMayAct<Wet>(dx * dx + dy * dy, bi.radius + kj.rad, h)) {  // the common case
+      releaseSlot(h, advance);
+      onIdle(k);
+      continue;
+    }
+    ++evaluated;
+    ContactHistory hl = h;
+    ContactResult c;
+    const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, bi, bodyOf(kj),
+                                        list.pairMbar[k], law.dt, advance, hl, c);
+    if (advance) h = hl;
+    if (acts)
+      onPair(k, j, c);
+    else
+      onIdle(k);  // a bridge that ruptured this step
+  }
+  return evaluated;
+}
+}  // namespace
+
 template <bool Wet>
 int scalarSlots(const PairLaw& law, bool advance, int b, int e, const Kin* kin,
                 NeighborList& list, SlotResults& out, Real& maxOverlap) {
   int acting = 0;
-  for (int i = b; i < e; ++i) {
-    const Body bi = bodyOf(kin[i]);
-    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
-      const Kin& kj = kin[list.nbr[k]];
-      const Real dx = bi.r.x - kj.x, dy = bi.r.y - kj.y;
-      ContactHistory& h = list.hist[k];
-      if (!pairMayAct<Wet>(dx * dx + dy * dy, bi.radius + kj.rad, h)) {
-        releaseSlot(h, advance);
-        out.fx[k] = out.fy[k] = out.ti[k] = out.tj[k] = 0;
-        continue;
-      }
-      ++acting;
-      ContactHistory hl = h;
-      ContactResult c;
-      const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, bi, bodyOf(kj),
-                                          list.pairMbar[k], law.dt, advance, hl, c);
-      if (advance) h = hl;
-      out.fx[k] = acts ? c.forceI.x : 0;
-      out.fy[k] = acts ? c.forceI.y : 0;
-      out.ti[k] = acts ? c.torqueI : 0;
-      out.tj[k] = acts ? c.torqueJ : 0;
-      if (acts) maxOverlap = std::max(maxOverlap, c.overlap);
-    }
-  }
+  for (int i = b; i < e; ++i)
+    acting += scalarRow<Wet>(
+        law, advance, i, kin, list,
+        [&](int k, int, const ContactResult& c) {
+          out.fx[k] = c.forceI.x;
+          out.fy[k] = c.forceI.y;
+          out.ti[k] = c.torqueI;
+          out.tj[k] = c.torqueJ;
+          maxOverlap = std::max(maxOverlap, c.overlap);
+        },
+        [&](int k) { out.fx[k] = out.fy[k] = out.ti[k] = out.tj[k] = 0; });
   return acting;
 }
 
@@ -77,32 +99,19 @@ int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const W
   Real* __restrict Tq = D.tq.data();
   int acting = 0;
   for (int i = b; i < e; ++i) {
-    const Body bi = bodyOf(kin[i]);
     Real fx = Fx[i], fy = Fy[i], tq = Tq[i];  // pairs (k, i), k < i, are already in
-    for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
-      const int j = list.nbr[k];
-      const Kin& kj = kin[j];
-      const Real dx = bi.r.x - kj.x, dy = bi.r.y - kj.y;
-      ContactHistory& h = list.hist[k];
-      if (!pairMayAct<Wet>(dx * dx + dy * dy, bi.radius + kj.rad, h)) {  // the common case
-        releaseSlot(h, advance);
-        continue;
-      }
-      ++acting;
-      ContactHistory hl = h;
-      ContactResult c;
-      const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, bi, bodyOf(kj),
-                                          list.pairMbar[k], law.dt, advance, hl, c);
-      if (advance) h = hl;
-      if (!acts) continue;  // a bridge that ruptured this step
-      fx += c.forceI.x;
-      fy += c.forceI.y;
-      tq += c.torqueI;
-      Fx[j] -= c.forceI.x;
-      Fy[j] -= c.forceI.y;
-      Tq[j] += c.torqueJ;
-      maxOverlap = std::max(maxOverlap, c.overlap);
-    }
+    acting += scalarRow<Wet>(
+        law, advance, i, kin, list,
+        [&](int, int j, const ContactResult& c) {  // Newton's third law: scatter to j
+          fx += c.forceI.x;
+          fy += c.forceI.y;
+          tq += c.torqueI;
+          Fx[j] -= c.forceI.x;
+          Fy[j] -= c.forceI.y;
+          Tq[j] += c.torqueJ;
+          maxOverlap = std::max(maxOverlap, c.overlap);
+        },
+        [](int) {});
     if (list.wRowStart[i] != list.wRowStart[i + 1])
       wallPairs<Wet>(law, advance, i, kin, walls, list, fx, fy, tq, maxOverlap);
     Fx[i] = fx;

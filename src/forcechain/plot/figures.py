@@ -357,7 +357,20 @@ def topology_figures(
 def plot_sweep_sizes(
     points: list[tuple[float, str, Analysis]], out: Path, formats: tuple[str, ...] = ("png",)
 ) -> list[Path]:
-    """rho_p and rho_J vs L for a size sweep: points (L, scaling label, analysis)."""
+    """rho_p and rho_J vs L for a size sweep: points (L, scaling label, analysis), into
+    OUT/size_scaling.EXT."""
+    out.mkdir(parents=True, exist_ok=True)
+    return size_figure(points, out / "size_scaling", formats)
+
+
+def size_figure(
+    points: list[tuple[float, str, Analysis]],
+    path: Path,
+    formats: tuple[str, ...] = ("png",),
+    stamp: str = "",
+) -> list[Path]:
+    """rho_J (± err) and rho_p (with its range) against L, one pair of lines per scaling;
+    ``stamp`` (a study's scale) in the corner."""
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     for label in sorted({p[1] for p in points}):
         sel = sorted((p for p in points if p[1] == label), key=lambda p: p[0])
@@ -370,8 +383,8 @@ def plot_sweep_sizes(
             capsize=3,
             label=f"rho_J ({label})",
         )
-        lo = [p[2].rho_p - p[2].rho_p_range[0] for p in sel]
-        hi = [p[2].rho_p_range[1] - p[2].rho_p for p in sel]
+        lo = [max(p[2].rho_p - p[2].rho_p_range[0], 0.0) for p in sel]
+        hi = [max(p[2].rho_p_range[1] - p[2].rho_p, 0.0) for p in sel]
         ax.errorbar(
             L,
             [p[2].rho_p for p in sel],
@@ -385,6 +398,7 @@ def plot_sweep_sizes(
     ax.set_ylabel("packing fraction")
     ax.set_title("Transition points vs system size")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    out.mkdir(parents=True, exist_ok=True)
-    return _save(fig, out / "size_scaling", formats)
+    if stamp:
+        fig.text(0.99, 0.005, stamp, fontsize=7, color="tab:red", ha="right", va="bottom")
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    return _save(fig, path, formats)

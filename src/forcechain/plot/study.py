@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.ensemble import Analysis
-from .figures import _mark, _save, plt
+from .figures import _mark, _save, plt, size_figure
 
 
 def _stamp(fig, scale: str) -> None:
@@ -71,35 +71,7 @@ def size_scaling(
     runs: list[tuple[float, str, Analysis]], path: Path, scale: str, formats
 ) -> list[Path]:
     """rho_p and rho_J against L, one line per scaling (fixed speed, fixed rate)."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    for label in sorted({r[1] for r in runs}):
-        sel = sorted((r for r in runs if r[1] == label), key=lambda r: r[0])
-        L = [r[0] for r in sel]
-        ax.errorbar(
-            L,
-            [r[2].rho_J for r in sel],
-            yerr=[r[2].rho_J_err for r in sel],
-            marker="o",
-            capsize=3,
-            label=f"rho_J ({label})",
-        )
-        lo = [max(r[2].rho_p - r[2].rho_p_range[0], 0) for r in sel]
-        hi = [max(r[2].rho_p_range[1] - r[2].rho_p, 0) for r in sel]
-        ax.errorbar(
-            L,
-            [r[2].rho_p for r in sel],
-            yerr=[lo, hi],
-            marker="s",
-            capsize=3,
-            ls="--",
-            label=f"rho_p ({label})",
-        )
-    ax.set_xlabel("system size L [d]")
-    ax.set_ylabel("packing fraction")
-    ax.set_title("rho_p and rho_J against L")
-    ax.legend(fontsize=8)
-    _stamp(fig, scale)
-    return _save(fig, path, formats)
+    return size_figure(runs, path, formats, stamp=scale)
 
 
 def anisotropy(runs: list[tuple[str, Analysis]], path: Path, scale: str, formats) -> list[Path]:
