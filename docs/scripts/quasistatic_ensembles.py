@@ -77,6 +77,7 @@ def main() -> None:
         if name == "cohesive":
             splot.cohesive(name, res, out / "cohesive", "", ("png",))
     axes[0].set_yscale("log")
+    axes[0].set_ylim(1e-3, None)  # below jamming a relaxed packing carries no pressure
     axes[0].set_ylabel("wall pressure Pi [m g / d]")
     axes[1].set_ylabel("coordination number Z")
     for ax in axes:

@@ -94,3 +94,16 @@ def test_quasistatic_ensemble_reports_rho_p_mean(tmp_path: Path) -> None:
     assert result.rho_p_mean == pytest.approx(per.mean())
     ens = fc.open(tmp_path / "qs")
     assert ens.samples("relax_reason").shape == (2, 53)
+
+
+def test_status_lines_show_rho_and_relaxation() -> None:
+    """What progress displays show (Simulation.on_status): the current rho, and
+    whether the protocol is relaxing and for how long."""
+    sim = fc.Simulation(fc.Config().replace(**QS), 2)
+    lines: list[str] = []
+    sim.on_status = lines.append
+    for _ in zip(range(45), sim.compress(), strict=False):
+        pass
+    assert any(line.startswith("rho 0.6") for line in lines)
+    relaxing = [line for line in lines if "relaxing" in line]
+    assert relaxing and any(line.endswith("tau_c") for line in relaxing)
