@@ -684,7 +684,14 @@ def study_run(
     """Run every ensemble of a study (resumable, like run), then write its report."""
     import time as _time
 
-    from .report import cost_line, make_report, measured_ns_per_particle_step, plan, write_manifest
+    from .report import (
+        cost_line,
+        make_report,
+        measured_ns_per_particle_step,
+        plan,
+        record_invocation,
+        write_manifest,
+    )
     from .study import load_study
 
     where: list[Path] = []
@@ -698,11 +705,12 @@ def study_run(
             return
         runs, directories = plan(s, target)
         write_manifest(target, s, directories, {})
-        start = _time.perf_counter()
+        start, started = _time.perf_counter(), _time.strftime("%Y-%m-%d %H:%M:%S")
         summaries = execute(runs, jobs, scheduler, force)
         wall = _time.perf_counter() - start
         workers = summaries[0].workers if summaries else 0
-        write_manifest(target, s, directories, {"wall_seconds": wall, "workers": workers})
+        # every invocation's wall time (a resumed study, or two runs sharing its directory)
+        record_invocation(target, {"started": started, "wall_seconds": wall, "workers": workers})
     if report(summaries, 0.01, show_table=False):
         sys.exit(1)
     if not no_report:

@@ -65,6 +65,7 @@ def cost_line(study: Study, ns: float) -> str:
     hours = ps * ns * 1e-9 / 3600
     return (
         f"study {study.name!r} at scale {study.scale!r}: {len(study.points)} ensemble points, "
+        f"{len(plan(study, Path('.'))[0])} distinct, "
         f"{ps:.3g} particle-steps of compression (relaxations not counted); at {ns:.1f} ns "
         f"per particle-step (measured now, one thread, dilute start: dense packings cost "
         f"about twice that) that is {hours:.3g} core-hours or more"
@@ -73,7 +74,9 @@ def cost_line(study: Study, ns: float) -> str:
 
 def write_manifest(out: Path, study: Study, where: dict[str, str], extra: dict[str, Any]) -> None:
     out.mkdir(parents=True, exist_ok=True)
+    old = json.loads((out / MANIFEST).read_text()) if (out / MANIFEST).is_file() else {}
     data = {
+        "invocations": old.get("invocations", []),
         "name": study.name,
         "title": study.title,
         "scale": study.scale,
@@ -83,6 +86,15 @@ def write_manifest(out: Path, study: Study, where: dict[str, str], extra: dict[s
         "version": __version__,
         **extra,
     }
+    with atomic_path(out / MANIFEST) as tmp:
+        tmp.write_text(json.dumps(data, indent=1))
+
+
+def record_invocation(out: Path, entry: dict[str, Any]) -> None:
+    """Append one ``study run``'s start, wall time and workers to the manifest (several
+    runs may share a study directory, or resume it)."""
+    data = read_manifest(out)
+    data.setdefault("invocations", []).append(entry)
     with atomic_path(out / MANIFEST) as tmp:
         tmp.write_text(json.dumps(data, indent=1))
 
@@ -389,13 +401,16 @@ def _html(
             f"<td>{seen[d]:.1f}</td><td>{e(warn)}</td></tr>"
         )
     parts.append("</table>")
-    wall = manifest.get("wall_seconds")
     total = sum(seen.values())
-    if wall:
-        parts.append(
-            f"<p>Whole study: {wall:.0f} s wall time, {total:.0f} s engine time in all "
-            f"ensembles (workers: {manifest.get('workers', '?')}).</p>"
-        )
+    runs = manifest.get("invocations", [])
+    invocations = "; ".join(
+        f"started {r['started']}: {r['wall_seconds']:.0f} s wall on {r['workers']} worker(s)"
+        for r in runs
+    )
+    parts.append(
+        f"<p>Engine time in all ensembles: {total:.0f} s. study run invocations: "
+        f"{e(invocations) if invocations else 'none recorded'}.</p>"
+    )
     parts.append("<h2>Configurations</h2>")
     for d in sorted(seen):
         toml = e((out / d / "config.toml").read_text())

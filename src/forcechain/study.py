@@ -96,8 +96,12 @@ class Study:
         return found
 
     def particle_steps(self) -> float:
-        """Particle-steps of the whole study: N x steps from rho_start to rho_end x R."""
-        return sum(p.config.realizations * particle_steps(p.config) for p in self.points)
+        """Particle-steps of the whole study: N x steps from rho_start to rho_end x R, over
+        its distinct ensembles (points with the same configuration run once)."""
+        from .io.rundir import identity_hash
+
+        distinct = {identity_hash(p.config): p.config for p in self.points}
+        return sum(c.realizations * particle_steps(c) for c in distinct.values())
 
 
 def particle_steps(cfg: Config) -> float:

@@ -5,6 +5,7 @@ to compare with, and bad study files."""
 from __future__ import annotations
 
 import csv
+import json
 import math
 import re
 import shutil
@@ -44,7 +45,10 @@ def test_smoke_study_writes_table_figures_and_report(smoke: Path) -> None:
     for kind in kinds:
         assert list((smoke / "figures").glob(f"*_{kind}*.png")), kind
         assert list((smoke / "figures").glob(f"*_{kind}*.pdf")), kind
+    runs = json.loads((smoke / "study.json").read_text())["invocations"]
+    assert len(runs) == 1 and runs[0]["wall_seconds"] > 0 and runs[0]["workers"] == 2
     page = (smoke / "report.html").read_text()
+    assert "study run invocations: started" in page
     assert "smoke scale" in page and page.count("data:image/png;base64,") >= len(kinds)
     assert 'src="http' not in page and "src='http" not in page  # self-contained
 
