@@ -7,7 +7,7 @@ the kinetic energy (translation + rotation) of all disks and of the non-rattlers
 elastic energy, the largest and the RMS net force on a non-rattler over <f>, Z and Pi.
 
     python docs/scripts/relaxation_decay.py OUT.jsonl [--seed-index K] [--rho-end R]
-        [--set key=value ...]
+        [--preset quasistatic|cohesive] [--set key=value ...]
 
 One JSON line per increment (rho, end reason, trace); the file is appended as it goes,
 so an interrupted run leaves what it measured. Energies per disk [m d^2 / tau_c^2].
@@ -47,6 +47,7 @@ def trace_point(sim: Simulation, t: float) -> dict[str, float]:
         "ek_live": float(ek[live].sum() / N),
         "ek_rattlers": float(ek[~live].sum() / N),
         "eel": float(raw["E_el"] / N),
+        "ebridge": float(raw["E_bridge"] / N),
         "Z": float(raw["Z"]),
         "Pi": float(raw["Pi"] * sim.config.force_unit),
         "rattlers": int((~live).sum()),
@@ -60,6 +61,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("out")
     ap.add_argument("--seed-index", type=int, default=0)
+    ap.add_argument("--preset", default="quasistatic", help="a quasi-static preset (cohesive)")
     ap.add_argument("--rho-end", type=float, default=0.90)
     ap.add_argument("--set", action="append", default=[])
     args = ap.parse_args()
@@ -67,7 +69,7 @@ def main() -> None:
     for kv in args.set:
         k, v = kv.split("=", 1)
         over[k] = json.loads(v) if v[:1].isdigit() or v[:1] in "-[{" else v
-    cfg = Config.preset("quasistatic").replace(**over)
+    cfg = Config.preset(args.preset).replace(**over)
     seed = realization_seed(cfg.seed, args.seed_index)
     sim = Simulation(cfg, seed)
     grid = sim.rho_grid()
