@@ -73,24 +73,18 @@ TimeIntegrator::TimeIntegrator(Integrator kind, Real dt, Real gearC0, int n)
       m_dt(dt),
       m_n(static_cast<size_t>(n)),
       m_gc(kind == Integrator::Gear4 ? gear4Coefficients() : gearCoefficients(gearC0)) {
-  if (usesGear()) {
-    m_gear.assign(12 * m_n, 0);
-    m_velocity.assign(3 * m_n, 0);
-  }
+  if (usesGear()) m_gear.assign(12 * m_n, 0);
 }
 
 void TimeIntegrator::start(const Disks& D) {
   if (!usesGear()) return;  // Verlet's state is the forces, already there
-  const Real dt = m_dt, h2 = Real(0.5) * dt * dt;
-  const Real* v[3] = {D.vx.data(), D.vy.data(), D.w.data()};
+  velocitiesChanged(D);  // r1 = v dt
+  const Real h2 = Real(0.5) * m_dt * m_dt;
   const Real* a[3] = {D.fx.data(), D.fy.data(), D.tq.data()};
   const Real* inv[3] = {D.invM.data(), D.invM.data(), D.invI.data()};
   for (int c = 0; c < 3; ++c) {
-    Real *r1 = gear(c, 1), *r2 = gear(c, 2);
-    for (size_t i = 0; i < m_n; ++i) {
-      r1[i] = v[c][i] * dt;
-      r2[i] = a[c][i] * inv[c][i] * h2;
-    }
+    Real* r2 = gear(c, 2);
+    for (size_t i = 0; i < m_n; ++i) r2[i] = a[c][i] * inv[c][i] * h2;
     std::fill_n(gear(c, 3), m_n, Real(0));
     std::fill_n(gear(c, 4), m_n, Real(0));
   }
@@ -106,17 +100,22 @@ void TimeIntegrator::velocitiesChanged(const Disks& D) {
 }
 
 namespace {
-/// Pack disks [b, e) for the pair loops; the largest squared displacement from ref.
+/// Pack disks [b, e) for the pair loops, in the same pass the largest squared
+/// displacement from (refX, refY) (0 if refX is null). Velocities are v * vScale: Gear
+/// passes r1 and 1/dt, Verlet its velocities and 1 (unused, exact).
+template <bool Scaled>
 FC_INLINE Real packRange(int b, int e, Kin* __restrict kin, const Real* __restrict x,
                          const Real* __restrict y, const Real* __restrict vx,
                          const Real* __restrict vy, const Real* __restrict w,
-                         const Real* __restrict rad, const Real* refX, const Real* refY) {
-  for (int i = b; i < e; ++i) kin[i] = Kin{x[i], y[i], vx[i], vy[i], w[i], rad[i]};
-  if (!refX) return 0;
+                         const Real* __restrict rad, Real vScale, const Real* refX,
+                         const Real* refY) {
   Real d2 = 0;
   for (int i = b; i < e; ++i) {
-    const Real dx = x[i] - refX[i], dy = y[i] - refY[i];
-    d2 = std::max(d2, dx * dx + dy * dy);
+    if constexpr (Scaled)
+      kin[i] = Kin{x[i], y[i], vx[i] * vScale, vy[i] * vScale, w[i] * vScale, rad[i]};
+    else
+      kin[i] = Kin{x[i], y[i], vx[i], vy[i], w[i], rad[i]};
+    if (refX) d2 = std::max(d2, squaredDisplacement(x[i], y[i], refX[i], refY[i]));
   }
   return d2;
 }
@@ -136,18 +135,13 @@ Real TimeIntegrator::predict(Disks& D, int b, int e, const Real* refX, const Rea
       Real* g = G + 4 * c * N;
       gearPredictRange(b, e, q[c], g, g + N, g + 2 * N, g + 3 * N);
     }
-    // forces see the predicted positions and velocities
-    Real* vel[3] = {m_velocity.data(), m_velocity.data() + N, m_velocity.data() + 2 * N};
-    for (int c = 0; c < 3; ++c) {
-      const Real* __restrict r1 = G + 4 * c * N;
-      Real* __restrict out = vel[c];
-      for (int i = b; i < e; ++i) out[i] = r1[i] * invDt;
-    }
-    return packRange(b, e, D.kin.data(), q[0], q[1], vel[0], vel[1], vel[2], D.rad.data(), refX,
-                     refY);
+    // forces see the predicted positions and velocities r1 / dt
+    return packRange<true>(b, e, D.kin.data(), q[0], q[1], gear(0, 1), gear(1, 1), gear(2, 1),
+                           D.rad.data(), invDt, refX, refY);
   }
   for (int c = 0; c < 3; ++c) verletKickDriftRange(b, e, dt, a[c], inv[c], q[c], v[c]);
-  return packRange(b, e, D.kin.data(), q[0], q[1], v[0], v[1], v[2], D.rad.data(), refX, refY);
+  return packRange<false>(b, e, D.kin.data(), q[0], q[1], v[0], v[1], v[2], D.rad.data(), 1,
+                          refX, refY);
 }
 
 void TimeIntegrator::correct(Disks& D, int b, int e) {

@@ -52,7 +52,6 @@ class TimeIntegrator {
   size_t m_n = 0;
   GearCoefficients m_gc{};
   std::vector<Real> m_gear;  ///< r_k of coordinate c (x, y, theta) in block 4c + k - 1
-  std::vector<Real> m_velocity;  ///< Gear: predicted velocities r1 / dt, 3 blocks of N
 };
 
 }  // namespace forcechain

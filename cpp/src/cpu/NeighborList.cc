@@ -118,10 +118,8 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
 
 Real NeighborList::maxDisplacement2(const Real* x, const Real* y, int b, int e) const {
   Real d2 = 0;
-  for (int i = b; i < e; ++i) {
-    const Real dx = x[i] - m_refX[i], dy = y[i] - m_refY[i];
-    d2 = std::max(d2, dx * dx + dy * dy);
-  }
+  for (int i = b; i < e; ++i)
+    d2 = std::max(d2, squaredDisplacement(x[i], y[i], m_refX[i], m_refY[i]));
   return d2;
 }
 
@@ -129,10 +127,8 @@ Real NeighborList::maxWallDisplacement(const Walls& walls) const {
   Real maxW = 0;
   const Real* wx = walls.x().data();
   const Real* wy = walls.y().data();
-  for (int k = 0; k < walls.count(); ++k) {
-    const Real dx = wx[k] - m_wRefX[k], dy = wy[k] - m_wRefY[k];
-    maxW = std::max(maxW, dx * dx + dy * dy);
-  }
+  for (int k = 0; k < walls.count(); ++k)
+    maxW = std::max(maxW, squaredDisplacement(wx[k], wy[k], m_wRefX[k], m_wRefY[k]));
   return std::sqrt(maxW);
 }
 

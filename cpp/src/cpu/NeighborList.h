@@ -11,6 +11,12 @@
 
 namespace forcechain {
 
+/// Squared distance of a disk at (x, y) from where it was at the list's build [d^2].
+inline Real squaredDisplacement(Real x, Real y, Real refX, Real refY) {
+  const Real dx = x - refX, dy = y - refY;
+  return dx * dx + dy * dy;
+}
+
 /// Per-disk properties the list needs: radius [d], mass [m], 1/mass [1/m].
 struct DiskView {
   const Real *x, *y;  ///< current centres [d], shape (N,)

@@ -14,6 +14,17 @@ namespace {
 constexpr Real kPi = 3.14159265358979323846;
 constexpr int kMaxContactNumber = 12;  // histogram bins 0..12 (SPEC §8)
 constexpr int kAngleBins = 36;         // contact angles folded to [0, pi) (SPEC §8)
+
+/// Elastic energy of a contact's springs: overlap x [d], tangential spring xi [d].
+inline Real springEnergy(const ContactParams& cp, Real x, Vec2 xi) {
+  return Real(0.5) * (cp.kn * x * x + cp.kt * norm2(xi));
+}
+
+/// Kinetic energy of disk i, translation + rotation [m d^2 / tau_c^2].
+inline Real diskKineticEnergy(const Disks& D, int i) {
+  return Real(0.5) *
+         (D.m[i] * (D.vx[i] * D.vx[i] + D.vy[i] * D.vy[i]) + D.w[i] * D.w[i] / D.invI[i]);
+}
 }  // namespace
 
 namespace {
@@ -45,8 +56,7 @@ void listContacts(const SystemParams& P, const Disks& D, const Walls& W, const N
     c.fy.push_back(r.forceI.y);
     c.distance.push_back(bi.radius + bj.radius - r.overlap);
     // elastic energy of the normal and tangential springs
-    const Real xi2 = norm2(h.xi);  // zero unless touching
-    c.springEnergy.push_back(Real(0.5) * (cp.kn * r.overlap * r.overlap + cp.kt * xi2));
+    c.springEnergy.push_back(springEnergy(cp, r.overlap, h.xi));  // xi zero unless touching
   };
   const WallView wv = W.view();
   for (int i = 0; i < D.size(); ++i) {
@@ -73,37 +83,7 @@ ContactList System::contacts() {
   return c;
 }
 
-bool System::contactNetworkSpans() {
-  maybeRebuild();
-  const int N = size();
-  const Disks& D = m_disks;
-  const NeighborList& L = m_list;
-  const Real* wx = m_walls.x().data();
-  const Real* wy = m_walls.y().data();
-  UnionFind ufx(N + 2), ufy(N + 2);  // virtual nodes N (left / bottom), N + 1 (right / top)
-  for (int i = 0; i < N; ++i) {
-    for (int k = L.rowStart[i]; k < L.rowStart[i + 1]; ++k) {
-      const int j = L.nbr[k];
-      const Real dx = D.x[i] - D.x[j], dy = D.y[i] - D.y[j];
-      if (touches(dx * dx + dy * dy, D.rad[i] + D.rad[j])) {
-        ufx.unite(i, j);
-        ufy.unite(i, j);
-      }
-    }
-    for (int k = L.wRowStart[i]; k < L.wRowStart[i + 1]; ++k) {
-      const int w = L.wNbr[k];
-      const Real dx = D.x[i] - wx[w], dy = D.y[i] - wy[w];
-      if (!touches(dx * dx + dy * dy, D.rad[i] + kWallRadius)) continue;
-      switch (m_walls.id()[w]) {
-        case -1: ufx.unite(i, N); break;
-        case -2: ufx.unite(i, N + 1); break;
-        case -3: ufy.unite(i, N); break;
-        default: ufy.unite(i, N + 1); break;
-      }
-    }
-  }
-  return ufx.connected(N, N + 1) || ufy.connected(N, N + 1);
-}
+bool System::contactNetworkSpans() { return relaxationState().spans; }
 
 RelaxationState System::relaxationState() {
   // one pass over the list: touching pairs give the contact network (spanning, contact
@@ -118,8 +98,7 @@ RelaxationState System::relaxationState() {
   std::vector<int> contacts(N, 0);
   RelaxationState out;
   auto spring = [&](Real rsum, Real r2, const ContactHistory& h) {
-    const Real x = rsum - std::sqrt(r2);
-    return Real(0.5) * (cp.kn * x * x + cp.kt * norm2(h.xi));
+    return springEnergy(cp, rsum - std::sqrt(r2), h.xi);
   };
   for (int i = 0; i < N; ++i) {
     for (int k = L.rowStart[i]; k < L.rowStart[i + 1]; ++k) {
@@ -148,17 +127,14 @@ RelaxationState System::relaxationState() {
   }
   out.spans = ufx.connected(N, N + 1) || ufy.connected(N, N + 1);
   for (int i = 0; i < N; ++i)
-    if (contacts[i] >= 2)  // not a rattler (SPEC §8)
-      out.kineticEnergy += Real(0.5) * (D.m[i] * (D.vx[i] * D.vx[i] + D.vy[i] * D.vy[i]) +
-                                        D.w[i] * D.w[i] / D.invI[i]);
+    if (contacts[i] >= 2) out.kineticEnergy += diskKineticEnergy(D, i);  // not a rattler
   return out;
 }
 
 Real System::kineticEnergyPerDisk() const {
   const Disks& D = m_disks;
   Real e = 0;
-  for (int i = 0; i < size(); ++i)
-    e += Real(0.5) * (D.m[i] * (D.vx[i] * D.vx[i] + D.vy[i] * D.vy[i]) + D.w[i] * D.w[i] / D.invI[i]);
+  for (int i = 0; i < size(); ++i) e += diskKineticEnergy(D, i);
   return size() ? e / size() : 0;
 }
 
