@@ -114,7 +114,9 @@ def quasistatic(sim: Simulation) -> Iterator[Sample]:
         if known or sim._sys.relaxation_state()[0]:
             sim.report_status(f"rho {grid[k]:.4f} relaxing")
             reason, steps = relax(sim, check_spanning=not known)
-            if not known and reason in (REST, TIME_LIMIT) and sim._sys.relaxation_state()[0]:
+            # relax checked spanning at its last test: ending at rest or the limit means
+            # the network still spans
+            if not known and reason in (REST, TIME_LIMIT):
                 sim.qs_rho_p = float(grid[k])
         sample = _sample_at(sim, k, float(grid[k]), snaps)
         sample.relax_reason, sample.relax_steps = reason, steps

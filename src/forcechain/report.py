@@ -25,27 +25,19 @@ from typing import Any
 import numpy as np
 
 from . import __version__
-from .analysis.ensemble import Analysis, analyze
+from .analysis.ensemble import Analysis, analyze_ensemble, save_analysis
 from .config import ConfigError
 from .io.atomic import atomic_path
-from .io.rundir import identity_hash, open_run
-from .study import Study, load_study
+from .io.rundir import Ensemble, open_run
+from .study import Study, parse_study
 
 MANIFEST = "study.json"
 
 
 def plan(study: Study, out: Path) -> tuple[list[tuple[Any, Path]], dict[str, str]]:
     """The distinct run directories and, per address, its directory (relative to out)."""
-    first: dict[str, str] = {}
-    where: dict[str, str] = {}
-    runs = []
-    for p in study.points:
-        key = identity_hash(p.config) + f"-R{p.config.realizations}"
-        if key not in first:
-            first[key] = p.address
-            runs.append((p.config, out / p.address))
-        where[p.address] = first[key]
-    return runs, where
+    runs = [(p.config, out / p.address) for p in study.distinct_points()]
+    return runs, study.runs_as()
 
 
 def measured_ns_per_particle_step(steps: int = 2000) -> float:
@@ -65,7 +57,7 @@ def cost_line(study: Study, ns: float) -> str:
     hours = ps * ns * 1e-9 / 3600
     return (
         f"study {study.name!r} at scale {study.scale!r}: {len(study.points)} ensemble points, "
-        f"{len(plan(study, Path('.'))[0])} distinct, "
+        f"{len(study.distinct_points())} distinct, "
         f"{ps:.3g} particle-steps of compression (relaxations not counted); at {ns:.1f} ns "
         f"per particle-step (measured now, one thread, dilute start: dense packings cost "
         f"about twice that) that is {hours:.3g} core-hours or more"
@@ -107,12 +99,10 @@ def read_manifest(out: Path) -> dict[str, Any]:
 
 
 def study_from_manifest(out: Path) -> tuple[Study, dict[str, str], dict[str, Any]]:
+    """The study as it was run (its text, kept in the manifest), its directories, the
+    manifest."""
     m = read_manifest(out)
-    tmp = out / ".study.toml"
-    with atomic_path(tmp) as t:
-        t.write_text(m["study_toml"])
-    study = load_study(str(tmp), m["scale"])
-    study.name = m["name"]
+    study = parse_study(m["name"], m["study_toml"], out, m["scale"])
     return study, m["directories"], m
 
 
@@ -186,11 +176,7 @@ def table_text(
         "\\begin{tabular}{l r c c r" + (" r r r r" if cmp_cols else "") + "}",
         "\\hline",
         " & ".join(
-            h.replace("rho", "$\\rho$")
-            .replace("±", "$\\pm$")
-            .replace("Δ", "$\\Delta$")
-            .replace("_J", "_J")
-            .replace("_p", "_p")
+            h.replace("rho", "$\\rho$").replace("±", "$\\pm$").replace("Δ", "$\\Delta$")
             for h in head
         )
         + " \\\\",
@@ -237,8 +223,8 @@ def _machine() -> str:
     return f"{platform.node()}: {cpu}, {platform.system()} {platform.release()}"
 
 
-def _engine_seconds(directory: Path) -> float:
-    ens = open_run(directory)
+def _engine_seconds(ens: Ensemble) -> float:
+    """Engine time of a run directory's complete realizations [s]."""
     return float(
         sum(float(r["attrs"].get("engine_seconds", 0.0)) for r in ens.realizations.values())
     )
@@ -258,12 +244,17 @@ def make_report(
     study, where, manifest = study_from_manifest(out)
     scale = study.scale_description or f"{study.scale} scale"
     compare = read_compare(compare_csv) if compare_csv else None
-    results: dict[str, Analysis] = {}
+    # each run directory read once: its analysis (saved as `forcechain analyze` does),
+    # its figures and its engine time all come from this one Ensemble
+    ensembles: dict[str, Ensemble] = {}
     by_dir: dict[str, Analysis] = {}
+    results: dict[str, Analysis] = {}
     for p in study.points:
         d = where[p.address]
         if d not in by_dir:
-            by_dir[d] = analyze(out / d)
+            ensembles[d] = open_run(out / d)
+            by_dir[d] = analyze_ensemble(ensembles[d])
+            save_analysis(by_dir[d])
         results[p.address] = by_dir[d]
     figdir = out / "figures"
     figdir.mkdir(exist_ok=True)
@@ -305,7 +296,7 @@ def make_report(
                 sections.append(("The cohesive relaxed system", files, runs[0][0]))
             elif kind in ("network", "percolation"):
                 q = pts[0]
-                ens = open_run(out / where[q.address])
+                ens = ensembles[where[q.address]]
                 res = results[q.address]
                 if kind == "percolation":
                     made = figures.plot_run(ens, res, (), 1.0, formats)
@@ -329,7 +320,7 @@ def make_report(
                     sections.append((title, files, q.address))
     finally:
         figures.SCALE_LABEL["text"] = ""
-    page = _html(study, manifest, results, where, out, table_md, sections, scale)
+    page = _html(study, manifest, results, where, ensembles, out, table_md, sections, scale)
     page_path = out / "report.html"
     with atomic_path(page_path) as tmp:
         tmp.write_text(page)
@@ -346,6 +337,7 @@ def _html(
     manifest: dict[str, Any],
     results: dict[str, Analysis],
     where: dict[str, str],
+    ensembles: dict[str, Ensemble],
     out: Path,
     table_md: str,
     sections: list[tuple[str, list[Path], str]],
@@ -392,7 +384,7 @@ def _html(
     for address, res in results.items():
         d = where[address]
         if d not in seen:
-            seen[d] = _engine_seconds(out / d)
+            seen[d] = _engine_seconds(ensembles[d])
         st = res.stability or {}
         over = st.get("damping_samples_over_bound") or 0
         warn = f"{over} samples over the bound ({st.get('integrator')})" if over else "none"

@@ -95,13 +95,27 @@ class Study:
             raise ConfigError("figure", f"no ensemble {name!r} in study {self.name!r}")
         return found
 
-    def particle_steps(self) -> float:
-        """Particle-steps of the whole study: N x steps from rho_start to rho_end x R, over
-        its distinct ensembles (points with the same configuration run once)."""
+    def runs_as(self) -> dict[str, str]:
+        """Per address, the address whose directory runs it: points with the same
+        configuration and R (the reference system in several sweeps) share one."""
         from .io.rundir import identity_hash
 
-        distinct = {identity_hash(p.config): p.config for p in self.points}
-        return sum(c.realizations * particle_steps(c) for c in distinct.values())
+        first: dict[str, str] = {}
+        out = {}
+        for p in self.points:
+            key = identity_hash(p.config) + f"-R{p.config.realizations}"
+            out[p.address] = first.setdefault(key, p.address)
+        return out
+
+    def distinct_points(self) -> list[StudyPoint]:
+        """The points that run, one per distinct configuration, in study order."""
+        runs = set(self.runs_as().values())
+        return [p for p in self.points if p.address in runs]
+
+    def particle_steps(self) -> float:
+        """Particle-steps of the whole study: N x steps from rho_start to rho_end x R, over
+        its distinct ensembles."""
+        return sum(p.config.realizations * particle_steps(p.config) for p in self.distinct_points())
 
 
 def particle_steps(cfg: Config) -> float:
@@ -184,10 +198,15 @@ def _points(
 def load_study(source: str, scale: str = "quick") -> Study:
     """A bundled study or a study file, expanded at ``scale`` into its ensemble points."""
     name, text, where = study_text(source)
+    return parse_study(name, text, where, scale, source)
+
+
+def parse_study(name: str, text: str, where: Path, scale: str, source: str = "") -> Study:
+    """A study's TOML text (relative paths from ``where``) expanded at ``scale``."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
-        raise ConfigError("file", f"{source} is not valid TOML: {err}") from None
+        raise ConfigError("file", f"{source or name} is not valid TOML: {err}") from None
     _check(data, _TOP, "a study file")
     scales = data.get("scales", {})
     if scale not in scales:
