@@ -237,9 +237,11 @@ NB_MODULE(_core, m) {
           "relaxation_state",
           [](System& s) {
             const RelaxationState r = s.relaxationState();
-            return nb::make_tuple(r.spans, r.kineticEnergy, r.elasticEnergy);
+            return nb::make_tuple(r.spans, r.kineticEnergy, r.elasticEnergy, r.contacts,
+                                  r.contactDigest);
           },
-          "(spans, kinetic energy of the non-rattlers, elastic energy) [m d^2 / tau_c^2]")
+          "(spans, kinetic energy of the non-rattlers [m d^2 / tau_c^2], elastic energy "
+          "[m d^2 / tau_c^2], touching pairs, digest of the set of touching pairs)")
       .def("rebuild_neighbors", &System::rebuildNeighbors)
       .def("neighbor_pairs",
            [](const System& s) {

@@ -119,9 +119,13 @@ class Config:
     # quasi-static protocol (SPEC §7; rest criterion chosen from measurement, docs/model.md):
     # at rest when the non-rattlers' kinetic energy < rest_ratio x the elastic energy, or
     # (if > 0) the kinetic energy per disk < rest_energy [m d^2 / tau_c^2];
-    # max_relax_time [tau_c], relax_check_every [steps]
+    # or the contact network is stationary: the same set of touching pairs and the
+    # elastic energy within stationary_tolerance (relative) at two tests stationary_time
+    # [tau_c] apart (0: off); max_relax_time [tau_c], relax_check_every [steps]
     rest_ratio: float = 1e-8
     rest_energy: float = 0.0
+    stationary_time: float = 100.0
+    stationary_tolerance: float = 1e-3
     max_relax_time: float = 2000.0
     relax_check_every: int = 50
     size_scaling: str = "fixed_speed"
@@ -350,6 +354,8 @@ def _validate(cfg: Config) -> None:
     _number(cfg, "contact_angle", lo=0, hi=90, hi_open=True)
     _number(cfg, "rest_ratio", lo=0)
     _number(cfg, "rest_energy", lo=0)
+    _number(cfg, "stationary_time", lo=0)
+    _number(cfg, "stationary_tolerance", lo=0)
     _number(cfg, "max_relax_time", lo=0, lo_open=True)
     _integer(cfg, "relax_check_every", 1)
     _number(cfg, "neighbor_skin", lo=0, lo_open=True)

@@ -16,7 +16,7 @@ import math
 from collections.abc import Callable, Iterator
 from typing import TYPE_CHECKING
 
-from .config import ConfigError
+from .config import Config, ConfigError
 from .observables import RELAX_REASONS
 
 if TYPE_CHECKING:
@@ -24,8 +24,9 @@ if TYPE_CHECKING:
     from .simulation import Simulation
 
 #: relax() results, the codes of Sample.relax_reason
-UNSPANNED, REST, TIME_LIMIT = 1, 2, 3
+UNSPANNED, REST, TIME_LIMIT, STATIONARY = 1, 2, 3, 4
 assert RELAX_REASONS[UNSPANNED] == "unspanned" and RELAX_REASONS[REST] == "rest"
+assert RELAX_REASONS[STATIONARY] == "stationary"
 
 
 def _sample_at(sim: Simulation, k: int, rho: float, snaps: set[int]) -> Sample:
@@ -65,27 +66,52 @@ def at_rest(sim: Simulation, kinetic: float, elastic: float) -> bool:
     return cfg.rest_energy > 0 and sim._sys.kinetic_energy_per_disk() < cfg.rest_energy
 
 
+def stationary(cfg: Config, before: tuple, now: tuple) -> bool:
+    """The contact network did not change between two relaxation_state() results taken
+    stationary_time apart (docs/model.md, "Stationary"): the same set of touching pairs
+    (count and digest) and the elastic energy within stationary_tolerance, relative.
+    Bridge-bound cohesive clusters keep kinetic energy that no contact damps, so the
+    kinetic test alone does not end their relaxations."""
+    _, _, e_before, n_before, digest_before = before
+    _, _, e_now, n_now, digest_now = now
+    return (
+        n_before == n_now
+        and digest_before == digest_now
+        and abs(e_now - e_before) <= cfg.stationary_tolerance * abs(e_now)
+    )
+
+
 def relax(
     sim: Simulation,
     check_spanning: bool,
     rest: Callable[[Simulation, float, float], bool] = at_rest,
 ) -> tuple[int, int]:
     """Walls stopped: step until the contact network stops spanning (if checked), the
-    disks are at rest, or max_relax_time passes, testing every relax_check_every steps.
-    Returns (reason code, steps)."""
+    disks are at rest, the network is stationary, or max_relax_time passes, testing every
+    relax_check_every steps (stationarity every stationary_time). Returns (reason code,
+    steps)."""
     cfg = sim.config
     every = cfg.relax_check_every
     limit = int(math.ceil(cfg.max_relax_time / cfg.dt))
+    window = int(round(cfg.stationary_time / cfg.dt))  # steps between stationarity tests
+    mark = sim._sys.relaxation_state() if window > 0 else None
     done = 0
     while True:
         n = min(every, limit - done)
+        if window > 0:  # land on the window's multiples: the tests are stationary_time apart
+            n = min(n, window - done % window)
         sim.step(n)
         done += n
-        spans, kinetic, elastic = sim._sys.relaxation_state()
+        state = sim._sys.relaxation_state()
+        spans, kinetic, elastic = state[:3]
         if check_spanning and not spans:
             return UNSPANNED, done
         if rest(sim, kinetic, elastic):
             return REST, done
+        if window > 0 and done % window == 0:
+            if stationary(cfg, mark, state):
+                return STATIONARY, done
+            mark = state
         if done >= limit:
             return TIME_LIMIT, done
         sim.report_status(f"relaxing {done * cfg.dt:.0f} tau_c")
@@ -94,8 +120,8 @@ def relax(
 def quasistatic(sim: Simulation) -> Iterator[Sample]:
     """SPEC §7 quasi-static: compress by d_rho_sample at v_c; if the contact network
     spans (or once rho_p is known: always), stop the walls and relax; sample at the end
-    of every increment. rho_p: the first increment whose relaxation ends at rest or at
-    the time limit with the network still spanning."""
+    of every increment. rho_p: the first increment whose relaxation ends at rest,
+    stationary or at the time limit with the network still spanning."""
     cfg = sim.config
     if cfg.wall_speed <= 0:
         raise ConfigError("v_c", "must be > 0 for the quasi-static protocol")
@@ -116,7 +142,7 @@ def quasistatic(sim: Simulation) -> Iterator[Sample]:
             reason, steps = relax(sim, check_spanning=not known)
             # relax checked spanning at its last test: ending at rest or the limit means
             # the network still spans
-            if not known and reason in (REST, TIME_LIMIT):
+            if not known and reason in (REST, STATIONARY, TIME_LIMIT):
                 sim.qs_rho_p = float(grid[k])
         sample = _sample_at(sim, k, float(grid[k]), snaps)
         sample.relax_reason, sample.relax_steps = reason, steps

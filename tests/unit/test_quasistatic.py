@@ -47,17 +47,19 @@ def test_relaxations_are_consistent_with_the_samples(qs_run) -> None:
             assert not s.percolates and not reached
             assert s.relax_steps % cfg.relax_check_every == 0
         elif s.relax_reason == 2:  # at rest: non-rattlers' kinetic below rest_ratio E_el
-            spans, kinetic, elastic = rest_state
+            spans, kinetic, elastic = rest_state[:3]
             assert kinetic <= cfg.rest_ratio * elastic and elastic > 0
             assert kinetic <= (s.E_kin + s.E_rot) * (1 + 1e-12)  # a part of the total
             assert elastic == pytest.approx(s.E_el, rel=1e-12)  # E_el of the sample
+        elif s.relax_reason == 4:  # stationary network (tests: test_stationary.py)
+            assert s.relax_steps % round(cfg.stationary_time / cfg.dt) == 0
         else:
             assert s.relax_reason == 3
             assert s.relax_steps == int(np.ceil(cfg.max_relax_time / cfg.dt))
-        if reached:  # from rho_p on every increment relaxes to rest or the time limit
-            assert s.relax_reason in (2, 3) and s.percolates
-    # rho_p is the first increment whose relaxation ended at rest/time with spanning
-    first = next(s for s in samples if s.relax_reason in (2, 3) and s.percolates)
+        if reached:  # from rho_p on every increment relaxes to rest/stationary/time limit
+            assert s.relax_reason in (2, 3, 4) and s.percolates
+    # rho_p is the first increment whose relaxation ended at rest/stationary/time, spanning
+    first = next(s for s in samples if s.relax_reason in (2, 3, 4) and s.percolates)
     assert first.rho == sim.qs_rho_p
     assert {s.relax_reason for s in samples} >= {0, 2} or {s.relax_reason for s in samples} >= {
         0,

@@ -100,6 +100,13 @@ RelaxationState System::relaxationState() {
   auto spring = [&](Real rsum, Real r2, const ContactHistory& h) {
     return springEnergy(cp, rsum - std::sqrt(r2), h.xi);
   };
+  auto digest = [&](std::uint64_t a, std::uint64_t b) {  // splitmix64 of the pair
+    std::uint64_t z = (a << 32 | b) + 0x9e3779b97f4a7c15ull;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    out.contacts += 1;
+    out.contactDigest += z ^ (z >> 31);
+  };
   for (int i = 0; i < N; ++i) {
     for (int k = L.rowStart[i]; k < L.rowStart[i + 1]; ++k) {
       const int j = L.nbr[k];
@@ -109,6 +116,7 @@ RelaxationState System::relaxationState() {
       ufy.unite(i, j);
       ++contacts[i];
       ++contacts[j];
+      digest(std::min(i, j), std::max(i, j));
       out.elasticEnergy += spring(D.rad[i] + D.rad[j], r2, L.hist[k]);
     }
     for (int k = L.wRowStart[i]; k < L.wRowStart[i + 1]; ++k) {
@@ -116,6 +124,7 @@ RelaxationState System::relaxationState() {
       const Real dx = D.x[i] - wv.x[w], dy = D.y[i] - wv.y[w], r2 = dx * dx + dy * dy;
       if (!touches(r2, D.rad[i] + kWallRadius)) continue;
       ++contacts[i];
+      digest(i, N + w);
       out.elasticEnergy += spring(D.rad[i] + kWallRadius, r2, L.wHist[k]);
       switch (m_walls.id()[w]) {
         case -1: ufx.unite(i, N); break;

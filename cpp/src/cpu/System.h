@@ -60,6 +60,11 @@ struct RelaxationState {
   bool spans = false;       ///< the network of touching pairs spans (x or y)
   Real kineticEnergy = 0;   ///< translation + rotation of the non-rattlers [m d^2 / tau_c^2]
   Real elasticEnergy = 0;   ///< normal and tangential springs of all contacts [m d^2 / tau_c^2]
+  long contacts = 0;        ///< touching pairs, disk-disk and disk-wall
+  /// order-independent digest of the set of touching pairs (sum of a 64-bit mix of each
+  /// pair's indices, walls as N + wall index): equal digests mean the same contact set
+  /// up to a 2^-64 collision
+  std::uint64_t contactDigest = 0;
 };
 
 class System {
