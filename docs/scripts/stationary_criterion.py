@@ -19,7 +19,10 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parents[1] / "validation" / "quasistatic"
-TRACES = {"dry reference": "relaxation_traces.jsonl.gz", "cohesive": "cohesive_relaxation_traces.jsonl.gz"}
+TRACES = {
+    "dry reference": "relaxation_traces.jsonl.gz",
+    "cohesive": "cohesive_relaxation_traces.jsonl.gz",
+}
 
 
 def tests_at(trace: list[dict], W: float) -> dict[int, dict]:

@@ -72,8 +72,13 @@ class RecordingEngine:
 
 def test_cohesive_relaxations_end_at_the_first_stationary_window() -> None:
     cfg = fc.Config.preset("cohesive").replace(
-        N=200, v_c=0.002, rho_end=0.80, d_rho_sample=0.005, d_rho_snapshot=0.5,
-        stationary_time=10.0, max_relax_time=200.0,
+        N=200,
+        v_c=0.002,
+        rho_end=0.80,
+        d_rho_sample=0.005,
+        d_rho_snapshot=0.5,
+        stationary_time=10.0,
+        max_relax_time=200.0,
     )
     sim = fc.Simulation(cfg, 3)
     recorder = RecordingEngine(sim)
