@@ -198,6 +198,8 @@ NB_MODULE(_core, m) {
       .def_prop_ro("rebuild_count", &System::rebuildCount)
       .def("side_at", &System::sideAt, "t"_a)
       .def("set_wall_speed", &System::setWallSpeed, "vc"_a)
+      .def("set_scalar_pairs", &System::setScalarPairs, "on"_a,
+           "Tests: the dry law one pair at a time, never the SIMD kernel (same bits).")
       .def_prop_ro("wall_segment", [](const System& s) {
         const WallParams& W = s.walls().params();
         return nb::make_tuple(W.L0, W.t0, W.vc);

@@ -165,3 +165,27 @@ def test_every_instruction_set_gives_the_same_bits(integrator: str) -> None:
         assert float(out[1]) > 2.0  # dense enough for the SIMD kernel
         results[isa] = out[2]
     assert len(results) >= 1 and len(set(results.values())) == 1, results
+
+
+@pytest.mark.parametrize("mu", [0.5, 0.05])
+def test_simd_kernel_and_scalar_loop_give_the_same_bits(mu: float) -> None:
+    """The SIMD kernel evaluates every slot as if it stuck and redoes the sliding ones
+    with the full law; the scalar loop applies the full law to each pair. A fast
+    compression with little friction makes many contacts slide: both paths must end in
+    the same state to the last bit."""
+    cfg = fc.Config().replace(
+        N=400, v_c=0.02, mu=mu, rho_start=0.62, rho_end=0.86, wall_motion="rigid"
+    )
+    runs, sliding = [], 0
+    for scalar in (False, True):
+        sim = fc.Simulation(cfg, 8)
+        sim._sys.set_scalar_pairs(scalar)
+        for _ in range(16):
+            sim.step(300)
+            c = sim.contacts()
+            if not scalar:  # contacts at the Coulomb cap
+                sliding += int(np.count_nonzero(np.abs(c.ft) >= mu * np.abs(c.fn) * (1 - 1e-12)))
+        assert sim.sample().Z > 2.5  # dense: the SIMD kernel ran (when allowed)
+        runs.append(state_bytes(sim))
+    assert sliding > 100  # the kernel's second pass ran
+    assert runs[0] == runs[1]

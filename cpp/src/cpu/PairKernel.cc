@@ -1,6 +1,8 @@
 #include "PairKernel.h"
 
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
 
 #include "Multiversion.h"
 
@@ -19,8 +21,10 @@ struct SlotPointers {
   Real *fx, *fy, *ti, *tj, *overlap;
 };
 
+constexpr int kBlock = 256;  // slots per pass pair: the sliding marks stay in L1
+
 template <bool Advance>
-FC_INLINE Real slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
+FC_INLINE void slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
   const Real* __restrict kin = &a.kin[0].x;  // 6 per disk (Kin): plain indexing vectorises best
   const int* __restrict I = a.i;
   const int* __restrict J = a.j;
@@ -34,34 +38,93 @@ FC_INLINE Real slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
   const ContactParams cp = law.contact;
   const BridgeParams bp{};  // dry
   const Real dt = law.dt;
+  long sliding[kBlock];  // 1 where the slot's contact slides (64 bits, like the law's data)
+  Real springX[kBlock], springY[kBlock];  // springs before pass 1, for the sliders' pass 2
+  for (int cb = kb; cb < ke; cb += kBlock) {
+    const int ce = std::min(ke, cb + kBlock), n = ce - cb;
+    // Pass 1, every slot: the law as if no contact slid (no cap: its square root and
+    // division are a third of the law's cost, and in a dense packing almost no contact
+    // slides). Sliding slots are marked.
 #pragma GCC ivdep  // the arrays never overlap (GCC ignores restrict on locals)
-  for (int k = kb; k < ke; ++k) {
-    const int oi = 6 * I[k], oj = 6 * J[k];  // indexed loads: gathers for the vectoriser
-    const Body bi{{kin[oi], kin[oi + 1]}, {kin[oi + 2], kin[oi + 3]}, kin[oi + 4], kin[oi + 5]};
-    const Body bj{{kin[oj], kin[oj + 1]}, {kin[oj + 2], kin[oj + 3]}, kin[oj + 4], kin[oj + 5]};
-    ContactResult c;
-    evaluateSlot<false>(cp, bp, bi, bj, mbar[k], dt, Advance, hist[k], c);
-    fx[k] = c.forceI.x;
-    fy[k] = c.forceI.y;
-    ti[k] = c.torqueI;
-    tj[k] = c.torqueJ;
-    overlap[k] = c.overlap;
+    for (int k = 0; k < n; ++k) {
+      const int oi = 6 * I[cb + k], oj = 6 * J[cb + k];  // indexed loads: gathers
+      const Body bi{{kin[oi], kin[oi + 1]}, {kin[oi + 2], kin[oi + 3]}, kin[oi + 4], kin[oi + 5]};
+      const Body bj{{kin[oj], kin[oj + 1]}, {kin[oj + 2], kin[oj + 3]}, kin[oj + 4], kin[oj + 5]};
+      ContactHistory& h = hist[cb + k];
+      springX[k] = h.xi.x;
+      springY[k] = h.xi.y;
+      ContactResult c;
+      drySlot<Friction::kStuckOnly>(cp, bi, bj, mbar[cb + k], dt, Advance, h, c);
+      fx[cb + k] = c.forceI.x;
+      fy[cb + k] = c.forceI.y;
+      ti[cb + k] = c.torqueI;
+      tj[cb + k] = c.torqueJ;
+      overlap[cb + k] = c.overlap;
+      sliding[k] = c.sliding;  // not a select to a double: that one blocks the vectoriser
+    }
+    long anySliding = 0;
+#pragma omp simd reduction(+ : anySliding)
+    for (int k = 0; k < n; ++k) anySliding += sliding[k];
+    if (anySliding == 0) continue;
+    // Pass 2, the sliding slots: the full law from the untouched spring, one at a time
+    // (the same operations, so the same bits as evaluating every slot with the cap)
+    for (int k = cb; k < ce; ++k) {
+      if (sliding[k - cb] == 0) continue;
+      hist[k].xi = Vec2{springX[k - cb], springY[k - cb]};
+      const int oi = 6 * I[k], oj = 6 * J[k];
+      const Body bi{{kin[oi], kin[oi + 1]}, {kin[oi + 2], kin[oi + 3]}, kin[oi + 4], kin[oi + 5]};
+      const Body bj{{kin[oj], kin[oj + 1]}, {kin[oj + 2], kin[oj + 3]}, kin[oj + 4], kin[oj + 5]};
+      ContactResult c;
+      evaluateSlot<false>(cp, bp, bi, bj, mbar[k], dt, Advance, hist[k], c);
+      fx[k] = c.forceI.x;
+      fy[k] = c.forceI.y;
+      ti[k] = c.torqueI;
+      tj[k] = c.torqueJ;
+      overlap[k] = c.overlap;
+    }
   }
-  Real maxOverlap = 0;  // apart: a max reduction of doubles would block the vectoriser
-  for (int k = kb; k < ke; ++k) maxOverlap = std::max(maxOverlap, overlap[k]);
-  return maxOverlap;
 }
 
-FC_INLINE Real slotsAdvanceBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
-  return slotsBody<true>(law, kb, ke, a);
+FC_INLINE void slotsAdvanceBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
+  slotsBody<true>(law, kb, ke, a);
 }
-FC_INLINE Real slotsEvaluateBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
-  return slotsBody<false>(law, kb, ke, a);
+FC_INLINE void slotsEvaluateBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
+  slotsBody<false>(law, kb, ke, a);
 }
-FC_MULTIVERSION(Real, slotsAdvance, (const PairLaw& law, int kb, int ke, const SlotPointers& a),
+FC_INLINE SlotSummary summarizeSlotsBody(const Real* overlap, int kb, int ke) {
+  // Explicit 8-lane vectors (GCC vector extensions, lowered to each clone's width): the
+  // compiler does not vectorise a max of doubles by itself, and a running scalar max is
+  // a dependent chain that cost 9 % of the dense step. Max is exact, so any order of the
+  // reduction gives the same value.
+  typedef Real Lanes __attribute__((vector_size(8 * sizeof(Real))));
+  typedef long long Counts __attribute__((vector_size(8 * sizeof(long long))));
+  Lanes top = {0, 0, 0, 0, 0, 0, 0, 0};
+  Counts count = {0, 0, 0, 0, 0, 0, 0, 0};
+  const Lanes zero = {0, 0, 0, 0, 0, 0, 0, 0};
+  int k = kb;
+  for (; k + 8 <= ke; k += 8) {
+    Lanes o;
+    std::memcpy(&o, overlap + k, sizeof o);
+    top = o > top ? o : top;
+    count -= (o > zero);  // a true comparison is -1 in every bit
+  }
+  SlotSummary s;
+  for (; k < ke; ++k) {
+    s.maxOverlap = std::max(s.maxOverlap, overlap[k]);
+    s.touching += overlap[k] > 0;
+  }
+  for (int l = 0; l < 8; ++l) {
+    s.maxOverlap = std::max(s.maxOverlap, top[l]);
+    s.touching += static_cast<int>(count[l]);
+  }
+  return s;
+}
+FC_MULTIVERSION(void, slotsAdvance, (const PairLaw& law, int kb, int ke, const SlotPointers& a),
                 (law, kb, ke, a))
-FC_MULTIVERSION(Real, slotsEvaluate, (const PairLaw& law, int kb, int ke, const SlotPointers& a),
+FC_MULTIVERSION(void, slotsEvaluate, (const PairLaw& law, int kb, int ke, const SlotPointers& a),
                 (law, kb, ke, a))
+FC_MULTIVERSION(SlotSummary, summarizeSlots, (const Real* overlap, int kb, int ke),
+                (overlap, kb, ke))
 
 }  // namespace
 
@@ -73,12 +136,13 @@ void SlotResults::resize(size_t P) {
   overlap.assign(P, 0);
 }
 
-Real evaluateSlots(const PairLaw& law, bool advance, int kb, int ke, const Kin* kin,
-                   NeighborList& list, SlotResults& out) {
+SlotSummary evaluateSlots(const PairLaw& law, bool advance, int kb, int ke, const Kin* kin,
+                          NeighborList& list, SlotResults& out) {
   const SlotPointers a{kin,           list.pairI.data(), list.nbr.data(), list.pairMbar.data(),
                        list.hist.data(), out.fx.data(),  out.fy.data(),   out.ti.data(),
                        out.tj.data(),  out.overlap.data()};
-  return advance ? slotsAdvance(law, kb, ke, a) : slotsEvaluate(law, kb, ke, a);
+  advance ? slotsAdvance(law, kb, ke, a) : slotsEvaluate(law, kb, ke, a);
+  return summarizeSlots(out.overlap.data(), kb, ke);
 }
 
 }  // namespace forcechain

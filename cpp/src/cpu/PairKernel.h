@@ -29,9 +29,15 @@ struct PairLaw {
   Real dt;  ///< [tau_c]
 };
 
-/// The dry law for slots [kb, ke) into @p out. Returns the largest overlap [d].
-Real evaluateSlots(const PairLaw& law, bool advance, int kb, int ke, const Kin* kin,
-                   NeighborList& list, SlotResults& out);
+/// What the pair loop needs to know of a range of slots besides their forces.
+struct SlotSummary {
+  Real maxOverlap = 0;  ///< largest overlap [d]
+  int touching = 0;     ///< slots whose pair touches
+};
+
+/// The dry law for slots [kb, ke) into @p out.
+SlotSummary evaluateSlots(const PairLaw& law, bool advance, int kb, int ke, const Kin* kin,
+                          NeighborList& list, SlotResults& out);
 
 /// Slots of rows [b, e) one pair at a time into @p out (pairs that cannot act: zeros).
 /// Returns the number of pairs that act.

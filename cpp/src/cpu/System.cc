@@ -97,7 +97,7 @@ void System::forcesSerial(bool advance, Real& maxOverlap) {
   // scalar loop. Same law, same order, same bits.
   const int N = size();
   const WallView walls = m_walls.view();
-  if (!Wet && m_serialDense) {
+  if (!Wet && m_serialDense && !m_scalarPairs) {
     pairSlots<false>(0, N, advance, maxOverlap, m_serialDense);
     gatherRows<false>(law(), advance, 0, N, m_disks, walls, m_list, m_slots, maxOverlap);
     return;
@@ -116,12 +116,11 @@ void System::pairSlots(int b, int e, bool advance, Real& maxOverlap, std::uint8_
   // choice, updated from the share of touching pairs.
   const int kb = m_list.rowStart[b], ke = m_list.rowStart[e];
   if constexpr (!Wet) {
-    if (dense) {
-      maxOverlap = std::max(
-          maxOverlap, evaluateSlots(law(), advance, kb, ke, m_disks.kin.data(), m_list, m_slots));
-      int touching = 0;
-      for (int k = kb; k < ke; ++k) touching += m_slots.overlap[k] > 0;
-      dense = isDense(touching, ke - kb);
+    if (dense && !m_scalarPairs) {
+      const SlotSummary s =
+          evaluateSlots(law(), advance, kb, ke, m_disks.kin.data(), m_list, m_slots);
+      maxOverlap = std::max(maxOverlap, s.maxOverlap);
+      dense = isDense(s.touching, ke - kb);
       return;
     }
   }

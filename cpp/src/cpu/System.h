@@ -89,6 +89,9 @@ class System {
   Real side() const { return sideAt(time()); }
   /// Change the wall speed from now on; the walls continue from where they are.
   void setWallSpeed(Real vc);
+  /// Tests: evaluate the dry law one pair at a time, never with the SIMD kernel (the
+  /// two must give the same bits).
+  void setScalarPairs(bool on) { m_scalarPairs = on; }
 
   ContactList contacts();
   SampleData sample();
@@ -139,6 +142,7 @@ class System {
   NeighborList m_list;
   SlotResults m_slots;
   TimeIntegrator m_integrator;
+  bool m_scalarPairs = false;      // tests: never the SIMD kernel (setScalarPairs)
   std::uint8_t m_serialDense = 1;  // one thread: SIMD kernel + gather (1) or scalar loop
   Real m_maxOverlapSeen = 0;
 };

@@ -68,6 +68,7 @@ struct ContactResult {
   Vec2 n;         ///< unit normal from j to i
   Real fb;        ///< capillary attraction magnitude (0 without a bridge)
   bool touching;  ///< x > 0
+  bool sliding;   ///< touching and at the Coulomb cap
 };
 
 }  // namespace forcechain

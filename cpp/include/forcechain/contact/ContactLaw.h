@@ -15,8 +15,9 @@ namespace forcechain {
 /// @param radI, radJ radii d/2 [d]; @param v v_i - v_j [d / tau_c]
 /// @param omegaI, omegaJ angular velocities [1 / tau_c]; @param mbar reduced mass [m]
 /// @param xi spring [d]: 0 for a new contact; advanced in place if @p advance
-/// Writes forceI, torqueI, torqueJ, fn, ft, overlap, n of @p out (fb and touching are
-/// the caller's).
+/// Writes forceI, torqueI, torqueJ, fn, ft, overlap, n, sliding of @p out (fb and
+/// touching are the caller's). @p Mode: Friction (CundallStrack.h).
+template <Friction Mode = Friction::kCoulomb>
 FC_HOSTDEV FC_INLINE void touchingContact(const ContactParams& p, Vec2 rij, Real r2, Real rsum,
                                           Real radI, Real radJ, Vec2 v, Real omegaI,
                                           Real omegaJ, Real mbar, Real dt, bool advance,
@@ -33,7 +34,8 @@ FC_HOSTDEV FC_INLINE void touchingContact(const ContactParams& p, Vec2 rij, Real
   const Vec2 vt = v - vn * n - (ai * omegaI + aj * omegaJ) * t;
 
   const Real fn = normalForce(p, overlap, vn, mbar);
-  const Vec2 ft = tangentialForce(p, xi, n, vt, mbar, std::fabs(fn), dt, advance);
+  bool sliding;
+  const Vec2 ft = tangentialForce<Mode>(p, xi, n, vt, mbar, std::fabs(fn), dt, advance, sliding);
 
   const Real nxft = cross(n, ft);
   out.forceI = fn * n + ft;
@@ -43,6 +45,7 @@ FC_HOSTDEV FC_INLINE void touchingContact(const ContactParams& p, Vec2 rij, Real
   out.ft = dot(ft, t);
   out.overlap = overlap;
   out.n = n;
+  out.sliding = sliding;
 }
 
 }  // namespace forcechain

@@ -5,17 +5,27 @@
 
 namespace forcechain {
 
+/// How the Coulomb cap is applied. kCoulomb: the full law. kStuckOnly: the law of a
+/// contact that sticks, for the SIMD kernel's first pass: it skips the cap's square root
+/// and division and reports whether the contact slides; the caller re-evaluates exactly
+/// those with kCoulomb, from the spring they had before. A contact that sticks gets
+/// the same bits from both (kCoulomb scales it by exactly 1).
+enum class Friction { kCoulomb, kStuckOnly };
+
 /// Tangential force on i [m d / tau_c^2].
 /// @param xi   spring [d], advanced (xi += v_t dt, projected on the tangent plane) and,
 ///             when sliding, reset to -(F_t + gamma_t mbar v_t)/k_t (times p.invKt), if
 ///             @p advance.
 /// @param vt   tangential relative velocity at the contact [d / tau_c]
 /// @param fnAbs |F_n| for the Coulomb cap (contact normal force only, never cohesion)
+/// @param sliding set to whether the spring force exceeds the cap
 /// Branch-free (both regimes computed, then selected) so that a driver's loop over
 /// packed contacts vectorises; a stuck contact is scaled by exactly 1, so the bits are
 /// those of the branching form.
+template <Friction Mode = Friction::kCoulomb>
 FC_HOSTDEV FC_INLINE Vec2 tangentialForce(const ContactParams& p, Vec2& xi, Vec2 n, Vec2 vt,
-                                          Real mbar, Real fnAbs, Real dt, bool advance) {
+                                          Real mbar, Real fnAbs, Real dt, bool advance,
+                                          bool& sliding) {
   Vec2 s = xi;
   if (advance) {
     s = s + dt * vt;
@@ -25,15 +35,20 @@ FC_HOSTDEV FC_INLINE Vec2 tangentialForce(const ContactParams& p, Vec2& xi, Vec2
   Vec2 f = {-(p.kt * s.x + damp * vt.x), -(p.kt * s.y + damp * vt.y)};
   const Real fs2 = norm2(f);
   const Real cap = p.mu * fnAbs;
-  const bool sliding = fs2 > cap * cap;  // scale to the Coulomb cone, reset the spring
-  const Real capScale = cap / std::sqrt(fs2);  // unused (and maybe inf) when stuck
-  const Real scale = sliding ? capScale : Real(1);
-  f = scale * f;
-  if (advance) {
-    const Vec2 reset = {-(f.x + damp * vt.x) * p.invKt, -(f.y + damp * vt.y) * p.invKt};
-    xi = {sliding ? reset.x : s.x, sliding ? reset.y : s.y};
+  sliding = fs2 > cap * cap;  // scale to the Coulomb cone, reset the spring
+  if constexpr (Mode == Friction::kStuckOnly) {
+    if (advance) xi = s;  // a sliding contact's spring is redone by the caller
+    return f;
+  } else {
+    const Real capScale = cap / std::sqrt(fs2);  // unused (and maybe inf) when stuck
+    const Real scale = sliding ? capScale : Real(1);
+    f = scale * f;
+    if (advance) {
+      const Vec2 reset = {-(f.x + damp * vt.x) * p.invKt, -(f.y + damp * vt.y) * p.invKt};
+      xi = {sliding ? reset.x : s.x, sliding ? reset.y : s.y};
+    }
+    return f;
   }
-  return f;
 }
 
 }  // namespace forcechain

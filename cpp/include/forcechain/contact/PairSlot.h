@@ -32,6 +32,10 @@ FC_HOSTDEV FC_INLINE void releaseSlot(ContactHistory& h, bool advance) {
 /// test, so a loop over slots vectorises; a pair that does not touch gives exact zeros
 /// and, when advancing, a zero spring (the invariant that lets the law read the spring
 /// without a flag). Flags are left alone. Returns whether the pair touches.
+/// @p Mode kStuckOnly (the SIMD kernel's first pass): out.sliding marks a touching pair
+/// whose result and spring are not final; re-evaluate it with kCoulomb from the spring
+/// it had before.
+template <Friction Mode = Friction::kCoulomb>
 FC_HOSTDEV FC_INLINE bool drySlot(const ContactParams& p, const Body& bi, const Body& bj, Real mbar,
                                   Real dt, bool advance, ContactHistory& h, ContactResult& out) {
   const Vec2 rij = bi.r - bj.r;
@@ -40,8 +44,8 @@ FC_HOSTDEV FC_INLINE bool drySlot(const ContactParams& p, const Body& bi, const 
   const bool touching = touches(r2, rsum);
   Vec2 xi = h.xi;  // zero unless the pair touched at the last step
   ContactResult c;
-  touchingContact(p, rij, r2, rsum, bi.radius, bj.radius, bi.v - bj.v, bi.omega, bj.omega, mbar,
-                  dt, advance, xi, c);
+  touchingContact<Mode>(p, rij, r2, rsum, bi.radius, bj.radius, bi.v - bj.v, bi.omega,
+                        bj.omega, mbar, dt, advance, xi, c);
   const Real z = 0;
   out.forceI = Vec2{touching ? c.forceI.x : z, touching ? c.forceI.y : z};
   out.torqueI = touching ? c.torqueI : z;
@@ -52,6 +56,7 @@ FC_HOSTDEV FC_INLINE bool drySlot(const ContactParams& p, const Body& bi, const 
   out.n = c.n;
   out.fb = 0;
   out.touching = touching;
+  out.sliding = touching & c.sliding;  // & not &&: no branch in the vectorised loop
   if (advance) {  // a contact that ends loses its spring
     h.xi.x = touching ? xi.x : z;
     h.xi.y = touching ? xi.y : z;
