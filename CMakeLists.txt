@@ -34,7 +34,16 @@ set_target_properties(forcechain_cpu PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(forcechain_cpu PRIVATE -O3 -ffp-contract=off -fno-math-errno -fopenmp-simd -Wall -Wextra)
 # The packed contact kernel computes both branches of the Coulomb cap and selects:
 # -fno-trapping-math lets GCC if-convert that loop (results unchanged; FP flags unused).
-set_source_files_properties(cpp/src/cpu/PairKernel.cc PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# GCC's generic tuning emulates gathers with scalar loads (slow gathers on older cores);
+# the kernel's 12 loads per slot were 40 % of its time so, use the instructions (same
+# values loaded, so the same bits).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(FORCECHAIN_KERNEL_OPTIONS -fno-trapping-math -mtune-ctrl=use_gather)
+else()
+  set(FORCECHAIN_KERNEL_OPTIONS -fno-trapping-math)
+endif()
+set_source_files_properties(cpp/src/cpu/PairKernel.cc PROPERTIES COMPILE_OPTIONS
+                            "${FORCECHAIN_KERNEL_OPTIONS}")
 if(FORCECHAIN_ENABLE_OPENMP)
   find_package(OpenMP REQUIRED)
   target_link_libraries(forcechain_cpu PUBLIC OpenMP::OpenMP_CXX)
