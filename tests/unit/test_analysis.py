@@ -138,6 +138,22 @@ def test_P_from_thresholds_equals_a_brute_force_scan(small_run: Path) -> None:
     assert checked > 100
 
 
+def test_force_network_of_a_snapshot_without_contacts(small_run: Path) -> None:
+    """The first snapshot (rho_start, the initial lattice) has no contact: its force
+    network figure shows the disks alone rather than failing the whole plot command (a
+    cohesive rho_p at the first increment selects it by default)."""
+    first = fc.open(small_run).realizations[0]["snapshots"][0]
+    assert first["contacts/i"].size == 0
+    cli = [sys.executable, "-m", "forcechain.cli"]
+    rho = f"{first['rho']:.3f}"
+    res = subprocess.run(
+        [*cli, "plot", str(small_run), "--rho", rho], capture_output=True, text=True
+    )
+    assert res.returncode == 0, res.stderr
+    png = small_run / "figures" / f"force_network_r0_rho{rho}.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
 def test_table_and_plot_commands(small_run: Path, tmp_path: Path) -> None:
     cli = [sys.executable, "-m", "forcechain.cli"]
     res = subprocess.run([*cli, "plot", str(small_run)], capture_output=True, text=True)

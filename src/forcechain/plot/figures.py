@@ -109,7 +109,9 @@ def force_network(
         )
         inner = (j >= 0) & keep[i] & keep[np.maximum(j, 0)]
         segs = np.stack([pos[i[inner]], pos[j[inner]]], axis=1)
-        widths = 0.3 + 2.5 * np.abs(fn[inner]) / max(np.abs(fn).max(), 1e-300)
+        # max with initial: a snapshot before the first contact (a cohesive rho_p at the
+        # first increment lands next to it) has none
+        widths = 0.3 + 2.5 * np.abs(fn[inner]) / max(np.abs(fn).max(initial=0.0), 1e-300)
         spanning = spanning_disks(keep, i, j)
         colors = np.where(spanning[i[inner]], "tab:red", "k")
         ax.add_collection(LineCollection(list(segs), linewidths=widths, colors=colors, alpha=0.75))
