@@ -1,13 +1,13 @@
 """Tables and figures of the quasi-static ensembles of issue 14 from their run directories.
 
-    python docs/scripts/quasistatic_ensembles.py OUTDIR NAME=RUNDIR [NAME=RUNDIR ...]
+    python docs/scripts/quasistatic_ensembles.py OUTDIR [--tag TAG] NAME=RUNDIR [...]
 
 Per ensemble: R, rho_p (per-realization mean ± standard error, and from P_c), rho_J ±
-err, rho_J - rho_p, the share of relaxations that ended at rest / at the time limit /
-unspanned, relaxation time, steps and engine seconds per realization. Writes
-OUTDIR/table.md, OUTDIR/NAME_summary.json (copied), OUTDIR/pi_z.png (Pi and Z against rho
-of every ensemble, rho_p and rho_J marked) and, for an ensemble named ``cohesive``,
-OUTDIR/cohesive.png (P_c with Z, Pi with Z).
+err, rho_J - rho_p, the share of relaxations that ended at rest / stationary / at the
+time limit / unspanned, relaxation time, steps and engine seconds per realization.
+Writes OUTDIR/table{TAG}.md, OUTDIR/NAME_summary.json (copied), OUTDIR/pi_z{TAG}.png (Pi
+and Z against rho of every ensemble, rho_p and rho_J marked) and, for an ensemble named
+``cohesive``, OUTDIR/cohesive.png (P_c with Z, Pi with Z).
 """
 
 from __future__ import annotations
@@ -31,10 +31,15 @@ from forcechain.plot import study as splot  # noqa: E402
 def main() -> None:
     out = Path(sys.argv[1])
     out.mkdir(parents=True, exist_ok=True)
-    runs = [arg.split("=", 1) for arg in sys.argv[2:]]
+    args = sys.argv[2:]
+    tag = ""
+    if args[:1] == ["--tag"]:
+        tag, args = f"_{args[1]}", args[2:]
+    runs = [arg.split("=", 1) for arg in args]
     lines = [
         "| ensemble | R | rho_p (mean ± se) | rho_p from P_c [range] | rho_J ± err "
-        "| rho_J - rho_p | rest / limit / unspanned | relax time per realization [tau_c] "
+        "| rho_J - rho_p | rest / stationary / limit / unspanned "
+        "| relax time per realization [tau_c] "
         "| steps per realization | engine s per realization |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
@@ -53,7 +58,7 @@ def main() -> None:
         r = np.concatenate(reasons)
         relaxed = np.count_nonzero(r > 0)
         share = " / ".join(
-            f"{100 * np.count_nonzero(r == code) / max(relaxed, 1):.0f} %" for code in (2, 3, 1)
+            f"{100 * np.count_nonzero(r == code) / max(relaxed, 1):.0f} %" for code in (2, 4, 3, 1)
         )
         lo, hi = res.rho_p_range
         mean = f"{res.rho_p_mean:.4f} ± {res.rho_p_err:.4f}" if res.rho_p_mean else "-"
@@ -86,9 +91,9 @@ def main() -> None:
     axes[0].set_title("Pi (dashed: rho_p, dotted: rho_J)")
     axes[1].set_title("Z (dashed: rho_p, dotted: rho_J)")
     fig.tight_layout()
-    fig.savefig(out / "pi_z.png", dpi=130)
+    fig.savefig(out / f"pi_z{tag}.png", dpi=130)
     text = "\n".join(lines) + "\n"
-    (out / "table.md").write_text(text)
+    (out / f"table{tag}.md").write_text(text)
     print(text)
     print(json.dumps({n: str(d) for n, d in runs}))
 

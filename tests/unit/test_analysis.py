@@ -78,6 +78,20 @@ def test_kink_point() -> None:
     assert kink_point(RHO, Z) == pytest.approx(0.78, abs=0.001)
 
 
+def test_kink_point_without_a_dip_is_the_onset_of_the_rise() -> None:
+    """A quasi-static cohesive Z: the constructed initial state (Z = 0), then bridges
+    hold Z near 3 from the first increment, a slow climb, and the jamming rise at 0.78
+    (measured shape: docs/validation/quasistatic/cohesive.png). Z never dips, so the kink
+    is the rise's inflection; the jump after the initial sample must not count."""
+    rng = np.random.default_rng(4)
+    Z = 3.0 + 2.0 * (RHO - RHO[0]) + 0.5 * (1 + np.tanh((RHO - 0.78) / 0.01))
+    Z[0] = 0.0
+    found = [kink_point(RHO, Z + rng.normal(0, 0.01, RHO.size)) for _ in range(20)]
+    assert np.median(found) == pytest.approx(0.78, abs=0.002)
+    assert kink_point(RHO, Z) == pytest.approx(0.78, abs=5e-4)
+    assert inflection_point(RHO, Z) == pytest.approx(0.78, abs=5e-4)
+
+
 def test_median_threshold_is_the_level_where_P_is_one_half() -> None:
     F_star = np.array([[-1.0, 1.2, 2.0], [-1.0, -1.0, 1.5], [0.5, 1.1, 1.8], [-1.0, 1.0, 1.6]])
     P_c = percolation_probability(F_star, 0.0)

@@ -59,29 +59,41 @@ def inflection_point(rho: np.ndarray, Z: np.ndarray) -> float:
     rho = np.asarray(rho, float)
     Z = np.asarray(Z, float)
     n = _window(rho)
-    if len(rho) < n:
+    if len(rho) < n + 1:
         return math.nan
     slope = savgol_filter(Z, n, SAVGOL_ORDER, deriv=1, delta=float(np.median(np.diff(rho))))
-    # Only where the filter has a full window: at the ends it extrapolates a one-sided
-    # fit, and the first sample is the constructed initial state (no contacts), whose
-    # jump to the first collisions would otherwise win.
+    first, last = _searched(len(rho), n)
+    return _parabola_vertex(rho, slope, first + int(np.argmax(slope[first:last])))
+
+
+def _searched(S: int, n: int) -> tuple[int, int]:
+    """The sample range [first, last) searched for a transition: where the filter of
+    width n has a full window (at the ends it extrapolates a one-sided fit) that does
+    not hold sample 0, the constructed initial state without contacts, whose jump to
+    the first contacts would otherwise win (a cohesive quasi-static run jumps from Z = 0
+    to 3 in its first increment)."""
     h = n // 2
-    return _parabola_vertex(rho, slope, h + int(np.argmax(slope[h : len(rho) - h])))
+    return h + 1, S - h
 
 
 def kink_point(rho: np.ndarray, Z: np.ndarray) -> float:
     """``rho_J`` by the kink method (cohesive systems): the local minimum of the smoothed
     Z before its final rise, i.e. the minimum of smoothed Z below the rho of the
-    steepest rise, refined by a parabola."""
+    steepest rise, refined by a parabola. Where Z has no dip before the rise (the
+    minimum lies within one filter window of the start of the searched range: Z never
+    falls, as in a quasi-static cohesive run whose bridges hold Z near 3 from the first
+    increment), the kink is the onset of the rise itself: the inflection point."""
     rho = np.asarray(rho, float)
     Z = np.asarray(Z, float)
     n = _window(rho)
-    if len(rho) < n:
+    if len(rho) < n + 1:
         return math.nan
     step = float(np.median(np.diff(rho)))
     smooth = savgol_filter(Z, n, SAVGOL_ORDER)
     slope = savgol_filter(Z, n, SAVGOL_ORDER, deriv=1, delta=step)
-    h = n // 2  # full windows only, as in inflection_point
-    rise = h + int(np.argmax(slope[h : len(rho) - h]))
-    k = h + int(np.argmin(smooth[h : rise + 1]))
+    first, last = _searched(len(rho), n)
+    rise = first + int(np.argmax(slope[first:last]))
+    k = first + int(np.argmin(smooth[first : rise + 1]))
+    if k - first < n:  # no dip: Z does not fall before its rise
+        return _parabola_vertex(rho, slope, rise)
     return _parabola_vertex(rho, smooth, k)
