@@ -263,16 +263,17 @@ def plot_run(
     ax.legend(fontsize=8, ncol=2)
     written += _finish(fig, ens, result, figdir / "contact_numbers", formats)
 
-    # force networks of one realization at chosen rho (default: near rho_p and the end)
+    # force networks of one realization at chosen rho
     k = realization if realization is not None else min(ens.realizations)
     snaps = ens.realizations[k]["snapshots"]
     if snaps:
         srho = np.array([s["rho"] for s in snaps])
-        wanted = list(rho_network) or [
-            result.rho_p if math.isfinite(result.rho_p) else srho[len(srho) // 2],
-            srho[-1],
-        ]
-        for target in wanted:
+        # default: the first snapshot at or above rho_p (the network once it spans; the
+        # nearest one may be before percolation, e.g. the contact-free start when a
+        # cohesive packing percolates in its first increment), and the last
+        after = np.nonzero(srho >= result.rho_p)[0] if math.isfinite(result.rho_p) else []
+        first = srho[after[0]] if len(after) else srho[len(srho) // 2]
+        for target in list(rho_network) or [first, srho[-1]]:
             snap = snaps[int(np.argmin(np.abs(srho - target)))]
             name = f"force_network_r{k}_rho{snap['rho']:.3f}"
             written += force_network(ens, result, snap, threshold, figdir / name, formats)
