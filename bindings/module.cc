@@ -198,8 +198,19 @@ NB_MODULE(_core, m) {
       .def_prop_ro("rebuild_count", &System::rebuildCount)
       .def("side_at", &System::sideAt, "t"_a)
       .def("set_wall_speed", &System::setWallSpeed, "vc"_a)
-      .def("set_scalar_pairs", &System::setScalarPairs, "on"_a,
-           "Tests: the dry law one pair at a time, never the SIMD kernel (same bits).")
+      .def(
+          "set_pair_path",
+          [](System& s, const std::string& path) {
+            using P = System::PairPath;
+            if (path == "auto") return s.setPairPath(P::Auto);
+            if (path == "scalar") return s.setPairPath(P::Scalar);
+            if (path == "simd_full") return s.setPairPath(P::SimdFull);
+            if (path == "simd_stuck_first") return s.setPairPath(P::SimdStuckFirst);
+            throw nb::value_error("path: auto, scalar, simd_full or simd_stuck_first");
+          },
+          "path"_a,
+          "Tests: force one path of the dry pair loop (auto, scalar: one pair at a time, "
+          "simd_full, simd_stuck_first); every path gives the same bits.")
       .def_prop_ro("wall_segment", [](const System& s) {
         const WallParams& W = s.walls().params();
         return nb::make_tuple(W.L0, W.t0, W.vc);

@@ -168,24 +168,25 @@ def test_every_instruction_set_gives_the_same_bits(integrator: str) -> None:
 
 
 @pytest.mark.parametrize("mu", [0.5, 0.05])
-def test_simd_kernel_and_scalar_loop_give_the_same_bits(mu: float) -> None:
-    """The SIMD kernel evaluates every slot as if it stuck and redoes the sliding ones
-    with the full law; the scalar loop applies the full law to each pair. A fast
-    compression with little friction makes many contacts slide: both paths must end in
-    the same state to the last bit."""
+def test_every_pair_path_gives_the_same_bits(mu: float) -> None:
+    """The dry pair loop has three paths: one pair at a time (dilute), and the SIMD
+    kernel either with the full law on every slot or stuck-first (every slot as if its
+    contact stuck, then the sliding ones again with the full law). A fast compression
+    with little friction makes many contacts slide: each path, forced for the whole run,
+    ends in the same state to the last bit as the automatic choice."""
     cfg = fc.Config().replace(
         N=400, v_c=0.02, mu=mu, rho_start=0.62, rho_end=0.86, wall_motion="rigid"
     )
-    runs, sliding = [], 0
-    for scalar in (False, True):
+    runs, sliding = {}, 0
+    for path in ("auto", "scalar", "simd_full", "simd_stuck_first"):
         sim = fc.Simulation(cfg, 8)
-        sim._sys.set_scalar_pairs(scalar)
+        sim._sys.set_pair_path(path)
         for _ in range(16):
             sim.step(300)
-            c = sim.contacts()
-            if not scalar:  # contacts at the Coulomb cap
+            if path == "auto":  # contacts at the Coulomb cap
+                c = sim.contacts()
                 sliding += int(np.count_nonzero(np.abs(c.ft) >= mu * np.abs(c.fn) * (1 - 1e-12)))
-        assert sim.sample().Z > 2.5  # dense: the SIMD kernel ran (when allowed)
-        runs.append(state_bytes(sim))
-    assert sliding > 100  # the kernel's second pass ran
-    assert runs[0] == runs[1]
+        assert sim.sample().Z > 2.5  # dense: the SIMD kernel runs where allowed
+        runs[path] = state_bytes(sim)
+    assert sliding > 100  # the stuck-first form's second pass has work
+    assert len(set(runs.values())) == 1, [p for p in runs if runs[p] != runs["auto"]]

@@ -23,8 +23,12 @@ struct SlotPointers {
 
 constexpr int kBlock = 256;  // slots per pass pair: the sliding marks stay in L1
 
-template <bool Advance>
-FC_INLINE void slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
+/// The dry law over slots [kb, ke). StuckFirst: every slot as if its contact stuck, then
+/// the sliding ones again with the full law (cheaper where few slide); else the full law
+/// on every slot. Same operations per slot either way, so the same bits. Returns the
+/// number of sliding slots (for the choice at the next step).
+template <bool Advance, bool StuckFirst>
+FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
   const Real* __restrict kin = &a.kin[0].x;  // 6 per disk (Kin): plain indexing vectorises best
   const int* __restrict I = a.i;
   const int* __restrict J = a.j;
@@ -40,6 +44,8 @@ FC_INLINE void slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
   const Real dt = law.dt;
   long sliding[kBlock];  // 1 where the slot's contact slides (64 bits, like the law's data)
   Real springX[kBlock], springY[kBlock];  // springs before pass 1, for the sliders' pass 2
+  constexpr Friction Mode = StuckFirst ? Friction::kStuckOnly : Friction::kCoulomb;
+  long slid = 0;
   for (int cb = kb; cb < ke; cb += kBlock) {
     const int ce = std::min(ke, cb + kBlock), n = ce - cb;
     // Pass 1, every slot: the law as if no contact slid (no cap: its square root and
@@ -51,10 +57,12 @@ FC_INLINE void slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
       const Body bi{{kin[oi], kin[oi + 1]}, {kin[oi + 2], kin[oi + 3]}, kin[oi + 4], kin[oi + 5]};
       const Body bj{{kin[oj], kin[oj + 1]}, {kin[oj + 2], kin[oj + 3]}, kin[oj + 4], kin[oj + 5]};
       ContactHistory& h = hist[cb + k];
-      springX[k] = h.xi.x;
-      springY[k] = h.xi.y;
+      if constexpr (StuckFirst) {
+        springX[k] = h.xi.x;
+        springY[k] = h.xi.y;
+      }
       ContactResult c;
-      drySlot<Friction::kStuckOnly>(cp, bi, bj, mbar[cb + k], dt, Advance, h, c);
+      drySlot<Mode>(cp, bi, bj, mbar[cb + k], dt, Advance, h, c);
       fx[cb + k] = c.forceI.x;
       fy[cb + k] = c.forceI.y;
       ti[cb + k] = c.torqueI;
@@ -65,7 +73,8 @@ FC_INLINE void slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
     long anySliding = 0;
 #pragma omp simd reduction(+ : anySliding)
     for (int k = 0; k < n; ++k) anySliding += sliding[k];
-    if (anySliding == 0) continue;
+    slid += anySliding;
+    if (!StuckFirst || anySliding == 0) continue;
     // Pass 2, the sliding slots: the full law from the untouched spring, one at a time
     // (the same operations, so the same bits as evaluating every slot with the cap)
     for (int k = cb; k < ce; ++k) {
@@ -83,13 +92,17 @@ FC_INLINE void slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
       overlap[k] = c.overlap;
     }
   }
+  return slid;
 }
 
-FC_INLINE void slotsAdvanceBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
-  slotsBody<true>(law, kb, ke, a);
+FC_INLINE long slotsAdvanceBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
+  return slotsBody<true, true>(law, kb, ke, a);
 }
-FC_INLINE void slotsEvaluateBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
-  slotsBody<false>(law, kb, ke, a);
+FC_INLINE long slotsAdvanceFullBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
+  return slotsBody<true, false>(law, kb, ke, a);
+}
+FC_INLINE long slotsEvaluateBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
+  return slotsBody<false, false>(law, kb, ke, a);
 }
 FC_INLINE SlotSummary summarizeSlotsBody(const Real* overlap, int kb, int ke) {
   // Explicit 8-lane vectors (GCC vector extensions, lowered to each clone's width): the
@@ -119,9 +132,11 @@ FC_INLINE SlotSummary summarizeSlotsBody(const Real* overlap, int kb, int ke) {
   }
   return s;
 }
-FC_MULTIVERSION(void, slotsAdvance, (const PairLaw& law, int kb, int ke, const SlotPointers& a),
+FC_MULTIVERSION(long, slotsAdvance, (const PairLaw& law, int kb, int ke, const SlotPointers& a),
                 (law, kb, ke, a))
-FC_MULTIVERSION(void, slotsEvaluate, (const PairLaw& law, int kb, int ke, const SlotPointers& a),
+FC_MULTIVERSION(long, slotsAdvanceFull,
+                (const PairLaw& law, int kb, int ke, const SlotPointers& a), (law, kb, ke, a))
+FC_MULTIVERSION(long, slotsEvaluate, (const PairLaw& law, int kb, int ke, const SlotPointers& a),
                 (law, kb, ke, a))
 FC_MULTIVERSION(SlotSummary, summarizeSlots, (const Real* overlap, int kb, int ke),
                 (overlap, kb, ke))
@@ -136,13 +151,17 @@ void SlotResults::resize(size_t P) {
   overlap.assign(P, 0);
 }
 
-SlotSummary evaluateSlots(const PairLaw& law, bool advance, int kb, int ke, const Kin* kin,
-                          NeighborList& list, SlotResults& out) {
+SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int kb, int ke,
+                          const Kin* kin, NeighborList& list, SlotResults& out) {
   const SlotPointers a{kin,           list.pairI.data(), list.nbr.data(), list.pairMbar.data(),
                        list.hist.data(), out.fx.data(),  out.fy.data(),   out.ti.data(),
                        out.tj.data(),  out.overlap.data()};
-  advance ? slotsAdvance(law, kb, ke, a) : slotsEvaluate(law, kb, ke, a);
-  return summarizeSlots(out.overlap.data(), kb, ke);
+  const long sliding = !advance     ? slotsEvaluate(law, kb, ke, a)
+                       : stuckFirst ? slotsAdvance(law, kb, ke, a)
+                                    : slotsAdvanceFull(law, kb, ke, a);
+  SlotSummary s = summarizeSlots(out.overlap.data(), kb, ke);
+  s.sliding = static_cast<int>(sliding);
+  return s;
 }
 
 }  // namespace forcechain

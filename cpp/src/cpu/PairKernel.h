@@ -33,11 +33,17 @@ struct PairLaw {
 struct SlotSummary {
   Real maxOverlap = 0;  ///< largest overlap [d]
   int touching = 0;     ///< slots whose pair touches
+  int sliding = 0;      ///< touching slots at the Coulomb cap
 };
 
-/// The dry law for slots [kb, ke) into @p out.
-SlotSummary evaluateSlots(const PairLaw& law, bool advance, int kb, int ke, const Kin* kin,
-                          NeighborList& list, SlotResults& out);
+/// Evaluate stuck-first (the SIMD kernel's cheaper form) when few touching contacts
+/// slide: at most 1 in 16 (the dense reference state: 1-2 of 3370). Only the cost
+/// depends on it, never the bits.
+inline bool stuckFirstPays(const SlotSummary& s) { return 16 * s.sliding <= s.touching; }
+
+/// The dry law for slots [kb, ke) into @p out; @p stuckFirst: see stuckFirstPays.
+SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int kb, int ke,
+                          const Kin* kin, NeighborList& list, SlotResults& out);
 
 /// Slots of rows [b, e) one pair at a time into @p out (pairs that cannot act: zeros).
 /// Returns the number of pairs that act.

@@ -97,8 +97,8 @@ void System::forcesSerial(bool advance, Real& maxOverlap) {
   // scalar loop. Same law, same order, same bits.
   const int N = size();
   const WallView walls = m_walls.view();
-  if (!Wet && m_serialDense && !m_scalarPairs) {
-    pairSlots<false>(0, N, advance, maxOverlap, m_serialDense);
+  if (!Wet && m_serialDense && m_pairPath != PairPath::Scalar) {
+    pairSlots<false>(0, N, advance, maxOverlap, m_serialDense, m_serialStuckFirst);
     gatherRows<false>(law(), advance, 0, N, m_disks, walls, m_list, m_slots, maxOverlap);
     return;
   }
@@ -110,17 +110,21 @@ void System::forcesSerial(bool advance, Real& maxOverlap) {
 }
 
 template <bool Wet>
-void System::pairSlots(int b, int e, bool advance, Real& maxOverlap, std::uint8_t& dense) {
+void System::pairSlots(int b, int e, bool advance, Real& maxOverlap, std::uint8_t& dense,
+                       std::uint8_t& stuckFirst) {
   // The slots of rows [b, e), each written by exactly one thread. Dry and dense: the SIMD
-  // kernel; else one pair at a time (same law, same bits). @p dense: this thread's
-  // choice, updated from the share of touching pairs.
+  // kernel; else one pair at a time (same law, same bits). @p dense, @p stuckFirst: this
+  // thread's choices, updated from the shares of touching and of sliding pairs.
   const int kb = m_list.rowStart[b], ke = m_list.rowStart[e];
   if constexpr (!Wet) {
-    if (dense && !m_scalarPairs) {
+    if (dense && m_pairPath != PairPath::Scalar) {
+      const bool form = m_pairPath == PairPath::Auto ? stuckFirst != 0
+                                                     : m_pairPath == PairPath::SimdStuckFirst;
       const SlotSummary s =
-          evaluateSlots(law(), advance, kb, ke, m_disks.kin.data(), m_list, m_slots);
+          evaluateSlots(law(), advance, form, kb, ke, m_disks.kin.data(), m_list, m_slots);
       maxOverlap = std::max(maxOverlap, s.maxOverlap);
       dense = isDense(s.touching, ke - kb);
+      if (advance) stuckFirst = stuckFirstPays(s);  // read-only evaluations count no sliding
       return;
     }
   }
@@ -194,6 +198,7 @@ std::string System::stepThreaded(std::int64_t n) {
     const int e = static_cast<int>(static_cast<long>(N) * (t + 1) / T);
     Real maxOverlap = 0;
     std::uint8_t dense = 1;  // SIMD kernel or one pair at a time, by the touching share
+    std::uint8_t stuckFirst = 1;  // the kernel's form, by the sliding share
     for (std::int64_t s = 0; s < n; ++s) {
       const Real tNext = (base + s + 1) * dt;
       disp[t] = m_integrator.predict(m_disks, b, e, m_list.refX(), m_list.refY());  // own disks
@@ -213,8 +218,8 @@ std::string System::stepThreaded(std::int64_t n) {
 #pragma omp single
         rebuildNeighbors();
       }
-      wet ? pairSlots<true>(b, e, true, maxOverlap, dense)
-          : pairSlots<false>(b, e, true, maxOverlap, dense);
+      wet ? pairSlots<true>(b, e, true, maxOverlap, dense, stuckFirst)
+          : pairSlots<false>(b, e, true, maxOverlap, dense, stuckFirst);
 #pragma omp barrier
       wet ? gatherRows<true>(pairLaw, true, b, e, m_disks, walls, m_list, m_slots, maxOverlap)
           : gatherRows<false>(pairLaw, true, b, e, m_disks, walls, m_list, m_slots, maxOverlap);

@@ -89,9 +89,9 @@ class System {
   Real side() const { return sideAt(time()); }
   /// Change the wall speed from now on; the walls continue from where they are.
   void setWallSpeed(Real vc);
-  /// Tests: evaluate the dry law one pair at a time, never with the SIMD kernel (the
-  /// two must give the same bits).
-  void setScalarPairs(bool on) { m_scalarPairs = on; }
+  /// Tests: force one path of the dry pair loop (every path must give the same bits).
+  enum class PairPath { Auto, Scalar, SimdFull, SimdStuckFirst };
+  void setPairPath(PairPath path) { m_pairPath = path; }
 
   ContactList contacts();
   SampleData sample();
@@ -130,7 +130,8 @@ class System {
   void forcesSerial(bool advance, Real& maxOverlap);
   // the threaded step's first phase over rows [b, e): per-slot results
   template <bool Wet>
-  void pairSlots(int b, int e, bool advance, Real& maxOverlap, std::uint8_t& dense);
+  void pairSlots(int b, int e, bool advance, Real& maxOverlap, std::uint8_t& dense,
+                 std::uint8_t& stuckFirst);
   std::string stepThreaded(std::int64_t n);
   PairLaw law() const { return PairLaw{m_p.contact, m_p.bridge, m_p.dt}; }
   std::string health() const;
@@ -142,7 +143,8 @@ class System {
   NeighborList m_list;
   SlotResults m_slots;
   TimeIntegrator m_integrator;
-  bool m_scalarPairs = false;      // tests: never the SIMD kernel (setScalarPairs)
+  PairPath m_pairPath = PairPath::Auto;  // tests only (setPairPath)
+  std::uint8_t m_serialStuckFirst = 1;  // one thread: the kernel's stuck-first form (1)
   std::uint8_t m_serialDense = 1;  // one thread: SIMD kernel + gather (1) or scalar loop
   Real m_maxOverlapSeen = 0;
 };
