@@ -105,6 +105,13 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
   revPair.resize(P);
   std::vector<int> fill(revStart.begin(), revStart.end() - 1);
   for (size_t k = 0; k < P; ++k) revPair[fill[nbr[k]]++] = static_cast<int>(k);
+  termStart.assign(N + 1, 0);
+  term.resize(2 * P);
+  for (int i = 0, t = 0; i < N; ++i) {
+    for (int r = revStart[i]; r < revStart[i + 1]; ++r) term[t++] = static_cast<int>(P) + revPair[r];
+    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) term[t++] = k;
+    termStart[i + 1] = t;
+  }
   pairI.resize(P);
   for (int i = 0; i < N; ++i)
     for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) pairI[k] = i;

@@ -19,6 +19,7 @@ struct SlotPointers {
   const Real* mbar;
   ContactHistory* hist;
   Real *fx, *fy, *ti, *tj, *overlap;
+  Real *jfx, *jfy;  // the force on j (SlotResults' second half)
 };
 
 constexpr int kBlock = 256;  // slots per pass pair: the sliding marks stay in L1
@@ -39,6 +40,8 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
   Real* __restrict ti = a.ti;
   Real* __restrict tj = a.tj;
   Real* __restrict overlap = a.overlap;
+  Real* __restrict jfx = a.jfx;
+  Real* __restrict jfy = a.jfy;
   const ContactParams cp = law.contact;
   const BridgeParams bp{};  // dry
   const Real dt = law.dt;
@@ -65,6 +68,8 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
       drySlot<Mode>(cp, bi, bj, mbar[cb + k], dt, Advance, h, c);
       fx[cb + k] = c.forceI.x;
       fy[cb + k] = c.forceI.y;
+      jfx[cb + k] = -c.forceI.x;
+      jfy[cb + k] = -c.forceI.y;
       ti[cb + k] = c.torqueI;
       tj[cb + k] = c.torqueJ;
       overlap[cb + k] = c.overlap;
@@ -87,6 +92,8 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
       evaluateSlot<false>(cp, bp, bi, bj, mbar[k], dt, Advance, hist[k], c);
       fx[k] = c.forceI.x;
       fy[k] = c.forceI.y;
+      jfx[k] = -c.forceI.x;
+      jfy[k] = -c.forceI.y;
       ti[k] = c.torqueI;
       tj[k] = c.torqueJ;
       overlap[k] = c.overlap;
@@ -144,18 +151,28 @@ FC_MULTIVERSION(SlotSummary, summarizeSlots, (const Real* overlap, int kb, int k
 }  // namespace
 
 void SlotResults::resize(size_t P) {
-  fx.assign(P, 0);
-  fy.assign(P, 0);
-  ti.assign(P, 0);
-  tj.assign(P, 0);
+  slots = P;
+  fx.assign(2 * P, 0);
+  fy.assign(2 * P, 0);
+  torque.assign(2 * P, 0);
   overlap.assign(P, 0);
 }
 
 SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int kb, int ke,
                           const Kin* kin, NeighborList& list, SlotResults& out) {
-  const SlotPointers a{kin,           list.pairI.data(), list.nbr.data(), list.pairMbar.data(),
-                       list.hist.data(), out.fx.data(),  out.fy.data(),   out.ti.data(),
-                       out.tj.data(),  out.overlap.data()};
+  const size_t P = out.slots;
+  const SlotPointers a{kin,
+                       list.pairI.data(),
+                       list.nbr.data(),
+                       list.pairMbar.data(),
+                       list.hist.data(),
+                       out.fx.data(),
+                       out.fy.data(),
+                       out.torque.data(),
+                       out.torque.data() + P,
+                       out.overlap.data(),
+                       out.fx.data() + P,
+                       out.fy.data() + P};
   const long sliding = !advance     ? slotsEvaluate(law, kb, ke, a)
                        : stuckFirst ? slotsAdvance(law, kb, ke, a)
                                     : slotsAdvanceFull(law, kb, ke, a);

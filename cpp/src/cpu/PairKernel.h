@@ -14,12 +14,24 @@
 
 namespace forcechain {
 
-/// Per-slot results of the half list (slot k is the pair pairI[k] < nbr[k]).
+/// Per-slot results of the half list (slot k is the pair pairI[k] < nbr[k]), laid out
+/// so that each disk's sum reads one index per term (NeighborList::term): entry k is what
+/// slot k adds to i, entry P + k what it adds to j.
 struct SlotResults {
-  std::vector<Real> fx, fy;  ///< force on i [m d / tau_c^2], shape (P,)
-  std::vector<Real> ti, tj;  ///< torques on i and j [m d^2 / tau_c^2]
-  std::vector<Real> overlap; ///< overlap where touching, else 0 [d]
+  std::vector<Real> fx, fy;    ///< force [m d / tau_c^2], shape (2P,): on i, then on j (= -on i)
+  std::vector<Real> torque;    ///< [m d^2 / tau_c^2], shape (2P,): on i, then on j
+  std::vector<Real> overlap;   ///< overlap where touching, else 0 [d], shape (P,)
+  size_t slots = 0;            ///< P
   void resize(size_t P);
+  /// Slot k's result as the one-pair loops produce it.
+  void put(size_t k, Real forceX, Real forceY, Real torqueI, Real torqueJ) {
+    fx[k] = forceX;
+    fy[k] = forceY;
+    fx[slots + k] = -forceX;  // negation is exact: adding it is subtracting
+    fy[slots + k] = -forceY;
+    torque[k] = torqueI;
+    torque[slots + k] = torqueJ;
+  }
 };
 
 /// The law's inputs of one step.

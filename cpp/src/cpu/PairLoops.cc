@@ -80,13 +80,10 @@ int scalarSlots(const PairLaw& law, bool advance, int b, int e, const Kin* kin,
     acting += scalarRow<Wet>(
         law, advance, i, kin, list,
         [&](int k, int, const ContactResult& c) {
-          out.fx[k] = c.forceI.x;
-          out.fy[k] = c.forceI.y;
-          out.ti[k] = c.torqueI;
-          out.tj[k] = c.torqueJ;
+          out.put(k, c.forceI.x, c.forceI.y, c.torqueI, c.torqueJ);
           maxOverlap = std::max(maxOverlap, c.overlap);
         },
-        [&](int k) { out.fx[k] = out.fy[k] = out.ti[k] = out.tj[k] = 0; });
+        [&](int k) { out.put(k, 0, 0, 0, 0); });
   return acting;
 }
 
@@ -124,30 +121,26 @@ int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const W
 template <bool Wet>
 void gatherRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const WallView& walls,
                 NeighborList& list, const SlotResults& s, Real& maxOverlap) {
-  // raw pointers, loaded once: the wall pairs' call would otherwise reload every vector
-  const int* __restrict revStart = list.revStart.data();
-  const int* __restrict revPair = list.revPair.data();
-  const int* __restrict rowStart = list.rowStart.data();
+  // one loop per disk over its terms (NeighborList::term: the pairs (k, i), k < i, in
+  // increasing k, then its own pairs in increasing j), then the walls: the order of the
+  // serial scatter, so the same bits. Raw pointers, loaded once: the wall pairs' call
+  // would otherwise reload every vector.
+  const int* __restrict termStart = list.termStart.data();
+  const int* __restrict term = list.term.data();
   const int* __restrict wRowStart = list.wRowStart.data();
   const Real* __restrict sfx = s.fx.data();
   const Real* __restrict sfy = s.fy.data();
-  const Real* __restrict sti = s.ti.data();
-  const Real* __restrict stj = s.tj.data();
+  const Real* __restrict st = s.torque.data();
   Real* __restrict Fx = D.fx.data();
   Real* __restrict Fy = D.fy.data();
   Real* __restrict Tq = D.tq.data();
   for (int i = b; i < e; ++i) {
     Real fx = 0, fy = 0, tq = 0;
-    for (int r = revStart[i]; r < revStart[i + 1]; ++r) {
-      const int k = revPair[r];
-      fx -= sfx[k];
-      fy -= sfy[k];
-      tq += stj[k];
-    }
-    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) {
-      fx += sfx[k];
-      fy += sfy[k];
-      tq += sti[k];
+    for (int t = termStart[i]; t < termStart[i + 1]; ++t) {
+      const int m = term[t];
+      fx += sfx[m];
+      fy += sfy[m];
+      tq += st[m];
     }
     if (wRowStart[i] != wRowStart[i + 1])
       wallPairs<Wet>(law, advance, i, D.kin.data(), walls, list, fx, fy, tq, maxOverlap);
