@@ -65,6 +65,7 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
   wHist.clear();
   pairMbar.clear();
   wMbar.clear();
+  wPairI.clear();
   std::vector<int> row;
   for (int i = 0; i < N; ++i) {
     row.clear();
@@ -91,6 +92,7 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
       std::sort(row.begin(), row.end());
       for (int k : row) {
         wNbr.push_back(k);
+        wPairI.push_back(i);
         wMbar.push_back(1 / (D.inverseMass[i] + walls.inverseMass()));
         wHist.push_back(carried(oldWStart, oldWNbr, oldWHist, i, k));
       }

@@ -55,7 +55,7 @@ class NeighborList {
   std::vector<Real> pairMbar;             ///< reduced mass [m] per slot
   std::vector<ContactHistory> hist;       ///< per slot
   // wall pairs: slots [wRowStart[i], wRowStart[i+1]), wall disk wNbr[k]
-  std::vector<int> wRowStart, wNbr;
+  std::vector<int> wRowStart, wNbr, wPairI;  ///< wPairI[k]: disk of wall slot k
   std::vector<Real> wMbar;
   std::vector<ContactHistory> wHist;
 

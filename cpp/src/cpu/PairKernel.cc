@@ -139,6 +139,65 @@ FC_INLINE SlotSummary summarizeSlotsBody(const Real* overlap, int kb, int ke) {
   }
   return s;
 }
+struct WallSlotPointers {
+  const Kin* kin;
+  WallView walls;
+  const int* i;
+  const int* w;
+  const Real* mbar;
+  ContactHistory* hist;
+  Real *fx, *fy, *tq, *overlap;
+};
+
+template <bool Advance>
+FC_INLINE Real wallSlotsBody(const PairLaw& law, int kb, int ke, const WallSlotPointers& a) {
+  // the wall pairs as the disk slots: every slot, results selected (zeros where apart;
+  // a disk's sum never holds -0, so adding them changes nothing)
+  const Real* __restrict kin = &a.kin[0].x;
+  const int* __restrict I = a.i;
+  const int* __restrict W = a.w;
+  const Real* __restrict wx = a.walls.x;
+  const Real* __restrict wy = a.walls.y;
+  const Real* __restrict wvx = a.walls.vx;
+  const Real* __restrict wvy = a.walls.vy;
+  const Real* __restrict mbar = a.mbar;
+  ContactHistory* __restrict hist = a.hist;
+  Real* __restrict fx = a.fx;
+  Real* __restrict fy = a.fy;
+  Real* __restrict tq = a.tq;
+  Real* __restrict overlap = a.overlap;
+  const ContactParams cp = law.contact;
+  const Real dt = law.dt;
+#pragma GCC ivdep
+  for (int k = kb; k < ke; ++k) {
+    const int oi = 6 * I[k], w = W[k];
+    const Body bi{{kin[oi], kin[oi + 1]}, {kin[oi + 2], kin[oi + 3]}, kin[oi + 4], kin[oi + 5]};
+    const Body bw{{wx[w], wy[w]}, {wvx[w], wvy[w]}, 0, kWallRadius};
+    ContactResult c;
+    drySlot(cp, bi, bw, mbar[k], dt, Advance, hist[k], c);
+    fx[k] = c.forceI.x;
+    fy[k] = c.forceI.y;
+    tq[k] = c.torqueI;
+    overlap[k] = c.overlap;
+  }
+  Real m = 0;
+#pragma omp simd reduction(max : m)
+  for (int k = kb; k < ke; ++k) m = std::max(m, overlap[k]);
+  return m;
+}
+FC_INLINE Real wallSlotsAdvanceBody(const PairLaw& law, int kb, int ke,
+                                    const WallSlotPointers& a) {
+  return wallSlotsBody<true>(law, kb, ke, a);
+}
+FC_INLINE Real wallSlotsEvaluateBody(const PairLaw& law, int kb, int ke,
+                                     const WallSlotPointers& a) {
+  return wallSlotsBody<false>(law, kb, ke, a);
+}
+FC_MULTIVERSION(Real, wallSlotsAdvance,
+                (const PairLaw& law, int kb, int ke, const WallSlotPointers& a), (law, kb, ke, a))
+FC_MULTIVERSION(Real, wallSlotsEvaluate,
+                (const PairLaw& law, int kb, int ke, const WallSlotPointers& a), (law, kb, ke, a))
+
 FC_MULTIVERSION(long, slotsAdvance, (const PairLaw& law, int kb, int ke, const SlotPointers& a),
                 (law, kb, ke, a))
 FC_MULTIVERSION(long, slotsAdvanceFull,
@@ -150,12 +209,24 @@ FC_MULTIVERSION(SlotSummary, summarizeSlots, (const Real* overlap, int kb, int k
 
 }  // namespace
 
-void SlotResults::resize(size_t P) {
+void SlotResults::resize(size_t P, size_t W) {
+  wfx.assign(W, 0);
+  wfy.assign(W, 0);
+  wtq.assign(W, 0);
+  woverlap.assign(W, 0);
   slots = P;
   fx.assign(2 * P, 0);
   fy.assign(2 * P, 0);
   torque.assign(2 * P, 0);
   overlap.assign(P, 0);
+}
+
+Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const Kin* kin,
+                       const WallView& walls, NeighborList& list, SlotResults& out) {
+  const WallSlotPointers a{kin,           walls,          list.wPairI.data(), list.wNbr.data(),
+                           list.wMbar.data(), list.wHist.data(), out.wfx.data(),  out.wfy.data(),
+                           out.wtq.data(),  out.woverlap.data()};
+  return advance ? wallSlotsAdvance(law, kb, ke, a) : wallSlotsEvaluate(law, kb, ke, a);
 }
 
 SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int kb, int ke,

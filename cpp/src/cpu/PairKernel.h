@@ -22,7 +22,10 @@ struct SlotResults {
   std::vector<Real> torque;    ///< [m d^2 / tau_c^2], shape (2P,): on i, then on j
   std::vector<Real> overlap;   ///< overlap where touching, else 0 [d], shape (P,)
   size_t slots = 0;            ///< P
-  void resize(size_t P);
+  /// wall slots (dry SIMD path): force [m d / tau_c^2] and torque [m d^2 / tau_c^2] on
+  /// the disk, overlap [d]; shape (W,)
+  std::vector<Real> wfx, wfy, wtq, woverlap;
+  void resize(size_t P, size_t W);
   /// Slot k's result as the one-pair loops produce it.
   void put(size_t k, Real forceX, Real forceY, Real torqueI, Real torqueJ) {
     fx[k] = forceX;
@@ -53,6 +56,10 @@ struct SlotSummary {
 /// depends on it, never the bits.
 inline bool stuckFirstPays(const SlotSummary& s) { return 16 * s.sliding <= s.touching; }
 
+/// The dry law for wall slots [kb, ke) into @p out's wall arrays, every slot evaluated
+/// (vectorised). Returns the largest overlap [d].
+Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const Kin* kin,
+                       const WallView& walls, NeighborList& list, SlotResults& out);
 /// The dry law for slots [kb, ke) into @p out; @p stuckFirst: see stuckFirstPays.
 SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int kb, int ke,
                           const Kin* kin, NeighborList& list, SlotResults& out);

@@ -131,6 +131,9 @@ void gatherRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const 
   const Real* __restrict sfx = s.fx.data();
   const Real* __restrict sfy = s.fy.data();
   const Real* __restrict st = s.torque.data();
+  const Real* __restrict wfx = s.wfx.data();
+  const Real* __restrict wfy = s.wfy.data();
+  const Real* __restrict wtq = s.wtq.data();
   Real* __restrict Fx = D.fx.data();
   Real* __restrict Fy = D.fy.data();
   Real* __restrict Tq = D.tq.data();
@@ -142,8 +145,16 @@ void gatherRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const 
       fy += sfy[m];
       tq += st[m];
     }
-    if (wRowStart[i] != wRowStart[i + 1])
-      wallPairs<Wet>(law, advance, i, D.kin.data(), walls, list, fx, fy, tq, maxOverlap);
+    if constexpr (Wet) {
+      if (wRowStart[i] != wRowStart[i + 1])
+        wallPairs<Wet>(law, advance, i, D.kin.data(), walls, list, fx, fy, tq, maxOverlap);
+    } else {  // evaluated beside the disk slots (evaluateWallSlots), in wallPairs' order
+      for (int k = wRowStart[i]; k < wRowStart[i + 1]; ++k) {
+        fx += wfx[k];
+        fy += wfy[k];
+        tq += wtq[k];
+      }
+    }
     Fx[i] = fx;
     Fy[i] = fy;
     Tq[i] = tq;

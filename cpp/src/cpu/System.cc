@@ -42,7 +42,7 @@ void System::setWallSpeed(Real vc) { m_walls.setSpeed(vc, time()); }
 
 void System::rebuildNeighbors() {
   m_list.rebuild(m_disks.view(), m_walls, m_p.skin);
-  m_slots.resize(m_list.nbr.size());
+  m_slots.resize(m_list.nbr.size(), m_list.wNbr.size());
 }
 
 bool System::needsRebuild(Real maxDisk) const {
@@ -116,7 +116,10 @@ void System::pairSlots(int b, int e, bool advance, Real& maxOverlap, std::uint8_
   // kernel; else one pair at a time (same law, same bits). @p dense, @p stuckFirst: this
   // thread's choices, updated from the shares of touching and of sliding pairs.
   const int kb = m_list.rowStart[b], ke = m_list.rowStart[e];
-  if constexpr (!Wet) {
+  if constexpr (!Wet) {  // the wall slots of these rows, for gatherRows (dry)
+    maxOverlap = std::max(maxOverlap, evaluateWallSlots(law(), advance, m_list.wRowStart[b],
+                                                        m_list.wRowStart[e], m_disks.kin.data(),
+                                                        m_walls.view(), m_list, m_slots));
     if (dense && m_pairPath != PairPath::Scalar) {
       const bool form = m_pairPath == PairPath::Auto ? stuckFirst != 0
                                                      : m_pairPath == PairPath::SimdStuckFirst;
