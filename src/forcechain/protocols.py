@@ -94,7 +94,7 @@ def relax(
     every = cfg.relax_check_every
     limit = int(math.ceil(cfg.max_relax_time / cfg.dt))
     window = int(round(cfg.stationary_time / cfg.dt))  # steps between stationarity tests
-    mark = sim._sys.relaxation_state() if window > 0 else None
+    mark = sim._sys.relaxation_state()  # the state at the window's start
     done = 0
     while True:
         n = min(every, limit - done)

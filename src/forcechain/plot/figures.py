@@ -271,8 +271,8 @@ def plot_run(
         # default: the first snapshot at or above rho_p (the network once it spans; the
         # nearest one may be before percolation, e.g. the contact-free start when a
         # cohesive packing percolates in its first increment), and the last
-        after = np.nonzero(srho >= result.rho_p)[0] if math.isfinite(result.rho_p) else []
-        first = srho[after[0]] if len(after) else srho[len(srho) // 2]
+        spans = srho >= result.rho_p if math.isfinite(result.rho_p) else np.zeros(len(srho), bool)
+        first = srho[int(np.argmax(spans))] if spans.any() else srho[len(srho) // 2]
         for target in list(rho_network) or [first, srho[-1]]:
             snap = snaps[int(np.argmin(np.abs(srho - target)))]
             name = f"force_network_r{k}_rho{snap['rho']:.3f}"
