@@ -2,7 +2,9 @@
 /// The pair loops of the CPU driver, each through evaluateSlot (contact/PairSlot.h):
 ///  - evaluateSlots: the dry law over a range of half-list slots, every slot evaluated
 ///    (touching or not) and its result selected, so the loop has no branch and
-///    vectorises (one copy per instruction set, Multiversion.h);
+///    vectorises (one copy per instruction set, Multiversion.h); stuck-first (no
+///    Coulomb cap, the sliding slots redone with the full law) while few contacts slide;
+///  - evaluateWallSlots: the same for the wall pairs of the dense path;
 ///  - the scalar loops (wet, or few pairs touching): skip pairs that cannot act,
 ///    evaluate the others one at a time.
 /// Every per-disk sum runs in one order (pairs (k, i), k < i, in increasing k; own
