@@ -99,21 +99,17 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
     }
     wRowStart[i + 1] = static_cast<int>(wNbr.size());
   }
-  // reverse index: for disk j, the pair slots (i, j) with i < j, in increasing slot order
+  // each disk's terms (its force sum's order): the slots (i, j), i < j, that end on it
+  // as j, in increasing slot order (index P + k: the force on j), then its own row
   const size_t P = nbr.size();
-  revStart.assign(N + 1, 0);
-  for (size_t k = 0; k < P; ++k) ++revStart[nbr[k] + 1];
-  for (int i = 0; i < N; ++i) revStart[i + 1] += revStart[i];
-  revPair.resize(P);
-  std::vector<int> fill(revStart.begin(), revStart.end() - 1);
-  for (size_t k = 0; k < P; ++k) revPair[fill[nbr[k]]++] = static_cast<int>(k);
   termStart.assign(N + 1, 0);
+  for (size_t k = 0; k < P; ++k) ++termStart[nbr[k] + 1];
+  for (int i = 0; i < N; ++i) termStart[i + 1] += termStart[i] + rowStart[i + 1] - rowStart[i];
   term.resize(2 * P);
-  for (int i = 0, t = 0; i < N; ++i) {
-    for (int r = revStart[i]; r < revStart[i + 1]; ++r) term[t++] = static_cast<int>(P) + revPair[r];
-    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) term[t++] = k;
-    termStart[i + 1] = t;
-  }
+  std::vector<int> fill(termStart.begin(), termStart.end() - 1);
+  for (size_t k = 0; k < P; ++k) term[fill[nbr[k]]++] = static_cast<int>(P + k);
+  for (int i = 0; i < N; ++i)
+    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) term[fill[i]++] = k;
   pairI.resize(P);
   for (int i = 0; i < N; ++i)
     for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) pairI[k] = i;

@@ -48,9 +48,8 @@ class NeighborList {
 
   // interior pairs: slots [rowStart[i], rowStart[i+1]) of row i, partner nbr[k]
   std::vector<int> rowStart, nbr, pairI;  ///< pairI[k]: row of slot k
-  std::vector<int> revStart, revPair;     ///< for disk j: the slots (i, j), i < j, ascending
   /// for disk i: terms [termStart[i], termStart[i+1]) of its force sum, indices into
-  /// SlotResults: P + k for the slots (k', i) of revPair, then k for its own slots
+  /// SlotResults: P + k for the slots k = (i', i), i' < i, ascending, then k for its own
   std::vector<int> termStart, term;
   std::vector<Real> pairMbar;             ///< reduced mass [m] per slot
   std::vector<ContactHistory> hist;       ///< per slot

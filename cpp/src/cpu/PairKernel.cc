@@ -150,7 +150,7 @@ struct WallSlotPointers {
 };
 
 template <bool Advance>
-FC_INLINE Real wallSlotsBody(const PairLaw& law, int kb, int ke, const WallSlotPointers& a) {
+FC_INLINE void wallSlotsBody(const PairLaw& law, int kb, int ke, const WallSlotPointers& a) {
   // the wall pairs as the disk slots: every slot, results selected (zeros where apart;
   // a disk's sum never holds -0, so adding them changes nothing)
   const Real* __restrict kin = &a.kin[0].x;
@@ -180,22 +180,18 @@ FC_INLINE Real wallSlotsBody(const PairLaw& law, int kb, int ke, const WallSlotP
     tq[k] = c.torqueI;
     overlap[k] = c.overlap;
   }
-  Real m = 0;
-#pragma omp simd reduction(max : m)
-  for (int k = kb; k < ke; ++k) m = std::max(m, overlap[k]);
-  return m;
 }
-FC_INLINE Real wallSlotsAdvanceBody(const PairLaw& law, int kb, int ke,
+FC_INLINE void wallSlotsAdvanceBody(const PairLaw& law, int kb, int ke,
                                     const WallSlotPointers& a) {
-  return wallSlotsBody<true>(law, kb, ke, a);
+  wallSlotsBody<true>(law, kb, ke, a);
 }
-FC_INLINE Real wallSlotsEvaluateBody(const PairLaw& law, int kb, int ke,
+FC_INLINE void wallSlotsEvaluateBody(const PairLaw& law, int kb, int ke,
                                      const WallSlotPointers& a) {
-  return wallSlotsBody<false>(law, kb, ke, a);
+  wallSlotsBody<false>(law, kb, ke, a);
 }
-FC_MULTIVERSION(Real, wallSlotsAdvance,
+FC_MULTIVERSION(void, wallSlotsAdvance,
                 (const PairLaw& law, int kb, int ke, const WallSlotPointers& a), (law, kb, ke, a))
-FC_MULTIVERSION(Real, wallSlotsEvaluate,
+FC_MULTIVERSION(void, wallSlotsEvaluate,
                 (const PairLaw& law, int kb, int ke, const WallSlotPointers& a), (law, kb, ke, a))
 
 FC_MULTIVERSION(long, slotsAdvance, (const PairLaw& law, int kb, int ke, const SlotPointers& a),
@@ -226,7 +222,8 @@ Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const K
   const WallSlotPointers a{kin,           walls,          list.wPairI.data(), list.wNbr.data(),
                            list.wMbar.data(), list.wHist.data(), out.wfx.data(),  out.wfy.data(),
                            out.wtq.data(),  out.woverlap.data()};
-  return advance ? wallSlotsAdvance(law, kb, ke, a) : wallSlotsEvaluate(law, kb, ke, a);
+  advance ? wallSlotsAdvance(law, kb, ke, a) : wallSlotsEvaluate(law, kb, ke, a);
+  return summarizeSlots(out.woverlap.data(), kb, ke).maxOverlap;
 }
 
 SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int kb, int ke,
