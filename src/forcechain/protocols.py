@@ -85,16 +85,18 @@ def relax(
     sim: Simulation,
     check_spanning: bool,
     rest: Callable[[Simulation, float, float], bool] = at_rest,
+    start: tuple | None = None,
 ) -> tuple[int, int]:
     """Walls stopped: step until the contact network stops spanning (if checked), the
     disks are at rest, the network is stationary, or max_relax_time passes, testing every
-    relax_check_every steps (stationarity every stationary_time). Returns (reason code,
+    relax_check_every steps (stationarity every stationary_time). ``start``: the
+    engine's relaxation_state() now, if the caller has it. Returns (reason code,
     steps)."""
     cfg = sim.config
     every = cfg.relax_check_every
     limit = int(math.ceil(cfg.max_relax_time / cfg.dt))
     window = int(round(cfg.stationary_time / cfg.dt))  # steps between stationarity tests
-    mark = sim._sys.relaxation_state()  # the state at the window's start
+    mark = start if start is not None else sim._sys.relaxation_state()  # window's start
     done = 0
     while True:
         n = min(every, limit - done)
@@ -137,9 +139,10 @@ def quasistatic(sim: Simulation) -> Iterator[Sample]:
         sim.set_wall_speed(0.0)
         reason, steps = 0, 0
         known = not math.isnan(sim.qs_rho_p)
-        if known or sim._sys.relaxation_state()[0]:
+        start = sim._sys.relaxation_state()  # spanning now, and the first window's start
+        if known or start[0]:
             sim.report_status(f"rho {grid[k]:.4f} relaxing")
-            reason, steps = relax(sim, check_spanning=not known)
+            reason, steps = relax(sim, check_spanning=not known, start=start)
             # relax checked spanning at its last test: ending at rest or the limit means
             # the network still spans
             if not known and reason in (REST, STATIONARY, TIME_LIMIT):

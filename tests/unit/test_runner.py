@@ -198,14 +198,17 @@ def test_sweep_over_two_friction_values(tmp_path: Path) -> None:
         assert ens.config.replace(mu=0.5) == small_ensemble(realizations=1)
 
 
-def test_export_to_extended_xyz(reference_run: Path, tmp_path: Path) -> None:
-    target = tmp_path / "r.xyz"
+def export_realization_1(run: Path, target: Path) -> None:
+    """``forcechain export RUN -k 1 -o TARGET`` (the format from the suffix); exit 0."""
     res = subprocess.run(
-        [*CLI, "export", str(reference_run), "-k", "1", "-o", str(target)],
-        capture_output=True,
-        text=True,
+        [*CLI, "export", str(run), "-k", "1", "-o", str(target)], capture_output=True, text=True
     )
     assert res.returncode == 0, res.stderr
+
+
+def test_export_to_extended_xyz(reference_run: Path, tmp_path: Path) -> None:
+    target = tmp_path / "r.xyz"
+    export_realization_1(reference_run, target)
     frames = read_xyz(target)
     snaps = fc.open(reference_run).realizations[1]["snapshots"]
     assert len(frames) == len(snaps) == 6
@@ -230,12 +233,7 @@ def test_export_force_network_to_gsd_reads_back_in_ovito(
     every wall bond ending on a wall disk that touches its disk."""
     ovito_io = pytest.importorskip("ovito.io")
     target = tmp_path / "r.gsd"
-    res = subprocess.run(
-        [*CLI, "export", str(reference_run), "-k", "1", "-o", str(target)],
-        capture_output=True,
-        text=True,
-    )
-    assert res.returncode == 0, res.stderr
+    export_realization_1(reference_run, target)
     snaps = fc.open(reference_run).realizations[1]["snapshots"]
     pipeline = ovito_io.import_file(str(target))
     assert pipeline.source.num_frames == len(snaps) == 6
