@@ -9,7 +9,7 @@ namespace forcechain {
 namespace {
 /// The history of (i, j) in sorted rows, or a zero one.
 ContactHistory carried(const std::vector<int>& start, const std::vector<int>& nbr,
-                       const std::vector<ContactHistory>& hist, int i, int j) {
+                       const HistoryColumns& hist, int i, int j) {
   if (start.empty()) return ContactHistory{{0, 0}, 0};
   auto b = nbr.begin() + start[i], e = nbr.begin() + start[i + 1];
   auto it = std::lower_bound(b, e, j);
@@ -53,9 +53,9 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
 
   // The old history, looked up by (i, j) while the new rows are filled.
   const std::vector<int> oldStart = std::move(rowStart), oldNbr = std::move(nbr);
-  const std::vector<ContactHistory> oldHist = std::move(hist);
+  const HistoryColumns oldHist = std::move(hist);
   const std::vector<int> oldWStart = std::move(wRowStart), oldWNbr = std::move(wNbr);
-  const std::vector<ContactHistory> oldWHist = std::move(wHist);
+  const HistoryColumns oldWHist = std::move(wHist);
 
   rowStart.assign(N + 1, 0);
   wRowStart.assign(N + 1, 0);
@@ -137,14 +137,14 @@ Real NeighborList::maxWallDisplacement(const Walls& walls) const {
   return std::sqrt(maxW);
 }
 
-ContactHistory* NeighborList::find(int i, int j, bool wall) {
+long NeighborList::slotOf(int i, int j, bool wall) const {
   const auto& start = wall ? wRowStart : rowStart;
   const auto& row = wall ? wNbr : nbr;
-  if (start.empty()) return nullptr;
+  if (start.empty()) return -1;
   auto b = row.begin() + start[i], e = row.begin() + start[i + 1];
   auto it = std::lower_bound(b, e, j);
-  if (it == e || *it != j) return nullptr;
-  return &(wall ? wHist : hist)[it - row.begin()];
+  if (it == e || *it != j) return -1;
+  return it - row.begin();
 }
 
 }  // namespace forcechain

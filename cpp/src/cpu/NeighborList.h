@@ -17,6 +17,31 @@ inline Real squaredDisplacement(Real x, Real y, Real refX, Real refY) {
   return dx * dx + dy * dy;
 }
 
+/// The contact histories of a list's slots, in columns: the SIMD kernel loads and stores
+/// each spring component as one vector (an array of ContactHistory made it store the
+/// springs element by element, two scalar stores per slot).
+struct HistoryColumns {
+  std::vector<Real> xiX, xiY;          ///< spring [d], shape (P,)
+  std::vector<std::uint8_t> flags;     ///< ContactFlag bits, shape (P,)
+  size_t size() const { return flags.size(); }
+  ContactHistory operator[](size_t k) const { return {{xiX[k], xiY[k]}, flags[k]}; }
+  void set(size_t k, const ContactHistory& h) {
+    xiX[k] = h.xi.x;
+    xiY[k] = h.xi.y;
+    flags[k] = h.flags;
+  }
+  void push_back(const ContactHistory& h) {
+    xiX.push_back(h.xi.x);
+    xiY.push_back(h.xi.y);
+    flags.push_back(h.flags);
+  }
+  void clear() {
+    xiX.clear();
+    xiY.clear();
+    flags.clear();
+  }
+};
+
 /// Per-disk properties the list needs: radius [d], mass [m], 1/mass [1/m].
 struct DiskView {
   const Real *x, *y;  ///< current centres [d], shape (N,)
@@ -41,8 +66,8 @@ class NeighborList {
   /// Largest displacement of a wall disk since the build [d].
   Real maxWallDisplacement(const Walls& walls) const;
 
-  /// History of the listed pair (i, j) (wall: j a wall-disk index), or nullptr.
-  ContactHistory* find(int i, int j, bool wall);
+  /// Slot of the listed pair (i, j) (wall: j a wall-disk index) in hist (wHist), or -1.
+  long slotOf(int i, int j, bool wall) const;
 
   int rows() const { return static_cast<int>(rowStart.empty() ? 0 : rowStart.size() - 1); }
 
@@ -52,11 +77,11 @@ class NeighborList {
   /// SlotResults: P + k for the slots k = (i', i), i' < i, ascending, then k for its own
   std::vector<int> termStart, term;
   std::vector<Real> pairMbar;             ///< reduced mass [m] per slot
-  std::vector<ContactHistory> hist;       ///< per slot
+  HistoryColumns hist;                    ///< per slot
   // wall pairs: slots [wRowStart[i], wRowStart[i+1]), wall disk wNbr[k]
   std::vector<int> wRowStart, wNbr, wPairI;  ///< wPairI[k]: disk of wall slot k
   std::vector<Real> wMbar;
-  std::vector<ContactHistory> wHist;
+  HistoryColumns wHist;
 
  private:
   std::vector<Real> m_refX, m_refY, m_wRefX, m_wRefY;  // positions at the build

@@ -17,7 +17,7 @@ struct SlotPointers {
   const int* i;
   const int* j;
   const Real* mbar;
-  ContactHistory* hist;
+  Real *xiX, *xiY;  // springs (HistoryColumns)
   Real *fx, *fy, *ti, *tj, *overlap;
   Real *jfx, *jfy;  // the force on j (SlotResults' second half)
 };
@@ -34,7 +34,8 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
   const int* __restrict I = a.i;
   const int* __restrict J = a.j;
   const Real* __restrict mbar = a.mbar;
-  ContactHistory* __restrict hist = a.hist;
+  Real* __restrict xiX = a.xiX;
+  Real* __restrict xiY = a.xiY;
   Real* __restrict fx = a.fx;
   Real* __restrict fy = a.fy;
   Real* __restrict ti = a.ti;
@@ -51,6 +52,12 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
   long slid = 0;
   for (int cb = kb; cb < ke; cb += kBlock) {
     const int ce = std::min(ke, cb + kBlock), n = ce - cb;
+    if constexpr (StuckFirst) {  // the springs before pass 1, for the sliders' pass 2
+      // (a copy of its own: inside pass 1's ivdep loop GCC's loop distribution moved
+      // this copy after the loop's spring stores)
+      std::memcpy(springX, xiX + cb, n * sizeof(Real));
+      std::memcpy(springY, xiY + cb, n * sizeof(Real));
+    }
     // Pass 1, every slot: the law as if no contact slid (no cap: its square root and
     // division are a third of the law's cost, and in a dense packing almost no contact
     // slides). Sliding slots are marked.
@@ -59,13 +66,13 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
       const int oi = 6 * I[cb + k], oj = 6 * J[cb + k];  // indexed loads: gathers
       const Body bi{{kin[oi], kin[oi + 1]}, {kin[oi + 2], kin[oi + 3]}, kin[oi + 4], kin[oi + 5]};
       const Body bj{{kin[oj], kin[oj + 1]}, {kin[oj + 2], kin[oj + 3]}, kin[oj + 4], kin[oj + 5]};
-      ContactHistory& h = hist[cb + k];
-      if constexpr (StuckFirst) {
-        springX[k] = h.xi.x;
-        springY[k] = h.xi.y;
-      }
+      ContactHistory h{{xiX[cb + k], xiY[cb + k]}, 0};  // the dry law leaves flags alone
       ContactResult c;
       drySlot<Mode>(cp, bi, bj, mbar[cb + k], dt, Advance, h, c);
+      if constexpr (Advance) {
+        xiX[cb + k] = h.xi.x;
+        xiY[cb + k] = h.xi.y;
+      }
       fx[cb + k] = c.forceI.x;
       fy[cb + k] = c.forceI.y;
       jfx[cb + k] = -c.forceI.x;
@@ -84,12 +91,16 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
     // (the same operations, so the same bits as evaluating every slot with the cap)
     for (int k = cb; k < ce; ++k) {
       if (sliding[k - cb] == 0) continue;
-      hist[k].xi = Vec2{springX[k - cb], springY[k - cb]};
+      ContactHistory h{{springX[k - cb], springY[k - cb]}, 0};
       const int oi = 6 * I[k], oj = 6 * J[k];
       const Body bi{{kin[oi], kin[oi + 1]}, {kin[oi + 2], kin[oi + 3]}, kin[oi + 4], kin[oi + 5]};
       const Body bj{{kin[oj], kin[oj + 1]}, {kin[oj + 2], kin[oj + 3]}, kin[oj + 4], kin[oj + 5]};
       ContactResult c;
-      evaluateSlot<false>(cp, bp, bi, bj, mbar[k], dt, Advance, hist[k], c);
+      evaluateSlot<false>(cp, bp, bi, bj, mbar[k], dt, Advance, h, c);
+      if constexpr (Advance) {
+        xiX[k] = h.xi.x;
+        xiY[k] = h.xi.y;
+      }
       fx[k] = c.forceI.x;
       fy[k] = c.forceI.y;
       jfx[k] = -c.forceI.x;
@@ -145,7 +156,7 @@ struct WallSlotPointers {
   const int* i;
   const int* w;
   const Real* mbar;
-  ContactHistory* hist;
+  Real *xiX, *xiY;
   Real *fx, *fy, *tq, *overlap;
 };
 
@@ -161,7 +172,8 @@ FC_INLINE void wallSlotsBody(const PairLaw& law, int kb, int ke, const WallSlotP
   const Real* __restrict wvx = a.walls.vx;
   const Real* __restrict wvy = a.walls.vy;
   const Real* __restrict mbar = a.mbar;
-  ContactHistory* __restrict hist = a.hist;
+  Real* __restrict xiX = a.xiX;
+  Real* __restrict xiY = a.xiY;
   Real* __restrict fx = a.fx;
   Real* __restrict fy = a.fy;
   Real* __restrict tq = a.tq;
@@ -173,8 +185,13 @@ FC_INLINE void wallSlotsBody(const PairLaw& law, int kb, int ke, const WallSlotP
     const int oi = 6 * I[k], w = W[k];
     const Body bi{{kin[oi], kin[oi + 1]}, {kin[oi + 2], kin[oi + 3]}, kin[oi + 4], kin[oi + 5]};
     const Body bw{{wx[w], wy[w]}, {wvx[w], wvy[w]}, 0, kWallRadius};
+    ContactHistory h{{xiX[k], xiY[k]}, 0};
     ContactResult c;
-    drySlot(cp, bi, bw, mbar[k], dt, Advance, hist[k], c);
+    drySlot(cp, bi, bw, mbar[k], dt, Advance, h, c);
+    if constexpr (Advance) {
+      xiX[k] = h.xi.x;
+      xiY[k] = h.xi.y;
+    }
     fx[k] = c.forceI.x;
     fy[k] = c.forceI.y;
     tq[k] = c.torqueI;
@@ -219,9 +236,17 @@ void SlotResults::resize(size_t P, size_t W) {
 
 Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const Kin* kin,
                        const WallView& walls, NeighborList& list, SlotResults& out) {
-  const WallSlotPointers a{kin,           walls,          list.wPairI.data(), list.wNbr.data(),
-                           list.wMbar.data(), list.wHist.data(), out.wfx.data(),  out.wfy.data(),
-                           out.wtq.data(),  out.woverlap.data()};
+  const WallSlotPointers a{kin,
+                           walls,
+                           list.wPairI.data(),
+                           list.wNbr.data(),
+                           list.wMbar.data(),
+                           list.wHist.xiX.data(),
+                           list.wHist.xiY.data(),
+                           out.wfx.data(),
+                           out.wfy.data(),
+                           out.wtq.data(),
+                           out.woverlap.data()};
   advance ? wallSlotsAdvance(law, kb, ke, a) : wallSlotsEvaluate(law, kb, ke, a);
   return summarizeSlots(out.woverlap.data(), kb, ke).maxOverlap;
 }
@@ -233,7 +258,8 @@ SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int
                        list.pairI.data(),
                        list.nbr.data(),
                        list.pairMbar.data(),
-                       list.hist.data(),
+                       list.hist.xiX.data(),
+                       list.hist.xiY.data(),
                        out.fx.data(),
                        out.fy.data(),
                        out.torque.data(),

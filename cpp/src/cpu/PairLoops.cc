@@ -17,14 +17,13 @@ void wallPairs(const PairLaw& law, bool advance, int i, const Kin* kin, const Wa
   const Body bi = bodyOf(kin[i]);
   for (int k = list.wRowStart[i]; k < list.wRowStart[i + 1]; ++k) {
     const int w = list.wNbr[k];
-    ContactHistory& h = list.wHist[k];
+    ContactHistory hl = list.wHist[k];
     const Real dx = bi.r.x - walls.x[w], dy = bi.r.y - walls.y[w];
-    if (!pairMayAct<Wet>(dx * dx + dy * dy, bi.radius + kWallRadius, h)) {  // most wall pairs
-      releaseSlot(h, advance);
+    if (!pairMayAct<Wet>(dx * dx + dy * dy, bi.radius + kWallRadius, hl)) {  // most wall pairs
+      if (releaseSlot(hl, advance)) list.wHist.set(k, hl);
       continue;
     }
     const Body bw{{walls.x[w], walls.y[w]}, {walls.vx[w], walls.vy[w]}, 0, kWallRadius};
-    ContactHistory hl = h;
     ContactResult c;
     if (evaluateSlot<Wet>(law.contact, law.bridge, bi, bw, list.wMbar[k], law.dt, advance, hl,
                           c)) {
@@ -33,7 +32,7 @@ void wallPairs(const PairLaw& law, bool advance, int i, const Kin* kin, const Wa
       tq += c.torqueI;
       maxOverlap = std::max(maxOverlap, c.overlap);
     }
-    if (advance) h = hl;
+    if (advance) list.wHist.set(k, hl);
   }
 }
 
@@ -51,18 +50,17 @@ FC_INLINE int scalarRow(const PairLaw& law, bool advance, int i, const Kin* kin,
     const int j = list.nbr[k];
     const Kin& kj = kin[j];
     const Real dx = bi.r.x - kj.x, dy = bi.r.y - kj.y;
-    ContactHistory& h = list.hist[k];
-    if (!pairMayAct<Wet>(dx * dx + dy * dy, bi.radius + kj.rad, h)) {  // the common case
-      releaseSlot(h, advance);
+    ContactHistory hl = list.hist[k];
+    if (!pairMayAct<Wet>(dx * dx + dy * dy, bi.radius + kj.rad, hl)) {  // the common case
+      if (releaseSlot(hl, advance)) list.hist.set(k, hl);
       onIdle(k);
       continue;
     }
     ++evaluated;
-    ContactHistory hl = h;
     ContactResult c;
     const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, bi, bodyOf(kj),
                                         list.pairMbar[k], law.dt, advance, hl, c);
-    if (advance) h = hl;
+    if (advance) list.hist.set(k, hl);
     if (acts)
       onPair(k, j, c);
     else

@@ -54,9 +54,11 @@ void System::setState(const SystemState& s) {
   m_list.clear();  // no history to carry: it comes from the state below
   rebuildNeighbors();
   for (size_t e = 0; e < s.histI.size(); ++e) {
-    ContactHistory* h = m_list.find(s.histI[e], s.histJ[e], s.histWall[e] != 0);
-    if (!h) throw std::invalid_argument("state holds a contact that is not within the skin");
-    *h = ContactHistory{{s.histXi[2 * e], s.histXi[2 * e + 1]}, s.histFlags[e]};
+    const bool wall = s.histWall[e] != 0;
+    const long k = m_list.slotOf(s.histI[e], s.histJ[e], wall);
+    if (k < 0) throw std::invalid_argument("state holds a contact that is not within the skin");
+    (wall ? m_list.wHist : m_list.hist)
+        .set(k, ContactHistory{{s.histXi[2 * e], s.histXi[2 * e + 1]}, s.histFlags[e]});
   }
   if (!m_integrator.load(s, D)) {
     // another integrator's state (or none): start this one as at the start of a run

@@ -23,9 +23,12 @@ FC_HOSTDEV FC_INLINE bool pairMayAct(Real r2, Real rsum, const ContactHistory& h
 }
 
 /// The zero-spring rule: what evaluating a pair that does not act does to its history.
-/// (Tested before writing: the skipped slots of a dilute list are mostly clear already.)
-FC_HOSTDEV FC_INLINE void releaseSlot(ContactHistory& h, bool advance) {
-  if (advance && (h.flags || h.xi.x != 0 || h.xi.y != 0)) h = ContactHistory{{0, 0}, 0};
+/// Returns whether @p h changed (the skipped slots of a dilute list are mostly clear
+/// already, so a driver writes back only those).
+FC_HOSTDEV FC_INLINE bool releaseSlot(ContactHistory& h, bool advance) {
+  if (!advance || (!h.flags && h.xi.x == 0 && h.xi.y == 0)) return false;
+  h = ContactHistory{{0, 0}, 0};
+  return true;
 }
 
 /// The dry law of a listed pair, branch-free: every quantity selected on the touching
