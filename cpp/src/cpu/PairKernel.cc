@@ -47,17 +47,10 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
   const BridgeParams bp{};  // dry
   const Real dt = law.dt;
   long sliding[kBlock];  // 1 where the slot's contact slides (64 bits, like the law's data)
-  Real springX[kBlock], springY[kBlock];  // springs before pass 1, for the sliders' pass 2
   constexpr Friction Mode = StuckFirst ? Friction::kStuckOnly : Friction::kCoulomb;
   long slid = 0;
   for (int cb = kb; cb < ke; cb += kBlock) {
     const int ce = std::min(ke, cb + kBlock), n = ce - cb;
-    if constexpr (StuckFirst) {  // the springs before pass 1, for the sliders' pass 2
-      // (a copy of its own: inside pass 1's ivdep loop GCC's loop distribution moved
-      // this copy after the loop's spring stores)
-      std::memcpy(springX, xiX + cb, n * sizeof(Real));
-      std::memcpy(springY, xiY + cb, n * sizeof(Real));
-    }
     // Pass 1, every slot: the law as if no contact slid (no cap: its square root and
     // division are a third of the law's cost, and in a dense packing almost no contact
     // slides). Sliding slots are marked.
@@ -66,10 +59,14 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
       const int oi = 6 * I[cb + k], oj = 6 * J[cb + k];  // indexed loads: gathers
       const Body bi{{kin[oi], kin[oi + 1]}, {kin[oi + 2], kin[oi + 3]}, kin[oi + 4], kin[oi + 5]};
       const Body bj{{kin[oj], kin[oj + 1]}, {kin[oj + 2], kin[oj + 3]}, kin[oj + 4], kin[oj + 5]};
-      ContactHistory h{{xiX[cb + k], xiY[cb + k]}, 0};  // the dry law leaves flags alone
+      const Vec2 before{xiX[cb + k], xiY[cb + k]};
+      ContactHistory h{before, 0};  // the dry law leaves flags alone
       ContactResult c;
       drySlot<Mode>(cp, bi, bj, mbar[cb + k], dt, Advance, h, c);
-      if constexpr (Advance) {
+      if constexpr (Advance && StuckFirst) {  // a slider keeps its spring for pass 2
+        xiX[cb + k] = c.sliding ? before.x : h.xi.x;
+        xiY[cb + k] = c.sliding ? before.y : h.xi.y;
+      } else if constexpr (Advance) {
         xiX[cb + k] = h.xi.x;
         xiY[cb + k] = h.xi.y;
       }
@@ -91,7 +88,7 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
     // (the same operations, so the same bits as evaluating every slot with the cap)
     for (int k = cb; k < ce; ++k) {
       if (sliding[k - cb] == 0) continue;
-      ContactHistory h{{springX[k - cb], springY[k - cb]}, 0};
+      ContactHistory h{{xiX[k], xiY[k]}, 0};  // the spring before pass 1
       const int oi = 6 * I[k], oj = 6 * J[k];
       const Body bi{{kin[oi], kin[oi + 1]}, {kin[oi + 2], kin[oi + 3]}, kin[oi + 4], kin[oi + 5]};
       const Body bj{{kin[oj], kin[oj + 1]}, {kin[oj + 2], kin[oj + 3]}, kin[oj + 4], kin[oj + 5]};
