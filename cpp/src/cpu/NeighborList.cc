@@ -113,6 +113,27 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
   pairI.resize(P);
   for (int i = 0; i < N; ++i)
     for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) pairI[k] = i;
+  // the grouped, transposed terms (walls at 2P + k, padding at the zero entry 2P + W)
+  const int groups = (N + kGroup - 1) / kGroup;
+  const int zero = static_cast<int>(2 * P + wNbr.size());
+  auto sumLength = [&](int i) {
+    return termStart[i + 1] - termStart[i] + wRowStart[i + 1] - wRowStart[i];
+  };
+  groupStart.assign(groups + 1, 0);
+  for (int g = 0; g < groups; ++g) {
+    int longest = 0;
+    for (int i = g * kGroup; i < std::min(N, (g + 1) * kGroup); ++i)
+      longest = std::max(longest, sumLength(i));
+    groupStart[g + 1] = groupStart[g] + kGroup * longest;
+  }
+  groupTerm.assign(groupStart[groups], zero);
+  for (int i = 0; i < N; ++i) {
+    int* lane = groupTerm.data() + groupStart[i / kGroup] + i % kGroup;
+    int t = 0;
+    for (int u = termStart[i]; u < termStart[i + 1]; ++u) lane[kGroup * t++] = term[u];
+    for (int k = wRowStart[i]; k < wRowStart[i + 1]; ++k)
+      lane[kGroup * t++] = static_cast<int>(2 * P) + k;
+  }
   m_refX = std::move(px);
   m_refY = std::move(py);
   m_wRefX = walls.x();

@@ -75,7 +75,15 @@ class NeighborList {
   std::vector<int> rowStart, nbr, pairI;  ///< pairI[k]: row of slot k
   /// for disk i: terms [termStart[i], termStart[i+1]) of its force sum, indices into
   /// SlotResults: P + k for the slots k = (i', i), i' < i, ascending, then k for its own
+  /// (its wall slots k follow at 2P + k, from wRowStart)
   std::vector<int> termStart, term;
+  /// The same sums for groups of kGroup consecutive disks, transposed so that one vector
+  /// sums a group: term t of lane l of group g is groupTerm[groupStart[g] + kGroup t + l];
+  /// each lane holds its disk's terms, walls included, in termStart's order, then the
+  /// index 2P + W of a zero entry up to the group's longest sum (adding +0 to a sum that
+  /// starts at +0 changes no bit).
+  static constexpr int kGroup = 8;
+  std::vector<int> groupStart, groupTerm;
   std::vector<Real> pairMbar;             ///< reduced mass [m] per slot
   HistoryColumns hist;                    ///< per slot
   // wall pairs: slots [wRowStart[i], wRowStart[i+1]), wall disk wNbr[k]

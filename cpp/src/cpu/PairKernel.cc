@@ -6,6 +6,10 @@
 
 #include "Multiversion.h"
 
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+#include <immintrin.h>
+#endif
+
 namespace forcechain {
 
 namespace {
@@ -217,18 +221,79 @@ FC_MULTIVERSION(long, slotsEvaluate, (const PairLaw& law, int kb, int ke, const 
 FC_MULTIVERSION(SlotSummary, summarizeSlots, (const Real* overlap, int kb, int ke),
                 (overlap, kb, ke))
 
+/// The per-disk sums, one vector per group of kGroup disks: each term step gathers one
+/// result per lane (its disk's next term, or the zero entry), so no loop exit depends
+/// on one disk's number of terms (the per-disk loop mispredicted about once per disk).
+/// Each lane adds its disk's terms in their order, so the bits are the per-disk loop's.
+FC_INLINE void gatherGroupsMvBody(int g0, int g1, const int* __restrict groupStart,
+                                  const int* __restrict groupTerm, const Real* __restrict sfx,
+                                  const Real* __restrict sfy, const Real* __restrict st,
+                                  Real* __restrict Fx, Real* __restrict Fy, Real* __restrict Tq) {
+  constexpr int G = NeighborList::kGroup;
+  for (int g = g0; g < g1; ++g) {
+    Real ax[G] = {}, ay[G] = {}, at[G] = {};
+    for (int o = groupStart[g]; o < groupStart[g + 1]; o += G)
+      for (int l = 0; l < G; ++l) {
+        const int q = groupTerm[o + l];
+        ax[l] += sfx[q];
+        ay[l] += sfy[q];
+        at[l] += st[q];
+      }
+    for (int l = 0; l < G; ++l) {
+      Fx[G * g + l] = ax[l];
+      Fy[G * g + l] = ay[l];
+      Tq[G * g + l] = at[l];
+    }
+  }
+}
+
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+/// The same with AVX-512 gathers, written out: GCC does not vectorise the lane loop with
+/// gathers (it emulates them with scalar loads). Same additions in the same order.
+__attribute__((target("avx512f"))) void gatherGroupsAvx512(
+    int g0, int g1, const int* __restrict groupStart, const int* __restrict groupTerm,
+    const Real* __restrict sfx, const Real* __restrict sfy, const Real* __restrict st,
+    Real* __restrict Fx, Real* __restrict Fy, Real* __restrict Tq) {
+  static_assert(NeighborList::kGroup == 8, "one 512-bit vector of doubles per group");
+  for (int g = g0; g < g1; ++g) {
+    __m512d ax = _mm512_setzero_pd(), ay = _mm512_setzero_pd(), at = _mm512_setzero_pd();
+    for (int o = groupStart[g]; o < groupStart[g + 1]; o += 8) {
+      const __m256i q = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(groupTerm + o));
+      ax = _mm512_add_pd(ax, _mm512_i32gather_pd(q, sfx, 8));
+      ay = _mm512_add_pd(ay, _mm512_i32gather_pd(q, sfy, 8));
+      at = _mm512_add_pd(at, _mm512_i32gather_pd(q, st, 8));
+    }
+    _mm512_storeu_pd(Fx + 8 * g, ax);
+    _mm512_storeu_pd(Fy + 8 * g, ay);
+    _mm512_storeu_pd(Tq + 8 * g, at);
+  }
+}
+#endif
+
+void gatherGroupsMv(int g0, int g1, const int* groupStart, const int* groupTerm,
+                    const Real* sfx, const Real* sfy, const Real* st, Real* Fx, Real* Fy,
+                    Real* Tq) {
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+  if (activeInstructionSet() == InstructionSet::Avx512)
+    return gatherGroupsAvx512(g0, g1, groupStart, groupTerm, sfx, sfy, st, Fx, Fy, Tq);
+#endif
+  gatherGroupsMvBody(g0, g1, groupStart, groupTerm, sfx, sfy, st, Fx, Fy, Tq);
+}
+
 }  // namespace
 
 void SlotResults::resize(size_t P, size_t W) {
-  wfx.assign(W, 0);
-  wfy.assign(W, 0);
-  wtq.assign(W, 0);
   woverlap.assign(W, 0);
   slots = P;
-  fx.assign(2 * P, 0);
-  fy.assign(2 * P, 0);
-  torque.assign(2 * P, 0);
+  fx.assign(2 * P + W + 1, 0);
+  fy.assign(2 * P + W + 1, 0);
+  torque.assign(2 * P + W + 1, 0);
   overlap.assign(P, 0);
+}
+
+void gatherGroups(int g0, int g1, const NeighborList& list, const SlotResults& s, Disks& D) {
+  gatherGroupsMv(g0, g1, list.groupStart.data(), list.groupTerm.data(), s.fx.data(), s.fy.data(),
+                 s.torque.data(), D.fx.data(), D.fy.data(), D.tq.data());
 }
 
 Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const Kin* kin,
@@ -240,9 +305,9 @@ Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const K
                            list.wMbar.data(),
                            list.wHist.xiX.data(),
                            list.wHist.xiY.data(),
-                           out.wfx.data(),
-                           out.wfy.data(),
-                           out.wtq.data(),
+                           out.fx.data() + 2 * out.slots,
+                           out.fy.data() + 2 * out.slots,
+                           out.torque.data() + 2 * out.slots,
                            out.woverlap.data()};
   advance ? wallSlotsAdvance(law, kb, ke, a) : wallSlotsEvaluate(law, kb, ke, a);
   return summarizeSlots(out.woverlap.data(), kb, ke).maxOverlap;

@@ -16,17 +16,17 @@
 
 namespace forcechain {
 
-/// Per-slot results of the half list (slot k is the pair pairI[k] < nbr[k]), laid out
-/// so that each disk's sum reads one index per term (NeighborList::term): entry k is what
-/// slot k adds to i, entry P + k what it adds to j.
+/// Per-slot results of the half list (slot k is the pair pairI[k] < nbr[k]) and of the
+/// W wall slots, laid out so that each disk's sum reads one index per term
+/// (NeighborList::term, groupTerm): entry k is what slot k adds to i, entry P + k what
+/// it adds to j, entry 2P + k what wall slot k adds to its disk (dry SIMD path), and
+/// entry 2P + W is a zero (the groups' padding).
 struct SlotResults {
-  std::vector<Real> fx, fy;    ///< force [m d / tau_c^2], shape (2P,): on i, then on j (= -on i)
-  std::vector<Real> torque;    ///< [m d^2 / tau_c^2], shape (2P,): on i, then on j
+  std::vector<Real> fx, fy;    ///< force [m d / tau_c^2], shape (2P + W + 1,)
+  std::vector<Real> torque;    ///< [m d^2 / tau_c^2], shape (2P + W + 1,)
   std::vector<Real> overlap;   ///< overlap where touching, else 0 [d], shape (P,)
+  std::vector<Real> woverlap;  ///< the wall slots' overlap [d], shape (W,)
   size_t slots = 0;            ///< P
-  /// wall slots (dry SIMD path): force [m d / tau_c^2] and torque [m d^2 / tau_c^2] on
-  /// the disk, overlap [d]; shape (W,)
-  std::vector<Real> wfx, wfy, wtq, woverlap;
   void resize(size_t P, size_t W);
   /// Slot k's result as the one-pair loops produce it.
   void put(size_t k, Real forceX, Real forceY, Real torqueI, Real torqueJ) {
@@ -78,11 +78,17 @@ template <bool Wet>
 int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& disks,
                const WallView& walls, NeighborList& list, Real& maxOverlap);
 
-/// Per-disk sums of rows [b, e) from the slot results, in the fixed order, walls added.
+/// Per-disk sums of rows [b, e) from the slot results, in the fixed order, walls added
+/// (dry: whole groups of NeighborList::kGroup disks summed by one vector each).
 template <bool Wet>
 void gatherRows(const PairLaw& law, bool advance, int b, int e, Disks& disks,
                 const WallView& walls, NeighborList& list, const SlotResults& slots,
                 Real& maxOverlap);
+
+/// Sums of the disks of groups [g0, g1) (NeighborList::groupTerm), dry: into @p disks'
+/// force arrays.
+void gatherGroups(int g0, int g1, const NeighborList& list, const SlotResults& slots,
+                  Disks& disks);
 
 /// Add the wall pairs of disk i to (fx, fy, tq).
 template <bool Wet>

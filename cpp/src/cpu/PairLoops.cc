@@ -129,12 +129,20 @@ void gatherRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const 
   const Real* __restrict sfx = s.fx.data();
   const Real* __restrict sfy = s.fy.data();
   const Real* __restrict st = s.torque.data();
-  const Real* __restrict wfx = s.wfx.data();
-  const Real* __restrict wfy = s.wfy.data();
-  const Real* __restrict wtq = s.wtq.data();
+  const Real* __restrict wfx = s.fx.data() + 2 * s.slots;  // the wall slots' results
+  const Real* __restrict wfy = s.fy.data() + 2 * s.slots;
+  const Real* __restrict wtq = s.torque.data() + 2 * s.slots;
   Real* __restrict Fx = D.fx.data();
   Real* __restrict Fy = D.fy.data();
   Real* __restrict Tq = D.tq.data();
+  constexpr int G = NeighborList::kGroup;
+  const int g0 = (b + G - 1) / G, g1 = e / G;  // groups within [b, e)
+  if (!Wet && g0 < g1) {  // whole groups as vectors; the disks before and after one by one
+    gatherGroups(g0, g1, list, s, D);
+    gatherRows<false>(law, advance, b, G * g0, D, walls, list, s, maxOverlap);
+    if (G * g1 < e) gatherRows<false>(law, advance, G * g1, e, D, walls, list, s, maxOverlap);
+    return;
+  }
   for (int i = b; i < e; ++i) {
     Real fx = 0, fy = 0, tq = 0;
     for (int t = termStart[i]; t < termStart[i + 1]; ++t) {
