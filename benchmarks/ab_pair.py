@@ -1,0 +1,88 @@
+"""Compare the step cost of two or more builds of forcechain, interleaved.
+
+Each build is an installed copy (``pip install --no-deps --target DIR .``). One worker
+process per build prepares the same state, then the workers take turns stepping it in
+short chunks, so a slow phase of a shared, noisy host hits every build alike. Prints,
+per build, ns per particle-step: the minimum, the lower quartile and the median over
+the chunks (on a noisy host the minimum and the quartile are the stable numbers).
+
+    python benchmarks/ab_pair.py /tmp/before /tmp/after --rounds 40 --steps 4000
+    python benchmarks/ab_pair.py /tmp/before /tmp/after --state dilute
+
+States: ``dense`` (``bench.dense_state(N)``, the reference dense state) or ``dilute``
+(the reference preset's initial state, compressed as the chunks go on; every build
+steps the same trajectory, the builds giving the same bits).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+
+def worker(state: str, n: int) -> None:
+    """Prepare the state, then step it by the chunk sizes read from stdin."""
+    import forcechain as fc
+    from forcechain import bench
+
+    if state == "dense":
+        sim = bench.dense_state(n)
+    else:
+        cfg = fc.Config.preset("reference").replace(N=n)
+        sim = fc.Simulation(cfg, fc.realization_seed(cfg.seed, 0))
+    print("ready", flush=True)
+    for line in sys.stdin:
+        steps = int(line)
+        t = time.perf_counter()
+        sim.step(steps)
+        print((time.perf_counter() - t) / (steps * n) * 1e9, flush=True)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("builds", nargs="*", help="directories of installed builds")
+    ap.add_argument("--rounds", type=int, default=40, help="chunks per build")
+    ap.add_argument("--steps", type=int, default=4000, help="steps per chunk")
+    ap.add_argument("--state", choices=("dense", "dilute"), default="dense")
+    ap.add_argument("-N", type=int, default=2000, help="disks")
+    ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.worker:
+        return worker(args.state, args.N)
+    if len(args.builds) < 2:
+        ap.error("name at least two build directories")
+    procs = []
+    for build in args.builds:
+        env = dict(os.environ, PYTHONPATH=build, OMP_NUM_THREADS="1")
+        cmd = [sys.executable, __file__, "--worker", "--state", args.state, "-N", str(args.N)]
+        p = subprocess.Popen(cmd, env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        procs.append(p)
+    for build, p in zip(args.builds, procs, strict=True):
+        if p.stdout is None or p.stdout.readline().strip() != "ready":
+            sys.exit(f"ab_pair: the worker of {build} did not start")
+    times: list[list[float]] = [[] for _ in procs]
+    for _ in range(args.rounds):
+        for p, out in zip(procs, times, strict=True):
+            assert p.stdin is not None and p.stdout is not None
+            p.stdin.write(f"{args.steps}\n")
+            p.stdin.flush()
+            out.append(float(p.stdout.readline()))
+    for p in procs:
+        assert p.stdin is not None
+        p.stdin.close()
+        p.wait()
+    print(f"{args.state}, N = {args.N}, {args.rounds} chunks of {args.steps} steps each")
+    print("ns per particle-step:")
+    for build, x in zip(args.builds, times, strict=True):
+        x = sorted(x)
+        print(
+            f"{build}: min {x[0]:.2f}  q25 {x[len(x) // 4]:.2f}  median {statistics.median(x):.2f}"
+        )
+
+
+if __name__ == "__main__":
+    main()
