@@ -23,7 +23,6 @@ inline Real squaredDisplacement(Real x, Real y, Real refX, Real refY) {
 struct HistoryColumns {
   std::vector<Real> xiX, xiY;          ///< spring [d], shape (P,)
   std::vector<std::uint8_t> flags;     ///< ContactFlag bits, shape (P,)
-  size_t size() const { return flags.size(); }
   ContactHistory operator[](size_t k) const { return {{xiX[k], xiY[k]}, flags[k]}; }
   void set(size_t k, const ContactHistory& h) {
     xiX[k] = h.xi.x;

@@ -14,8 +14,6 @@ namespace forcechain {
 
 namespace {
 
-FC_INLINE Body bodyOf(const Kin& k) { return Body{{k.x, k.y}, {k.vx, k.vy}, k.w, k.rad}; }
-
 struct SlotPointers {
   const Kin* kin;
   const int* i;
@@ -67,12 +65,10 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
       ContactHistory h{before, 0};  // the dry law leaves flags alone
       ContactResult c;
       drySlot<Mode>(cp, bi, bj, mbar[cb + k], dt, Advance, h, c);
-      if constexpr (Advance && StuckFirst) {  // a slider keeps its spring for pass 2
-        xiX[cb + k] = c.sliding ? before.x : h.xi.x;
-        xiY[cb + k] = c.sliding ? before.y : h.xi.y;
-      } else if constexpr (Advance) {
-        xiX[cb + k] = h.xi.x;
-        xiY[cb + k] = h.xi.y;
+      if constexpr (Advance) {
+        const bool keep = StuckFirst && c.sliding;  // a slider keeps its spring for pass 2
+        xiX[cb + k] = keep ? before.x : h.xi.x;
+        xiY[cb + k] = keep ? before.y : h.xi.y;
       }
       fx[cb + k] = c.forceI.x;
       fy[cb + k] = c.forceI.y;
@@ -225,10 +221,10 @@ FC_MULTIVERSION(SlotSummary, summarizeSlots, (const Real* overlap, int kb, int k
 /// result per lane (its disk's next term, or the zero entry), so no loop exit depends
 /// on one disk's number of terms (the per-disk loop mispredicted about once per disk).
 /// Each lane adds its disk's terms in their order, so the bits are the per-disk loop's.
-FC_INLINE void gatherGroupsMvBody(int g0, int g1, const int* __restrict groupStart,
-                                  const int* __restrict groupTerm, const Real* __restrict sfx,
-                                  const Real* __restrict sfy, const Real* __restrict st,
-                                  Real* __restrict Fx, Real* __restrict Fy, Real* __restrict Tq) {
+void gatherGroupsPortable(int g0, int g1, const int* __restrict groupStart,
+                          const int* __restrict groupTerm, const Real* __restrict sfx,
+                          const Real* __restrict sfy, const Real* __restrict st,
+                          Real* __restrict Fx, Real* __restrict Fy, Real* __restrict Tq) {
   constexpr int G = NeighborList::kGroup;
   for (int g = g0; g < g1; ++g) {
     Real ax[G] = {}, ay[G] = {}, at[G] = {};
@@ -257,11 +253,14 @@ __attribute__((target("avx512f"))) void gatherGroupsAvx512(
   static_assert(NeighborList::kGroup == 8, "one 512-bit vector of doubles per group");
   for (int g = g0; g < g1; ++g) {
     __m512d ax = _mm512_setzero_pd(), ay = _mm512_setzero_pd(), at = _mm512_setzero_pd();
+    // every lane gathered; the masked form because the plain one starts from an
+    // undefined vector (GCC 12 warns -Wmaybe-uninitialized)
+    const __m512d none = _mm512_setzero_pd();
     for (int o = groupStart[g]; o < groupStart[g + 1]; o += 8) {
       const __m256i q = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(groupTerm + o));
-      ax = _mm512_add_pd(ax, _mm512_i32gather_pd(q, sfx, 8));
-      ay = _mm512_add_pd(ay, _mm512_i32gather_pd(q, sfy, 8));
-      at = _mm512_add_pd(at, _mm512_i32gather_pd(q, st, 8));
+      ax = _mm512_add_pd(ax, _mm512_mask_i32gather_pd(none, 0xff, q, sfx, 8));
+      ay = _mm512_add_pd(ay, _mm512_mask_i32gather_pd(none, 0xff, q, sfy, 8));
+      at = _mm512_add_pd(at, _mm512_mask_i32gather_pd(none, 0xff, q, st, 8));
     }
     _mm512_storeu_pd(Fx + 8 * g, ax);
     _mm512_storeu_pd(Fy + 8 * g, ay);
@@ -269,16 +268,6 @@ __attribute__((target("avx512f"))) void gatherGroupsAvx512(
   }
 }
 #endif
-
-void gatherGroupsMv(int g0, int g1, const int* groupStart, const int* groupTerm,
-                    const Real* sfx, const Real* sfy, const Real* st, Real* Fx, Real* Fy,
-                    Real* Tq) {
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
-  if (activeInstructionSet() == InstructionSet::Avx512)
-    return gatherGroupsAvx512(g0, g1, groupStart, groupTerm, sfx, sfy, st, Fx, Fy, Tq);
-#endif
-  gatherGroupsMvBody(g0, g1, groupStart, groupTerm, sfx, sfy, st, Fx, Fy, Tq);
-}
 
 }  // namespace
 
@@ -292,8 +281,14 @@ void SlotResults::resize(size_t P, size_t W) {
 }
 
 void gatherGroups(int g0, int g1, const NeighborList& list, const SlotResults& s, Disks& D) {
-  gatherGroupsMv(g0, g1, list.groupStart.data(), list.groupTerm.data(), s.fx.data(), s.fy.data(),
-                 s.torque.data(), D.fx.data(), D.fy.data(), D.tq.data());
+  // the AVX-512 copy by hand (gatherGroupsAvx512); every other copy the portable loop
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+  if (activeInstructionSet() == InstructionSet::Avx512)
+    return gatherGroupsAvx512(g0, g1, list.groupStart.data(), list.groupTerm.data(), s.fx.data(),
+                              s.fy.data(), s.torque.data(), D.fx.data(), D.fy.data(), D.tq.data());
+#endif
+  gatherGroupsPortable(g0, g1, list.groupStart.data(), list.groupTerm.data(), s.fx.data(),
+                       s.fy.data(), s.torque.data(), D.fx.data(), D.fy.data(), D.tq.data());
 }
 
 Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const Kin* kin,
