@@ -147,6 +147,64 @@ FC_INLINE SlotSummary summarizeSlotsBody(const Real* overlap, int kb, int ke) {
   }
   return s;
 }
+FC_INLINE void screenColumnsBody(int kb, int ke, const Kin* kinRecords, const int* __restrict I,
+                               const int* __restrict J, const Real* __restrict xiX,
+                               const Real* __restrict xiY, const std::uint8_t* __restrict flags,
+                               std::uint8_t* __restrict act) {
+  // touching, or with a history to clear or a bridge to follow; one byte per slot, so
+  // the loop vectorises (gathers of the two disks' records)
+  const Real* __restrict kin = &kinRecords[0].x;
+  for (int k = kb; k < ke; ++k) {
+    const int oi = 6 * I[k], oj = 6 * J[k];
+    const Real dx = kin[oi] - kin[oj], dy = kin[oi + 1] - kin[oj + 1];
+    const Real rsum = kin[oi + 5] + kin[oj + 5];
+    act[k] = (dx * dx + dy * dy < kScreenMargin * (rsum * rsum)) | (flags[k] != 0) |
+             (xiX[k] != 0) | (xiY[k] != 0);
+  }
+}
+FC_MULTIVERSION(void, screenColumns,
+                (int kb, int ke, const Kin* kin, const int* I, const int* J, const Real* xiX,
+                 const Real* xiY, const std::uint8_t* flags, std::uint8_t* act),
+                (kb, ke, kin, I, J, xiX, xiY, flags, act))
+
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+/// The screen with AVX-512 gathers written out (GCC emulates them with scalar loads and
+/// inserts): the same comparisons as screenColumnsBody, 8 slots per step.
+__attribute__((target("avx512f"))) void screenColumnsGathers(
+    int kb, int ke, const Kin* kinRecords, const int* __restrict I, const int* __restrict J,
+    const Real* __restrict xiX, const Real* __restrict xiY,
+    const std::uint8_t* __restrict flags, std::uint8_t* __restrict act) {
+  const Real* kin = &kinRecords[0].x;
+  const __m256i six = _mm256_set1_epi32(6);
+  const __m512d zero = _mm512_setzero_pd(), margin = _mm512_set1_pd(kScreenMargin);
+  const __m512i one = _mm512_set1_epi64(1);
+  int k = kb;
+  for (; k + 8 <= ke; k += 8) {
+    const __m256i oi = _mm256_mullo_epi32(
+        six, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(I + k)));
+    const __m256i oj = _mm256_mullo_epi32(
+        six, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(J + k)));
+    // masked gathers: the plain form starts from an undefined vector (GCC 12 warns)
+#define FC_GATHER(o, base) _mm512_mask_i32gather_pd(zero, 0xff, o, base, 8)
+    const __m512d dx = _mm512_sub_pd(FC_GATHER(oi, kin), FC_GATHER(oj, kin));
+    const __m512d dy = _mm512_sub_pd(FC_GATHER(oi, kin + 1), FC_GATHER(oj, kin + 1));
+    const __m512d rsum = _mm512_add_pd(FC_GATHER(oi, kin + 5), FC_GATHER(oj, kin + 5));
+#undef FC_GATHER
+    const __m512d r2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+    __mmask8 m = _mm512_cmp_pd_mask(r2, _mm512_mul_pd(margin, _mm512_mul_pd(rsum, rsum)),
+                                    _CMP_LT_OQ);
+    m |= _mm512_cmp_pd_mask(_mm512_loadu_pd(xiX + k), zero, _CMP_NEQ_UQ);
+    m |= _mm512_cmp_pd_mask(_mm512_loadu_pd(xiY + k), zero, _CMP_NEQ_UQ);
+    const __m512i f =
+        _mm512_maskz_cvtepu8_epi64(0xff, _mm_loadl_epi64(reinterpret_cast<const __m128i*>(flags + k)));
+    m |= _mm512_test_epi64_mask(f, f);
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(act + k),
+                     _mm512_maskz_cvtepi64_epi8(0xff, _mm512_maskz_mov_epi64(m, one)));
+  }
+  screenColumnsBody(k, ke, kinRecords, I, J, xiX, xiY, flags, act);
+}
+#endif
+
 struct WallSlotPointers {
   const Kin* kin;
   WallView walls;
@@ -278,6 +336,7 @@ void SlotResults::resize(size_t P, size_t W) {
   fy.assign(2 * P + W + 1, 0);
   torque.assign(2 * P + W + 1, 0);
   overlap.assign(P, 0);
+  active.assign(P, 0);
 }
 
 void gatherGroups(int g0, int g1, const NeighborList& list, const SlotResults& s, Disks& D) {
@@ -289,6 +348,18 @@ void gatherGroups(int g0, int g1, const NeighborList& list, const SlotResults& s
 #endif
   gatherGroupsPortable(g0, g1, list.groupStart.data(), list.groupTerm.data(), s.fx.data(),
                        s.fy.data(), s.torque.data(), D.fx.data(), D.fy.data(), D.tq.data());
+}
+
+void screenSlots(int kb, int ke, const Kin* kin, const NeighborList& list, std::uint8_t* act) {
+  // the AVX-512 copy by hand (screenColumnsGathers); every other copy the portable loop
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+  if (activeInstructionSet() == InstructionSet::Avx512)
+    return screenColumnsGathers(kb, ke, kin, list.pairI.data(), list.nbr.data(),
+                                list.hist.xiX.data(), list.hist.xiY.data(),
+                                list.hist.flags.data(), act);
+#endif
+  screenColumns(kb, ke, kin, list.pairI.data(), list.nbr.data(), list.hist.xiX.data(),
+                list.hist.xiY.data(), list.hist.flags.data(), act);
 }
 
 Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const Kin* kin,

@@ -26,6 +26,7 @@ struct SlotResults {
   std::vector<Real> torque;    ///< [m d^2 / tau_c^2], shape (2P + W + 1,)
   std::vector<Real> overlap;   ///< overlap where touching, else 0 [d], shape (P,)
   std::vector<Real> woverlap;  ///< the wall slots' overlap [d], shape (W,)
+  std::vector<std::uint8_t> active;  ///< screenSlots' verdict per slot, shape (P,)
   size_t slots = 0;            ///< P
   void resize(size_t P, size_t W);
   /// Slot k's result as the one-pair loops produce it.
@@ -66,6 +67,15 @@ Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const K
 SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int kb, int ke,
                           const Kin* kin, NeighborList& list, SlotResults& out);
 
+/// The one-pair loops' screen, vectorised: act[k] = 1 where slot k, kb <= k < ke, may
+/// touch (its squared distance below kScreenMargin times the squared radius sum) or
+/// holds a history (a spring, flags, a bridge), else 0. Every slot with 0 is one the
+/// one-pair loops skip without writing anything; they test the others exactly.
+void screenSlots(int kb, int ke, const Kin* kin, const NeighborList& list, std::uint8_t* act);
+/// The screen's relative margin: a pair the screen misses is further apart than touching
+/// by far more than any rounding of its distance, whatever the instruction set.
+inline constexpr Real kScreenMargin = Real(1) + Real(1e-9);
+
 /// Slots of rows [b, e) one pair at a time into @p out (pairs that cannot act: zeros).
 /// Returns the number of pairs that act.
 template <bool Wet>
@@ -73,10 +83,12 @@ int scalarSlots(const PairLaw& law, bool advance, int b, int e, const Kin* kin,
                 NeighborList& list, SlotResults& out, Real& maxOverlap);
 
 /// Rows [b, e) one pair at a time, scattering into the disks' force arrays (Newton's
-/// third law; they must start at zero), walls included. Returns the acting pairs.
+/// third law; they must start at zero), walls included; @p scratch: its `active` holds
+/// the screen. Returns the acting pairs.
 template <bool Wet>
 int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& disks,
-               const WallView& walls, NeighborList& list, Real& maxOverlap);
+               const WallView& walls, NeighborList& list, SlotResults& scratch,
+               Real& maxOverlap);
 
 /// Per-disk sums of rows [b, e) from the slot results, in the fixed order, walls added
 /// (dry: whole groups of NeighborList::kGroup disks summed by one vector each).

@@ -2,6 +2,8 @@
 /// time, and the per-disk gather of the slot results. Compiled without the SIMD kernel's
 /// -fno-trapping-math: GCC then leaves these loops scalar, which measured faster.
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
 
 #include "PairKernel.h"
 
@@ -37,81 +39,132 @@ void wallPairs(const PairLaw& law, bool advance, int i, const Kin* kin, const Wa
 }
 
 namespace {
-/// The scalar pair loop of row i, the one both scalar paths run: pairs that cannot act
-/// are screened out (pairMayAct) and keep no history (releaseSlot); the others go
-/// through evaluateSlot. onPair(k, j, c) sees each pair that acts, onIdle(k) the others.
-/// Returns the pairs evaluated (for the dense/dilute choice).
-template <bool Wet, class OnPair, class OnIdle>
-FC_INLINE int scalarRow(const PairLaw& law, bool advance, int i, const Kin* kin,
-                        NeighborList& list, OnPair&& onPair, OnIdle&& onIdle) {
-  const Body bi = bodyOf(kin[i]);
-  int evaluated = 0;
-  for (int k = list.rowStart[i]; k < list.rowStart[i + 1]; ++k) {
-    const int j = list.nbr[k];
-    const Kin& kj = kin[j];
-    const Real dx = bi.r.x - kj.x, dy = bi.r.y - kj.y;
-    ContactHistory hl = list.hist[k];
-    if (!pairMayAct<Wet>(dx * dx + dy * dy, bi.radius + kj.rad, hl)) {  // the common case
-      if (releaseSlot(hl, advance)) list.hist.set(k, hl);
-      onIdle(k);
-      continue;
-    }
-    ++evaluated;
-    ContactResult c;
-    const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, bi, bodyOf(kj),
-                                        list.pairMbar[k], law.dt, advance, hl, c);
-    if (advance) list.hist.set(k, hl);
-    if (acts)
-      onPair(k, j, c);
-    else
-      onIdle(k);  // a bridge that ruptured this step
+/// The slots' columns as raw pointers, loaded once (through the list, every store to a
+/// history would make the compiler reload them).
+struct SlotColumns {
+  const int *pairI, *nbr;
+  const Real* mbar;
+  Real *xiX, *xiY;
+  std::uint8_t* flags;
+  explicit SlotColumns(NeighborList& L)
+      : pairI(L.pairI.data()), nbr(L.nbr.data()), mbar(L.pairMbar.data()),
+        xiX(L.hist.xiX.data()), xiY(L.hist.xiY.data()), flags(L.hist.flags.data()) {}
+};
+
+/// Slot k one pair at a time: a pair that cannot act is screened out (pairMayAct) and
+/// keeps no history (releaseSlot); the others go through evaluateSlot, and onPair(i, j,
+/// c) sees each that acts. Returns whether the law was evaluated.
+template <bool Wet, class OnPair>
+FC_INLINE bool scalarSlot(const PairLaw& law, bool advance, int k, const Kin* __restrict kin,
+                          const SlotColumns& S, OnPair&& onPair) {
+  const int i = S.pairI[k], j = S.nbr[k];
+  const Kin &ki = kin[i], &kj = kin[j];
+  const Real dx = ki.x - kj.x, dy = ki.y - kj.y;
+  ContactHistory h{{S.xiX[k], S.xiY[k]}, S.flags[k]};
+  if (!pairMayAct<Wet>(dx * dx + dy * dy, ki.rad + kj.rad, h)) {
+    if (releaseSlot(h, advance)) S.xiX[k] = S.xiY[k] = 0, S.flags[k] = 0;
+    return false;
   }
-  return evaluated;
+  ContactResult c;
+  const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, bodyOf(ki), bodyOf(kj), S.mbar[k],
+                                      law.dt, advance, h, c);
+  if (advance) S.xiX[k] = h.xi.x, S.xiY[k] = h.xi.y, S.flags[k] = h.flags;
+  if (acts) onPair(i, j, c);  // else a bridge that ruptured this step
+  return true;
+}
+
+/// f(k) for every slot k in [kb, ke) with act[k] != 0, in increasing k: one loop over
+/// all the slots, eight screen bytes at a time (a dilute list marks ~3 % of its slots).
+/// Not a loop per row: a row's length (0-4 pairs when dilute) made the inner loop's exit
+/// mispredict about once per disk.
+template <class F>
+FC_INLINE void forEachActive(const std::uint8_t* __restrict act, int kb, int ke, F&& f) {
+  int k = kb;
+  for (; k < ke && (k & 7); ++k)
+    if (act[k]) f(k);
+  for (; k + 8 <= ke; k += 8) {
+    std::uint64_t bytes;  // each byte 0 or 1
+    std::memcpy(&bytes, act + k, sizeof bytes);
+    for (; bytes; bytes &= bytes - 1) f(k + (__builtin_ctzll(bytes) >> 3));
+  }
+  for (; k < ke; ++k)
+    if (act[k]) f(k);
 }
 }  // namespace
 
 template <bool Wet>
 int scalarSlots(const PairLaw& law, bool advance, int b, int e, const Kin* kin,
                 NeighborList& list, SlotResults& out, Real& maxOverlap) {
+  const int kb = list.rowStart[b], ke = list.rowStart[e];
+  const size_t P = out.slots;
+  // pairs that do not act give zeros (+0 where the one-pair loop wrote -0 for the force
+  // on j: no disk's sum, which starts at +0, tells them apart)
+  for (Real* v : {out.fx.data(), out.fy.data(), out.torque.data()}) {
+    std::fill(v + kb, v + ke, Real(0));
+    std::fill(v + P + kb, v + P + ke, Real(0));
+  }
+  screenSlots(kb, ke, kin, list, out.active.data());
+  const SlotColumns S(list);
   int acting = 0;
-  for (int i = b; i < e; ++i)
-    acting += scalarRow<Wet>(
-        law, advance, i, kin, list,
-        [&](int k, int, const ContactResult& c) {
-          out.put(k, c.forceI.x, c.forceI.y, c.torqueI, c.torqueJ);
-          maxOverlap = std::max(maxOverlap, c.overlap);
-        },
-        [&](int k) { out.put(k, 0, 0, 0, 0); });
+  forEachActive(out.active.data(), kb, ke, [&](int k) {
+    acting += scalarSlot<Wet>(law, advance, k, kin, S, [&](int, int, const ContactResult& c) {
+      out.put(k, c.forceI.x, c.forceI.y, c.torqueI, c.torqueJ);
+      maxOverlap = std::max(maxOverlap, c.overlap);
+    });
+  });
   return acting;
 }
 
 template <bool Wet>
 int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const WallView& walls,
-               NeighborList& list, Real& maxOverlap) {
+               NeighborList& list, SlotResults& scratch, Real& maxOverlap) {
+  // Each disk's sum keeps the serial order: the pairs (k, i), k < i, land first (slots
+  // in increasing order), then its own row, then its walls (no later slot adds to it).
   const Kin* __restrict kin = D.kin.data();
   Real* __restrict Fx = D.fx.data();
   Real* __restrict Fy = D.fy.data();
   Real* __restrict Tq = D.tq.data();
+  const int kb = list.rowStart[b], ke = list.rowStart[e];
+  screenSlots(kb, ke, kin, list, scratch.active.data());
+  const SlotColumns S(list);
   int acting = 0;
-  for (int i = b; i < e; ++i) {
-    Real fx = Fx[i], fy = Fy[i], tq = Tq[i];  // pairs (k, i), k < i, are already in
-    acting += scalarRow<Wet>(
-        law, advance, i, kin, list,
-        [&](int, int j, const ContactResult& c) {  // Newton's third law: scatter to j
-          fx += c.forceI.x;
-          fy += c.forceI.y;
-          tq += c.torqueI;
-          Fx[j] -= c.forceI.x;
-          Fy[j] -= c.forceI.y;
-          Tq[j] += c.torqueJ;
-          maxOverlap = std::max(maxOverlap, c.overlap);
-        },
-        [](int) {});
-    if (list.wRowStart[i] != list.wRowStart[i + 1])
-      wallPairs<Wet>(law, advance, i, kin, walls, list, fx, fy, tq, maxOverlap);
-    Fx[i] = fx;
-    Fy[i] = fy;
-    Tq[i] = tq;
+  forEachActive(scratch.active.data(), kb, ke, [&](int k) {
+    acting += scalarSlot<Wet>(law, advance, k, kin, S, [&](int i, int j, const ContactResult& c) {
+      Fx[i] += c.forceI.x;  // Newton's third law: scatter to j
+      Fy[i] += c.forceI.y;
+      Tq[i] += c.torqueI;
+      Fx[j] -= c.forceI.x;
+      Fy[j] -= c.forceI.y;
+      Tq[j] += c.torqueJ;
+      maxOverlap = std::max(maxOverlap, c.overlap);
+    });
+  });
+  // the wall slots, one loop over all of them too (wallPairs' order)
+  const int* __restrict wPairI = list.wPairI.data();
+  const int* __restrict wNbr = list.wNbr.data();
+  const Real* __restrict wMbar = list.wMbar.data();
+  Real* __restrict wxiX = list.wHist.xiX.data();
+  Real* __restrict wxiY = list.wHist.xiY.data();
+  std::uint8_t* __restrict wflags = list.wHist.flags.data();
+  for (int k = list.wRowStart[b]; k < list.wRowStart[e]; ++k) {
+    const int i = wPairI[k], w = wNbr[k];
+    const Kin& ki = kin[i];
+    ContactHistory h{{wxiX[k], wxiY[k]}, wflags[k]};
+    const Real dx = ki.x - walls.x[w], dy = ki.y - walls.y[w];
+    if (!pairMayAct<Wet>(dx * dx + dy * dy, ki.rad + kWallRadius, h)) {  // most wall pairs
+      if (releaseSlot(h, advance)) wxiX[k] = wxiY[k] = 0, wflags[k] = 0;
+      continue;
+    }
+    const Body bw{{walls.x[w], walls.y[w]}, {walls.vx[w], walls.vy[w]}, 0, kWallRadius};
+    ContactResult c;
+    const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, bodyOf(ki), bw, wMbar[k],
+                                        law.dt, advance, h, c);
+    if (advance) wxiX[k] = h.xi.x, wxiY[k] = h.xi.y, wflags[k] = h.flags;
+    if (!acts) continue;
+    Fx[i] += c.forceI.x;
+    Fy[i] += c.forceI.y;
+    Tq[i] += c.torqueI;
+    maxOverlap = std::max(maxOverlap, c.overlap);
   }
   return acting;
 }
@@ -172,9 +225,9 @@ template int scalarSlots<false>(const PairLaw&, bool, int, int, const Kin*, Neig
 template int scalarSlots<true>(const PairLaw&, bool, int, int, const Kin*, NeighborList&,
                                SlotResults&, Real&);
 template int scalarRows<false>(const PairLaw&, bool, int, int, Disks&, const WallView&,
-                               NeighborList&, Real&);
+                               NeighborList&, SlotResults&, Real&);
 template int scalarRows<true>(const PairLaw&, bool, int, int, Disks&, const WallView&,
-                              NeighborList&, Real&);
+                              NeighborList&, SlotResults&, Real&);
 template void gatherRows<false>(const PairLaw&, bool, int, int, Disks&, const WallView&,
                                 NeighborList&, const SlotResults&, Real&);
 template void gatherRows<true>(const PairLaw&, bool, int, int, Disks&, const WallView&,

@@ -105,7 +105,8 @@ void System::forcesSerial(bool advance, Real& maxOverlap) {
   std::fill(m_disks.fx.begin(), m_disks.fx.end(), Real(0));
   std::fill(m_disks.fy.begin(), m_disks.fy.end(), Real(0));
   std::fill(m_disks.tq.begin(), m_disks.tq.end(), Real(0));
-  const int acting = scalarRows<Wet>(law(), advance, 0, N, m_disks, walls, m_list, maxOverlap);
+  const int acting =
+      scalarRows<Wet>(law(), advance, 0, N, m_disks, walls, m_list, m_slots, maxOverlap);
   if (!Wet) m_serialDense = isDense(acting, static_cast<int>(m_list.nbr.size()));
 }
 
