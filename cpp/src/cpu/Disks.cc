@@ -25,13 +25,23 @@ Disks::Disks(std::vector<Real> x_, std::vector<Real> y_, std::vector<Real> d_,
   fx.assign(N, 0);
   fy.assign(N, 0);
   tq.assign(N, 0);
-  kin.resize(N);
 }
 
-void Disks::pack() {
-  const int N = size();
-  kin.resize(N);
-  for (int i = 0; i < N; ++i) kin[i] = Kin{x[i], y[i], vx[i], vy[i], w[i], rad[i]};
+void Disks::separateEvaluationVelocities(bool on) {
+  separate = on;
+  evaluateAtState();
+}
+
+void Disks::evaluateAtState() {
+  if (separate) {
+    evx = vx;
+    evy = vy;
+    ew = w;
+  } else {
+    evx.clear();
+    evy.clear();
+    ew.clear();
+  }
 }
 
 }  // namespace forcechain

@@ -1,18 +1,22 @@
 #pragma once
-/// The interior disks of the CPU driver: state, properties, forces, and the packed
-/// kinematics the pair loops read.
+/// The interior disks of the CPU driver: state, properties, forces, and the view of
+/// them the pair loops read.
 #include <vector>
 
 #include "NeighborList.h"
+#include "forcechain/contact/Contact.h"
 #include "forcechain/core/Real.h"
 
 namespace forcechain {
 
-/// What the pair loops read, one cache line per disk: position [d] and velocity
-/// [d / tau_c], angular velocity [1 / tau_c] at the evaluation point (Gear: predicted
-/// values; Verlet: new positions, half-step velocities), radius [d].
-struct Kin {
-  Real x, y, vx, vy, w, rad;
+/// What the pair loops read of the disks, as columns (shape (N,) each): position [d],
+/// velocity [d / tau_c] and angular velocity [1 / tau_c] at the evaluation point (Gear:
+/// predicted values; Verlet: new positions, half-step velocities), radius [d]. Views of
+/// the state itself, except Gear's velocities: no copy per step (packing a record per
+/// disk was 7.5 % of the dense step).
+struct KinView {
+  const Real *x, *y, *vx, *vy, *w, *rad;
+  Body body(int i) const { return Body{{x[i], y[i]}, {vx[i], vy[i]}, w[i], rad[i]}; }
 };
 
 struct Disks {
@@ -23,14 +27,26 @@ struct Disks {
         std::vector<Real> vx, std::vector<Real> vy, std::vector<Real> w);
 
   int size() const { return static_cast<int>(x.size()); }
-  /// Pack the current state into kin (read-only evaluations use it as it is).
-  void pack();
+  /// Keep the evaluation point's velocities apart from the state's (Gear: the predicted
+  /// r1 / dt in ev*, which the corrector then replaces by the state's own).
+  void separateEvaluationVelocities(bool on);
+  /// The evaluation point becomes the current state (read-only evaluations): Gear copies
+  /// the state's velocities into ev*; Verlet has nothing to do.
+  void evaluateAtState();
+  /// What the pair loops read (valid until the arrays are reassigned).
+  KinView kin() const {
+    return separate ? KinView{x.data(), y.data(), evx.data(), evy.data(), ew.data(), rad.data()}
+                    : KinView{x.data(), y.data(), vx.data(), vy.data(), w.data(), rad.data()};
+  }
   DiskView view() const { return {x.data(), y.data(), rad.data(), m.data(), invM.data(), size()}; }
 
   std::vector<Real> x, y, th, vx, vy, w;  ///< state
   std::vector<Real> d, rad, m, invM, invI;  ///< diameter, radius [d], mass [m], 1/m, 1/I
   std::vector<Real> fx, fy, tq;  ///< total force [m d / tau_c^2] and torque [m d^2 / tau_c^2]
-  std::vector<Kin> kin;
+  /// Gear: velocity [d / tau_c] and angular velocity [1 / tau_c] at the evaluation
+  /// point, shape (N,) each; empty otherwise
+  std::vector<Real> evx, evy, ew;
+  bool separate = false;  ///< whether kin() reads ev* (Gear)
 };
 
 }  // namespace forcechain

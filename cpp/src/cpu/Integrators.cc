@@ -1,6 +1,7 @@
 #include "Integrators.h"
 
 #include <algorithm>
+#include <cstring>
 
 #include "Multiversion.h"
 #include "forcechain/integrate/VelocityVerlet.h"
@@ -48,6 +49,43 @@ FC_MULTIVERSION(void, verletKickDriftRange,
                 (int b, int e, Real dt, const Real* __restrict force,
                  const Real* __restrict invMass, Real* __restrict q, Real* __restrict v),
                 (b, e, dt, force, invMass, q, v))
+
+/// out = v * scale over disks [b, e).
+FC_INLINE void scaleRangeBody(int b, int e, Real scale, const Real* __restrict v,
+                              Real* __restrict out) {
+  for (int i = b; i < e; ++i) out[i] = v[i] * scale;
+}
+FC_MULTIVERSION(void, scaleRange,
+                (int b, int e, Real scale, const Real* __restrict v, Real* __restrict out),
+                (b, e, scale, v, out))
+
+/// The largest squared displacement of disks [b, e) from (refX, refY) [d^2]. Explicit
+/// 8-lane vectors (GCC vector extensions): GCC does not vectorise a max of doubles by
+/// itself. Max is exact, so any order of the reduction gives the same value.
+FC_INLINE Real maxDisplacement2Body(int b, int e, const Real* __restrict x,
+                                    const Real* __restrict y, const Real* __restrict refX,
+                                    const Real* __restrict refY) {
+  typedef Real Lanes __attribute__((vector_size(8 * sizeof(Real))));
+  Lanes top = {0, 0, 0, 0, 0, 0, 0, 0};
+  int i = b;
+  for (; i + 8 <= e; i += 8) {
+    Lanes px, py, rx, ry;
+    std::memcpy(&px, x + i, sizeof px);
+    std::memcpy(&py, y + i, sizeof py);
+    std::memcpy(&rx, refX + i, sizeof rx);
+    std::memcpy(&ry, refY + i, sizeof ry);
+    const Lanes dx = px - rx, dy = py - ry, d2 = dx * dx + dy * dy;
+    top = d2 > top ? d2 : top;
+  }
+  Real d2 = 0;
+  for (; i < e; ++i) d2 = std::max(d2, squaredDisplacement(x[i], y[i], refX[i], refY[i]));
+  for (int l = 0; l < 8; ++l) d2 = std::max(d2, top[l]);
+  return d2;
+}
+FC_MULTIVERSION(Real, maxDisplacement2,
+                (int b, int e, const Real* __restrict x, const Real* __restrict y,
+                 const Real* __restrict refX, const Real* __restrict refY),
+                (b, e, x, y, refX, refY))
 
 FC_INLINE void verletKickRangeBody(int b, int e, Real dt, const Real* __restrict force,
                                    const Real* __restrict invMass, Real* __restrict v) {
@@ -99,49 +137,27 @@ void TimeIntegrator::velocitiesChanged(const Disks& D) {
   }
 }
 
-namespace {
-/// Pack disks [b, e) for the pair loops, in the same pass the largest squared
-/// displacement from (refX, refY) (0 if refX is null). Velocities are v * vScale: Gear
-/// passes r1 and 1/dt, Verlet its velocities and 1 (unused, exact).
-template <bool Scaled>
-FC_INLINE Real packRange(int b, int e, Kin* __restrict kin, const Real* __restrict x,
-                         const Real* __restrict y, const Real* __restrict vx,
-                         const Real* __restrict vy, const Real* __restrict w,
-                         const Real* __restrict rad, Real vScale, const Real* refX,
-                         const Real* refY) {
-  Real d2 = 0;
-  for (int i = b; i < e; ++i) {
-    if constexpr (Scaled)
-      kin[i] = Kin{x[i], y[i], vx[i] * vScale, vy[i] * vScale, w[i] * vScale, rad[i]};
-    else
-      kin[i] = Kin{x[i], y[i], vx[i], vy[i], w[i], rad[i]};
-    if (refX) d2 = std::max(d2, squaredDisplacement(x[i], y[i], refX[i], refY[i]));
-  }
-  return d2;
-}
-}  // namespace
-
 Real TimeIntegrator::predict(Disks& D, int b, int e, const Real* refX, const Real* refY) {
-  const Real dt = m_dt, invDt = 1 / dt;
+  const Real dt = m_dt;
   Real* q[3] = {D.x.data(), D.y.data(), D.th.data()};
   Real* v[3] = {D.vx.data(), D.vy.data(), D.w.data()};
   const Real* a[3] = {D.fx.data(), D.fy.data(), D.tq.data()};
   const Real* inv[3] = {D.invM.data(), D.invM.data(), D.invI.data()};
   if (usesGear()) {
-    // one coordinate at a time over contiguous arrays: these loops vectorise
+    // one coordinate at a time over contiguous arrays: these loops vectorise; the forces
+    // see the predicted positions (r0 is the state's) and velocities r1 / dt
     Real* G = m_gear.data();
     const size_t N = m_n;
+    Real* ev[3] = {D.evx.data(), D.evy.data(), D.ew.data()};
     for (int c = 0; c < 3; ++c) {
       Real* g = G + 4 * c * N;
       gearPredictRange(b, e, q[c], g, g + N, g + 2 * N, g + 3 * N);
+      scaleRange(b, e, 1 / dt, g, ev[c]);
     }
-    // forces see the predicted positions and velocities r1 / dt
-    return packRange<true>(b, e, D.kin.data(), q[0], q[1], gear(0, 1), gear(1, 1), gear(2, 1),
-                           D.rad.data(), invDt, refX, refY);
+  } else {  // the forces see the state itself
+    for (int c = 0; c < 3; ++c) verletKickDriftRange(b, e, dt, a[c], inv[c], q[c], v[c]);
   }
-  for (int c = 0; c < 3; ++c) verletKickDriftRange(b, e, dt, a[c], inv[c], q[c], v[c]);
-  return packRange<false>(b, e, D.kin.data(), q[0], q[1], v[0], v[1], v[2], D.rad.data(), 1,
-                          refX, refY);
+  return refX ? maxDisplacement2(b, e, q[0], q[1], refX, refY) : 0;
 }
 
 void TimeIntegrator::correct(Disks& D, int b, int e) {

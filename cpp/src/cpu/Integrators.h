@@ -26,9 +26,10 @@ class TimeIntegrator {
   /// Start from the disks' positions, velocities and current forces (as at the start of
   /// a run: Gear r1 = v dt, r2 = a dt^2/2, r3 = r4 = 0; Verlet keeps the forces).
   void start(const Disks& disks);
-  /// Gear: predict; Verlet: kick and drift. Then pack the kinematics the forces see and
-  /// return the largest squared displacement of disks [b, e) from (refX, refY) [d^2]
-  /// (the list's build positions, for its rebuild test; 0 if refX is null): one pass.
+  /// Gear: predict (positions in the state, velocities r1 / dt into the disks' ev*);
+  /// Verlet: kick and drift. Returns the largest squared displacement of disks [b, e)
+  /// from (refX, refY) [d^2] (the list's build positions, for its rebuild test; 0 if
+  /// refX is null).
   Real predict(Disks& disks, int b, int e, const Real* refX, const Real* refY);
   /// Gear: correct (and write the velocities); Verlet: the second half kick.
   void correct(Disks& disks, int b, int e);

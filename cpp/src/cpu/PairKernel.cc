@@ -15,7 +15,7 @@ namespace forcechain {
 namespace {
 
 struct SlotPointers {
-  const Kin* kin;
+  KinView kin;
   const int* i;
   const int* j;
   const Real* mbar;
@@ -32,7 +32,13 @@ constexpr int kBlock = 256;  // slots per pass pair: the sliding marks stay in L
 /// number of sliding slots (for the choice at the next step).
 template <bool Advance, bool StuckFirst>
 FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
-  const Real* __restrict kin = &a.kin[0].x;  // 6 per disk (Kin): plain indexing vectorises best
+  // the disks' columns (KinView) as restrict pointers: indexed loads become gathers
+  const Real* __restrict px = a.kin.x;
+  const Real* __restrict py = a.kin.y;
+  const Real* __restrict pvx = a.kin.vx;
+  const Real* __restrict pvy = a.kin.vy;
+  const Real* __restrict pw = a.kin.w;
+  const Real* __restrict prad = a.kin.rad;
   const int* __restrict I = a.i;
   const int* __restrict J = a.j;
   const Real* __restrict mbar = a.mbar;
@@ -58,9 +64,9 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
     // slides). Sliding slots are marked.
 #pragma GCC ivdep  // the arrays never overlap (GCC ignores restrict on locals)
     for (int k = 0; k < n; ++k) {
-      const int oi = 6 * I[cb + k], oj = 6 * J[cb + k];  // indexed loads: gathers
-      const Body bi{{kin[oi], kin[oi + 1]}, {kin[oi + 2], kin[oi + 3]}, kin[oi + 4], kin[oi + 5]};
-      const Body bj{{kin[oj], kin[oj + 1]}, {kin[oj + 2], kin[oj + 3]}, kin[oj + 4], kin[oj + 5]};
+      const int i = I[cb + k], j = J[cb + k];
+      const Body bi{{px[i], py[i]}, {pvx[i], pvy[i]}, pw[i], prad[i]};
+      const Body bj{{px[j], py[j]}, {pvx[j], pvy[j]}, pw[j], prad[j]};
       const Vec2 before{xiX[cb + k], xiY[cb + k]};
       ContactHistory h{before, 0};  // the dry law leaves flags alone
       ContactResult c;
@@ -89,9 +95,7 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
     for (int k = cb; k < ce; ++k) {
       if (sliding[k - cb] == 0) continue;
       ContactHistory h{{xiX[k], xiY[k]}, 0};  // the spring before pass 1
-      const int oi = 6 * I[k], oj = 6 * J[k];
-      const Body bi{{kin[oi], kin[oi + 1]}, {kin[oi + 2], kin[oi + 3]}, kin[oi + 4], kin[oi + 5]};
-      const Body bj{{kin[oj], kin[oj + 1]}, {kin[oj + 2], kin[oj + 3]}, kin[oj + 4], kin[oj + 5]};
+      const Body bi = a.kin.body(I[k]), bj = a.kin.body(J[k]);
       ContactResult c;
       evaluateSlot<false>(cp, bp, bi, bj, mbar[k], dt, Advance, h, c);
       if constexpr (Advance) {
@@ -147,48 +151,46 @@ FC_INLINE SlotSummary summarizeSlotsBody(const Real* overlap, int kb, int ke) {
   }
   return s;
 }
-FC_INLINE void screenColumnsBody(int kb, int ke, const Kin* kinRecords, const int* __restrict I,
+FC_INLINE void screenColumnsBody(int kb, int ke, const Real* __restrict x,
+                                 const Real* __restrict y, const Real* __restrict rad,
+                                 const int* __restrict I,
                                const int* __restrict J, const Real* __restrict xiX,
                                const Real* __restrict xiY, const std::uint8_t* __restrict flags,
                                std::uint8_t* __restrict act) {
   // touching, or with a history to clear or a bridge to follow; one byte per slot, so
   // the loop vectorises (gathers of the two disks' records)
-  const Real* __restrict kin = &kinRecords[0].x;
   for (int k = kb; k < ke; ++k) {
-    const int oi = 6 * I[k], oj = 6 * J[k];
-    const Real dx = kin[oi] - kin[oj], dy = kin[oi + 1] - kin[oj + 1];
-    const Real rsum = kin[oi + 5] + kin[oj + 5];
+    const int i = I[k], j = J[k];
+    const Real dx = x[i] - x[j], dy = y[i] - y[j], rsum = rad[i] + rad[j];
     act[k] = (dx * dx + dy * dy < kScreenMargin * (rsum * rsum)) | (flags[k] != 0) |
              (xiX[k] != 0) | (xiY[k] != 0);
   }
 }
 FC_MULTIVERSION(void, screenColumns,
-                (int kb, int ke, const Kin* kin, const int* I, const int* J, const Real* xiX,
-                 const Real* xiY, const std::uint8_t* flags, std::uint8_t* act),
-                (kb, ke, kin, I, J, xiX, xiY, flags, act))
+                (int kb, int ke, const Real* x, const Real* y, const Real* rad, const int* I,
+                 const int* J, const Real* xiX, const Real* xiY, const std::uint8_t* flags,
+                 std::uint8_t* act),
+                (kb, ke, x, y, rad, I, J, xiX, xiY, flags, act))
 
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
 /// The screen with AVX-512 gathers written out (GCC emulates them with scalar loads and
 /// inserts): the same comparisons as screenColumnsBody, 8 slots per step.
 __attribute__((target("avx512f"))) void screenColumnsGathers(
-    int kb, int ke, const Kin* kinRecords, const int* __restrict I, const int* __restrict J,
+    int kb, int ke, const Real* x, const Real* y, const Real* rad, const int* __restrict I,
+    const int* __restrict J,
     const Real* __restrict xiX, const Real* __restrict xiY,
     const std::uint8_t* __restrict flags, std::uint8_t* __restrict act) {
-  const Real* kin = &kinRecords[0].x;
-  const __m256i six = _mm256_set1_epi32(6);
   const __m512d zero = _mm512_setzero_pd(), margin = _mm512_set1_pd(kScreenMargin);
   const __m512i one = _mm512_set1_epi64(1);
   int k = kb;
   for (; k + 8 <= ke; k += 8) {
-    const __m256i oi = _mm256_mullo_epi32(
-        six, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(I + k)));
-    const __m256i oj = _mm256_mullo_epi32(
-        six, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(J + k)));
+    const __m256i oi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(I + k));
+    const __m256i oj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(J + k));
     // masked gathers: the plain form starts from an undefined vector (GCC 12 warns)
 #define FC_GATHER(o, base) _mm512_mask_i32gather_pd(zero, 0xff, o, base, 8)
-    const __m512d dx = _mm512_sub_pd(FC_GATHER(oi, kin), FC_GATHER(oj, kin));
-    const __m512d dy = _mm512_sub_pd(FC_GATHER(oi, kin + 1), FC_GATHER(oj, kin + 1));
-    const __m512d rsum = _mm512_add_pd(FC_GATHER(oi, kin + 5), FC_GATHER(oj, kin + 5));
+    const __m512d dx = _mm512_sub_pd(FC_GATHER(oi, x), FC_GATHER(oj, x));
+    const __m512d dy = _mm512_sub_pd(FC_GATHER(oi, y), FC_GATHER(oj, y));
+    const __m512d rsum = _mm512_add_pd(FC_GATHER(oi, rad), FC_GATHER(oj, rad));
 #undef FC_GATHER
     const __m512d r2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
     __mmask8 m = _mm512_cmp_pd_mask(r2, _mm512_mul_pd(margin, _mm512_mul_pd(rsum, rsum)),
@@ -201,12 +203,12 @@ __attribute__((target("avx512f"))) void screenColumnsGathers(
     _mm_storel_epi64(reinterpret_cast<__m128i*>(act + k),
                      _mm512_maskz_cvtepi64_epi8(0xff, _mm512_maskz_mov_epi64(m, one)));
   }
-  screenColumnsBody(k, ke, kinRecords, I, J, xiX, xiY, flags, act);
+  screenColumnsBody(k, ke, x, y, rad, I, J, xiX, xiY, flags, act);
 }
 #endif
 
 struct WallSlotPointers {
-  const Kin* kin;
+  KinView kin;
   WallView walls;
   const int* i;
   const int* w;
@@ -219,7 +221,12 @@ template <bool Advance>
 FC_INLINE void wallSlotsBody(const PairLaw& law, int kb, int ke, const WallSlotPointers& a) {
   // the wall pairs as the disk slots: every slot, results selected (zeros where apart;
   // a disk's sum never holds -0, so adding them changes nothing)
-  const Real* __restrict kin = &a.kin[0].x;
+  const Real* __restrict px = a.kin.x;
+  const Real* __restrict py = a.kin.y;
+  const Real* __restrict pvx = a.kin.vx;
+  const Real* __restrict pvy = a.kin.vy;
+  const Real* __restrict pw = a.kin.w;
+  const Real* __restrict prad = a.kin.rad;
   const int* __restrict I = a.i;
   const int* __restrict W = a.w;
   const Real* __restrict wx = a.walls.x;
@@ -237,8 +244,8 @@ FC_INLINE void wallSlotsBody(const PairLaw& law, int kb, int ke, const WallSlotP
   const Real dt = law.dt;
 #pragma GCC ivdep
   for (int k = kb; k < ke; ++k) {
-    const int oi = 6 * I[k], w = W[k];
-    const Body bi{{kin[oi], kin[oi + 1]}, {kin[oi + 2], kin[oi + 3]}, kin[oi + 4], kin[oi + 5]};
+    const int i = I[k], w = W[k];
+    const Body bi{{px[i], py[i]}, {pvx[i], pvy[i]}, pw[i], prad[i]};
     const Body bw{{wx[w], wy[w]}, {wvx[w], wvy[w]}, 0, kWallRadius};
     ContactHistory h{{xiX[k], xiY[k]}, 0};
     ContactResult c;
@@ -350,19 +357,20 @@ void gatherGroups(int g0, int g1, const NeighborList& list, const SlotResults& s
                        s.fy.data(), s.torque.data(), D.fx.data(), D.fy.data(), D.tq.data());
 }
 
-void screenSlots(int kb, int ke, const Kin* kin, const NeighborList& list, std::uint8_t* act) {
+void screenSlots(int kb, int ke, const KinView& kin, const NeighborList& list,
+                 std::uint8_t* act) {
   // the AVX-512 copy by hand (screenColumnsGathers); every other copy the portable loop
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
   if (activeInstructionSet() == InstructionSet::Avx512)
-    return screenColumnsGathers(kb, ke, kin, list.pairI.data(), list.nbr.data(),
+    return screenColumnsGathers(kb, ke, kin.x, kin.y, kin.rad, list.pairI.data(), list.nbr.data(),
                                 list.hist.xiX.data(), list.hist.xiY.data(),
                                 list.hist.flags.data(), act);
 #endif
-  screenColumns(kb, ke, kin, list.pairI.data(), list.nbr.data(), list.hist.xiX.data(),
+  screenColumns(kb, ke, kin.x, kin.y, kin.rad, list.pairI.data(), list.nbr.data(), list.hist.xiX.data(),
                 list.hist.xiY.data(), list.hist.flags.data(), act);
 }
 
-Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const Kin* kin,
+Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const KinView& kin,
                        const WallView& walls, NeighborList& list, SlotResults& out) {
   const WallSlotPointers a{kin,
                            walls,
@@ -380,7 +388,7 @@ Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const K
 }
 
 SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int kb, int ke,
-                          const Kin* kin, NeighborList& list, SlotResults& out) {
+                          const KinView& kin, NeighborList& list, SlotResults& out) {
   const size_t P = out.slots;
   const SlotPointers a{kin,
                        list.pairI.data(),

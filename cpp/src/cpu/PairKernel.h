@@ -61,17 +61,18 @@ inline bool stuckFirstPays(const SlotSummary& s) { return 16 * s.sliding <= s.to
 
 /// The dry law for wall slots [kb, ke) into @p out's wall arrays, every slot evaluated
 /// (vectorised). Returns the largest overlap [d].
-Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const Kin* kin,
+Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const KinView& kin,
                        const WallView& walls, NeighborList& list, SlotResults& out);
 /// The dry law for slots [kb, ke) into @p out; @p stuckFirst: see stuckFirstPays.
 SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int kb, int ke,
-                          const Kin* kin, NeighborList& list, SlotResults& out);
+                          const KinView& kin, NeighborList& list, SlotResults& out);
 
 /// The one-pair loops' screen, vectorised: act[k] = 1 where slot k, kb <= k < ke, may
 /// touch (its squared distance below kScreenMargin times the squared radius sum) or
 /// holds a history (a spring, flags, a bridge), else 0. Every slot with 0 is one the
 /// one-pair loops skip without writing anything; they test the others exactly.
-void screenSlots(int kb, int ke, const Kin* kin, const NeighborList& list, std::uint8_t* act);
+void screenSlots(int kb, int ke, const KinView& kin, const NeighborList& list,
+                 std::uint8_t* act);
 /// The screen's relative margin: a pair the screen misses is further apart than touching
 /// by far more than any rounding of its distance, whatever the instruction set.
 inline constexpr Real kScreenMargin = Real(1) + Real(1e-9);
@@ -79,7 +80,7 @@ inline constexpr Real kScreenMargin = Real(1) + Real(1e-9);
 /// Slots of rows [b, e) one pair at a time into @p out (pairs that cannot act: zeros).
 /// Returns the number of pairs that act.
 template <bool Wet>
-int scalarSlots(const PairLaw& law, bool advance, int b, int e, const Kin* kin,
+int scalarSlots(const PairLaw& law, bool advance, int b, int e, const KinView& kin,
                 NeighborList& list, SlotResults& out, Real& maxOverlap);
 
 /// Rows [b, e) one pair at a time, scattering into the disks' force arrays (Newton's
@@ -104,7 +105,7 @@ void gatherGroups(int g0, int g1, const NeighborList& list, const SlotResults& s
 
 /// Add the wall pairs of disk i to (fx, fy, tq).
 template <bool Wet>
-void wallPairs(const PairLaw& law, bool advance, int i, const Kin* kin, const WallView& walls,
+void wallPairs(const PairLaw& law, bool advance, int i, const KinView& kin, const WallView& walls,
                NeighborList& list, Real& fx, Real& fy, Real& tq, Real& maxOverlap);
 
 /// The SIMD kernel pays off where at least this share of the listed pairs touch (dense

@@ -9,14 +9,10 @@
 
 namespace forcechain {
 
-namespace {
-FC_INLINE Body bodyOf(const Kin& k) { return Body{{k.x, k.y}, {k.vx, k.vy}, k.w, k.rad}; }
-}  // namespace
-
 template <bool Wet>
-void wallPairs(const PairLaw& law, bool advance, int i, const Kin* kin, const WallView& walls,
+void wallPairs(const PairLaw& law, bool advance, int i, const KinView& kin, const WallView& walls,
                NeighborList& list, Real& fx, Real& fy, Real& tq, Real& maxOverlap) {
-  const Body bi = bodyOf(kin[i]);
+  const Body bi = kin.body(i);
   for (int k = list.wRowStart[i]; k < list.wRowStart[i + 1]; ++k) {
     const int w = list.wNbr[k];
     ContactHistory hl = list.wHist[k];
@@ -55,18 +51,17 @@ struct SlotColumns {
 /// keeps no history (releaseSlot); the others go through evaluateSlot, and onPair(i, j,
 /// c) sees each that acts. Returns whether the law was evaluated.
 template <bool Wet, class OnPair>
-FC_INLINE bool scalarSlot(const PairLaw& law, bool advance, int k, const Kin* __restrict kin,
+FC_INLINE bool scalarSlot(const PairLaw& law, bool advance, int k, const KinView& kin,
                           const SlotColumns& S, OnPair&& onPair) {
   const int i = S.pairI[k], j = S.nbr[k];
-  const Kin &ki = kin[i], &kj = kin[j];
-  const Real dx = ki.x - kj.x, dy = ki.y - kj.y;
+  const Real dx = kin.x[i] - kin.x[j], dy = kin.y[i] - kin.y[j];
   ContactHistory h{{S.xiX[k], S.xiY[k]}, S.flags[k]};
-  if (!pairMayAct<Wet>(dx * dx + dy * dy, ki.rad + kj.rad, h)) {
+  if (!pairMayAct<Wet>(dx * dx + dy * dy, kin.rad[i] + kin.rad[j], h)) {
     if (releaseSlot(h, advance)) S.xiX[k] = S.xiY[k] = 0, S.flags[k] = 0;
     return false;
   }
   ContactResult c;
-  const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, bodyOf(ki), bodyOf(kj), S.mbar[k],
+  const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, kin.body(i), kin.body(j), S.mbar[k],
                                       law.dt, advance, h, c);
   if (advance) S.xiX[k] = h.xi.x, S.xiY[k] = h.xi.y, S.flags[k] = h.flags;
   if (acts) onPair(i, j, c);  // else a bridge that ruptured this step
@@ -93,7 +88,7 @@ FC_INLINE void forEachActive(const std::uint8_t* __restrict act, int kb, int ke,
 }  // namespace
 
 template <bool Wet>
-int scalarSlots(const PairLaw& law, bool advance, int b, int e, const Kin* kin,
+int scalarSlots(const PairLaw& law, bool advance, int b, int e, const KinView& kin,
                 NeighborList& list, SlotResults& out, Real& maxOverlap) {
   const int kb = list.rowStart[b], ke = list.rowStart[e];
   const size_t P = out.slots;
@@ -120,7 +115,7 @@ int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const W
                NeighborList& list, SlotResults& scratch, Real& maxOverlap) {
   // Each disk's sum keeps the serial order: the pairs (k, i), k < i, land first (slots
   // in increasing order), then its own row, then its walls (no later slot adds to it).
-  const Kin* __restrict kin = D.kin.data();
+  const KinView kin = D.kin();
   Real* __restrict Fx = D.fx.data();
   Real* __restrict Fy = D.fy.data();
   Real* __restrict Tq = D.tq.data();
@@ -148,16 +143,15 @@ int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const W
   std::uint8_t* __restrict wflags = list.wHist.flags.data();
   for (int k = list.wRowStart[b]; k < list.wRowStart[e]; ++k) {
     const int i = wPairI[k], w = wNbr[k];
-    const Kin& ki = kin[i];
     ContactHistory h{{wxiX[k], wxiY[k]}, wflags[k]};
-    const Real dx = ki.x - walls.x[w], dy = ki.y - walls.y[w];
-    if (!pairMayAct<Wet>(dx * dx + dy * dy, ki.rad + kWallRadius, h)) {  // most wall pairs
+    const Real dx = kin.x[i] - walls.x[w], dy = kin.y[i] - walls.y[w];
+    if (!pairMayAct<Wet>(dx * dx + dy * dy, kin.rad[i] + kWallRadius, h)) {  // most wall pairs
       if (releaseSlot(h, advance)) wxiX[k] = wxiY[k] = 0, wflags[k] = 0;
       continue;
     }
     const Body bw{{walls.x[w], walls.y[w]}, {walls.vx[w], walls.vy[w]}, 0, kWallRadius};
     ContactResult c;
-    const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, bodyOf(ki), bw, wMbar[k],
+    const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, kin.body(i), bw, wMbar[k],
                                         law.dt, advance, h, c);
     if (advance) wxiX[k] = h.xi.x, wxiY[k] = h.xi.y, wflags[k] = h.flags;
     if (!acts) continue;
@@ -206,7 +200,7 @@ void gatherRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const 
     }
     if constexpr (Wet) {
       if (wRowStart[i] != wRowStart[i + 1])
-        wallPairs<Wet>(law, advance, i, D.kin.data(), walls, list, fx, fy, tq, maxOverlap);
+        wallPairs<Wet>(law, advance, i, D.kin(), walls, list, fx, fy, tq, maxOverlap);
     } else {  // evaluated beside the disk slots (evaluateWallSlots), in wallPairs' order
       for (int k = wRowStart[i]; k < wRowStart[i + 1]; ++k) {
         fx += wfx[k];
@@ -220,9 +214,9 @@ void gatherRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const 
   }
 }
 
-template int scalarSlots<false>(const PairLaw&, bool, int, int, const Kin*, NeighborList&,
+template int scalarSlots<false>(const PairLaw&, bool, int, int, const KinView&, NeighborList&,
                                 SlotResults&, Real&);
-template int scalarSlots<true>(const PairLaw&, bool, int, int, const Kin*, NeighborList&,
+template int scalarSlots<true>(const PairLaw&, bool, int, int, const KinView&, NeighborList&,
                                SlotResults&, Real&);
 template int scalarRows<false>(const PairLaw&, bool, int, int, Disks&, const WallView&,
                                NeighborList&, SlotResults&, Real&);

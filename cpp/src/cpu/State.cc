@@ -50,7 +50,7 @@ void System::setState(const SystemState& s) {
   D.x = s.x; D.y = s.y; D.th = s.th; D.vx = s.vx; D.vy = s.vy; D.w = s.w;
   m_walls.setSegment(s.wallL0, s.wallT0, s.wallVc, s.wallX0, s.wallY0);
   m_walls.placeAt(time());
-  D.pack();
+  D.evaluateAtState();
   m_list.clear();  // no history to carry: it comes from the state below
   rebuildNeighbors();
   for (size_t e = 0; e < s.histI.size(); ++e) {

@@ -31,7 +31,7 @@ System::System(const SystemParams& params, std::vector<Real> x, std::vector<Real
       m_walls(params.walls),
       m_integrator(params.integrator, params.dt, params.gearC0, m_disks.size()) {
   // Forces of the initial state without advancing the history (as LAMMPS's setup).
-  m_disks.pack();
+  m_disks.separateEvaluationVelocities(m_integrator.usesGear());
   computeForces(false);
   m_integrator.start(m_disks);
 }
@@ -119,13 +119,13 @@ void System::pairSlots(int b, int e, bool advance, Real& maxOverlap, std::uint8_
   const int kb = m_list.rowStart[b], ke = m_list.rowStart[e];
   if constexpr (!Wet) {  // the wall slots of these rows, for gatherRows (dry)
     maxOverlap = std::max(maxOverlap, evaluateWallSlots(law(), advance, m_list.wRowStart[b],
-                                                        m_list.wRowStart[e], m_disks.kin.data(),
+                                                        m_list.wRowStart[e], m_disks.kin(),
                                                         m_walls.view(), m_list, m_slots));
     if (dense && m_pairPath != PairPath::Scalar) {
       const bool form = m_pairPath == PairPath::Auto ? stuckFirst != 0
                                                      : m_pairPath == PairPath::SimdStuckFirst;
       const SlotSummary s =
-          evaluateSlots(law(), advance, form, kb, ke, m_disks.kin.data(), m_list, m_slots);
+          evaluateSlots(law(), advance, form, kb, ke, m_disks.kin(), m_list, m_slots);
       maxOverlap = std::max(maxOverlap, s.maxOverlap);
       dense = isDense(s.touching, ke - kb);
       if (advance) stuckFirst = stuckFirstPays(s);  // read-only evaluations count no sliding
@@ -133,7 +133,7 @@ void System::pairSlots(int b, int e, bool advance, Real& maxOverlap, std::uint8_
     }
   }
   const int acting =
-      scalarSlots<Wet>(law(), advance, b, e, m_disks.kin.data(), m_list, m_slots, maxOverlap);
+      scalarSlots<Wet>(law(), advance, b, e, m_disks.kin(), m_list, m_slots, maxOverlap);
   if constexpr (!Wet) dense = isDense(acting, ke - kb);
 }
 
@@ -170,13 +170,13 @@ std::string System::step(std::int64_t n) {
     if ((m_step % kHealthEvery) == 0 || s + 1 == n) {
       std::string err = health();
       if (!err.empty()) {
-        m_disks.pack();
+        m_disks.evaluateAtState();
         return err;
       }
     }
   }
   // observables and contacts() evaluate the state at the end of the step
-  m_disks.pack();
+  m_disks.evaluateAtState();
   return {};
 }
 
@@ -243,7 +243,7 @@ std::string System::stepThreaded(std::int64_t n) {
     }
   }
   m_step = base + done;
-  m_disks.pack();
+  m_disks.evaluateAtState();
   return err;
 #else
   return step(n);
