@@ -49,6 +49,7 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=4000, help="steps per chunk")
     ap.add_argument("--state", choices=("dense", "dilute"), default="dense")
     ap.add_argument("-N", type=int, default=2000, help="disks")
+    ap.add_argument("--threads", type=int, default=1, help="engine threads per worker")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.worker:
@@ -57,7 +58,7 @@ def main() -> None:
         ap.error("name at least two build directories")
     procs = []
     for build in args.builds:
-        env = dict(os.environ, PYTHONPATH=build, OMP_NUM_THREADS="1")
+        env = dict(os.environ, PYTHONPATH=build, OMP_NUM_THREADS=str(args.threads))
         cmd = [sys.executable, __file__, "--worker", "--state", args.state, "-N", str(args.N)]
         p = subprocess.Popen(cmd, env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
         procs.append(p)
@@ -75,7 +76,10 @@ def main() -> None:
         assert p.stdin is not None
         p.stdin.close()
         p.wait()
-    print(f"{args.state}, N = {args.N}, {args.rounds} chunks of {args.steps} steps each")
+    print(
+        f"{args.state}, N = {args.N}, {args.threads} thread(s), "
+        f"{args.rounds} chunks of {args.steps} steps each"
+    )
     print("ns per particle-step:")
     for build, x in zip(args.builds, times, strict=True):
         x = sorted(x)

@@ -20,10 +20,11 @@ namespace {
 using Array1 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig>;
 
 /// Move a vector into a NumPy array of shape (n,) that owns it.
-template <class T>
-nb::ndarray<nb::numpy, T> toNumpy(std::vector<T> v) {
-  auto* heap = new std::vector<T>(std::move(v));
-  nb::capsule owner(heap, [](void* p) noexcept { delete static_cast<std::vector<T>*>(p); });
+template <class T, class A>
+nb::ndarray<nb::numpy, T> toNumpy(std::vector<T, A> v) {
+  using V = std::vector<T, A>;
+  auto* heap = new V(std::move(v));
+  nb::capsule owner(heap, [](void* p) noexcept { delete static_cast<V*>(p); });
   return nb::ndarray<nb::numpy, T>(heap->data(), {heap->size()}, owner);
 }
 

@@ -7,8 +7,9 @@ namespace forcechain {
 Disks::Disks(std::vector<Real> x_, std::vector<Real> y_, std::vector<Real> d_,
              std::vector<Real> m_, std::vector<Real> vx_, std::vector<Real> vy_,
              std::vector<Real> w_)
-    : x(std::move(x_)), y(std::move(y_)), vx(std::move(vx_)), vy(std::move(vy_)),
-      w(std::move(w_)), d(std::move(d_)), m(std::move(m_)) {
+    : x(x_.begin(), x_.end()), y(y_.begin(), y_.end()), vx(vx_.begin(), vx_.end()),
+      vy(vy_.begin(), vy_.end()), w(w_.begin(), w_.end()), d(d_.begin(), d_.end()),
+      m(m_.begin(), m_.end()) {
   const size_t N = x.size();
   if (y.size() != N || d.size() != N || m.size() != N || vx.size() != N || vy.size() != N ||
       w.size() != N)

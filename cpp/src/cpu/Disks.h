@@ -3,6 +3,7 @@
 /// them the pair loops read.
 #include <vector>
 
+#include "Column.h"
 #include "NeighborList.h"
 #include "forcechain/contact/Contact.h"
 #include "forcechain/core/Real.h"
@@ -40,12 +41,12 @@ struct Disks {
   }
   DiskView view() const { return {x.data(), y.data(), rad.data(), m.data(), invM.data(), size()}; }
 
-  std::vector<Real> x, y, th, vx, vy, w;  ///< state
-  std::vector<Real> d, rad, m, invM, invI;  ///< diameter, radius [d], mass [m], 1/m, 1/I
-  std::vector<Real> fx, fy, tq;  ///< total force [m d / tau_c^2] and torque [m d^2 / tau_c^2]
+  Column<Real> x, y, th, vx, vy, w;  ///< state
+  Column<Real> d, rad, m, invM, invI;  ///< diameter, radius [d], mass [m], 1/m, 1/I
+  Column<Real> fx, fy, tq;  ///< total force [m d / tau_c^2] and torque [m d^2 / tau_c^2]
   /// Gear: velocity [d / tau_c] and angular velocity [1 / tau_c] at the evaluation
   /// point, shape (N,) each; empty otherwise
-  std::vector<Real> evx, evy, ew;
+  Column<Real> evx, evy, ew;
   bool separate = false;  ///< whether kin() reads ev* (Gear)
 };
 

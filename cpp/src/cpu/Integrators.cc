@@ -177,9 +177,9 @@ void TimeIntegrator::correct(Disks& D, int b, int e) {
 
 void TimeIntegrator::save(const Disks& D, SystemState& s) const {
   if (usesGear()) {
-    s.gear = m_gear;  // checkpoint layout: 12 blocks of N
+    s.gear.assign(m_gear.begin(), m_gear.end());  // checkpoint layout: 12 blocks of N
   } else {
-    s.force = D.fx;
+    s.force.assign(D.fx.begin(), D.fx.end());
     s.force.insert(s.force.end(), D.fy.begin(), D.fy.end());
     s.force.insert(s.force.end(), D.tq.begin(), D.tq.end());
   }
@@ -189,7 +189,7 @@ bool TimeIntegrator::load(const SystemState& s, Disks& D) {
   const size_t N = m_n;
   if (usesGear()) {
     if (s.gear.size() != 12 * N) return false;
-    m_gear = s.gear;
+    m_gear.assign(s.gear.begin(), s.gear.end());
     if (m_kind == Integrator::Gear4)  // the 4-value scheme keeps r4 = 0
       for (int c = 0; c < 3; ++c) std::fill_n(gear(c, 4), N, Real(0));
   } else {

@@ -52,7 +52,7 @@ class TimeIntegrator {
   Real m_dt = 0;
   size_t m_n = 0;
   GearCoefficients m_gc{};
-  std::vector<Real> m_gear;  ///< r_k of coordinate c (x, y, theta) in block 4c + k - 1
+  Column<Real> m_gear;  ///< r_k of coordinate c (x, y, theta) in block 4c + k - 1
 };
 
 }  // namespace forcechain

@@ -8,7 +8,7 @@ namespace forcechain {
 
 namespace {
 /// The history of (i, j) in sorted rows, or a zero one.
-ContactHistory carried(const std::vector<int>& start, const std::vector<int>& nbr,
+ContactHistory carried(const Column<int>& start, const Column<int>& nbr,
                        const HistoryColumns& hist, int i, int j) {
   if (start.empty()) return ContactHistory{{0, 0}, 0};
   auto b = nbr.begin() + start[i], e = nbr.begin() + start[i + 1];
@@ -40,7 +40,7 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
     ymin = std::min(ymin, py);
     ymax = std::max(ymax, py);
   };
-  std::vector<Real> px(D.x, D.x + N), py(D.y, D.y + N);
+  Column<Real> px(D.x, D.x + N), py(D.y, D.y + N);
   for (int i = 0; i < N; ++i) extend(px[i], py[i]);
   const int nw = walls.count();
   const Real* wx = walls.x().data();
@@ -52,9 +52,9 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
   if (nw) m_wallCells.build(wx, wy, nw, xmin, ymin, xmax, ymax, cell);
 
   // The old history, looked up by (i, j) while the new rows are filled.
-  const std::vector<int> oldStart = std::move(rowStart), oldNbr = std::move(nbr);
+  const Column<int> oldStart = std::move(rowStart), oldNbr = std::move(nbr);
   const HistoryColumns oldHist = std::move(hist);
-  const std::vector<int> oldWStart = std::move(wRowStart), oldWNbr = std::move(wNbr);
+  const Column<int> oldWStart = std::move(wRowStart), oldWNbr = std::move(wNbr);
   const HistoryColumns oldWHist = std::move(wHist);
 
   rowStart.assign(N + 1, 0);
@@ -136,8 +136,8 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
   }
   m_refX = std::move(px);
   m_refY = std::move(py);
-  m_wRefX = walls.x();
-  m_wRefY = walls.y();
+  m_wRefX.assign(walls.x().begin(), walls.x().end());
+  m_wRefY.assign(walls.y().begin(), walls.y().end());
   m_valid = true;
   ++m_rebuilds;
 }

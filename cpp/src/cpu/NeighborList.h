@@ -5,6 +5,7 @@
 /// the list's extent (the skin, the rebuild times) never changes a result.
 #include <vector>
 
+#include "Column.h"
 #include "Walls.h"
 #include "forcechain/contact/Contact.h"
 #include "forcechain/host/CellList.h"
@@ -21,8 +22,8 @@ inline Real squaredDisplacement(Real x, Real y, Real refX, Real refY) {
 /// each spring component as one vector (an array of ContactHistory made it store the
 /// springs element by element, two scalar stores per slot).
 struct HistoryColumns {
-  std::vector<Real> xiX, xiY;          ///< spring [d], shape (P,)
-  std::vector<std::uint8_t> flags;     ///< ContactFlag bits, shape (P,)
+  Column<Real> xiX, xiY;           ///< spring [d], shape (P,)
+  Column<std::uint8_t> flags;      ///< ContactFlag bits, shape (P,)
   ContactHistory operator[](size_t k) const { return {{xiX[k], xiY[k]}, flags[k]}; }
   void set(size_t k, const ContactHistory& h) {
     xiX[k] = h.xi.x;
@@ -71,27 +72,27 @@ class NeighborList {
   int rows() const { return static_cast<int>(rowStart.empty() ? 0 : rowStart.size() - 1); }
 
   // interior pairs: slots [rowStart[i], rowStart[i+1]) of row i, partner nbr[k]
-  std::vector<int> rowStart, nbr, pairI;  ///< pairI[k]: row of slot k
+  Column<int> rowStart, nbr, pairI;  ///< pairI[k]: row of slot k
   /// for disk i: terms [termStart[i], termStart[i+1]) of its force sum, indices into
   /// SlotResults: P + k for the slots k = (i', i), i' < i, ascending, then k for its own
   /// (its wall slots k follow at 2P + k, from wRowStart)
-  std::vector<int> termStart, term;
+  Column<int> termStart, term;
   /// The same sums for groups of kGroup consecutive disks, transposed so that one vector
   /// sums a group: term t of lane l of group g is groupTerm[groupStart[g] + kGroup t + l];
   /// each lane holds its disk's terms, walls included, in termStart's order, then the
   /// index 2P + W of a zero entry up to the group's longest sum (adding +0 to a sum that
   /// starts at +0 changes no bit).
   static constexpr int kGroup = 8;
-  std::vector<int> groupStart, groupTerm;
-  std::vector<Real> pairMbar;             ///< reduced mass [m] per slot
+  Column<int> groupStart, groupTerm;
+  Column<Real> pairMbar;             ///< reduced mass [m] per slot
   HistoryColumns hist;                    ///< per slot
   // wall pairs: slots [wRowStart[i], wRowStart[i+1]), wall disk wNbr[k]
-  std::vector<int> wRowStart, wNbr, wPairI;  ///< wPairI[k]: disk of wall slot k
-  std::vector<Real> wMbar;
+  Column<int> wRowStart, wNbr, wPairI;  ///< wPairI[k]: disk of wall slot k
+  Column<Real> wMbar;
   HistoryColumns wHist;
 
  private:
-  std::vector<Real> m_refX, m_refY, m_wRefX, m_wRefY;  // positions at the build
+  Column<Real> m_refX, m_refY, m_wRefX, m_wRefY;  // positions at the build
   bool m_valid = false;
   std::int64_t m_rebuilds = 0;
   CellList m_cells, m_wallCells;

@@ -22,11 +22,11 @@ namespace forcechain {
 /// it adds to j, entry 2P + k what wall slot k adds to its disk (dry SIMD path), and
 /// entry 2P + W is a zero (the groups' padding).
 struct SlotResults {
-  std::vector<Real> fx, fy;    ///< force [m d / tau_c^2], shape (2P + W + 1,)
-  std::vector<Real> torque;    ///< [m d^2 / tau_c^2], shape (2P + W + 1,)
-  std::vector<Real> overlap;   ///< overlap where touching, else 0 [d], shape (P,)
-  std::vector<Real> woverlap;  ///< the wall slots' overlap [d], shape (W,)
-  std::vector<std::uint8_t> active;  ///< screenSlots' verdict per slot, shape (P,)
+  Column<Real> fx, fy;    ///< force [m d / tau_c^2], shape (2P + W + 1,)
+  Column<Real> torque;    ///< [m d^2 / tau_c^2], shape (2P + W + 1,)
+  Column<Real> overlap;   ///< overlap where touching, else 0 [d], shape (P,)
+  Column<Real> woverlap;  ///< the wall slots' overlap [d], shape (W,)
+  Column<std::uint8_t> active;  ///< screenSlots' verdict per slot, shape (P,)
   size_t slots = 0;            ///< P
   void resize(size_t P, size_t W);
   /// Slot k's result as the one-pair loops produce it.

@@ -9,7 +9,9 @@ SystemState System::state() const {
   const Disks& D = m_disks;
   SystemState s;
   s.step = m_step;
-  s.x = D.x; s.y = D.y; s.th = D.th; s.vx = D.vx; s.vy = D.vy; s.w = D.w;
+  auto copy = [](auto& to, const auto& from) { to.assign(from.begin(), from.end()); };
+  copy(s.x, D.x); copy(s.y, D.y); copy(s.th, D.th);
+  copy(s.vx, D.vx); copy(s.vy, D.vy); copy(s.w, D.w);
   m_integrator.save(D, s);
   const WallParams& W = m_walls.params();
   s.wallL0 = W.L0;
@@ -47,7 +49,9 @@ void System::setState(const SystemState& s) {
     throw std::invalid_argument("state arrays do not match the number of disks");
   Disks& D = m_disks;
   m_step = s.step;
-  D.x = s.x; D.y = s.y; D.th = s.th; D.vx = s.vx; D.vy = s.vy; D.w = s.w;
+  auto copy = [](auto& to, const auto& from) { to.assign(from.begin(), from.end()); };
+  copy(D.x, s.x); copy(D.y, s.y); copy(D.th, s.th);
+  copy(D.vx, s.vx); copy(D.vy, s.vy); copy(D.w, s.w);
   m_walls.setSegment(s.wallL0, s.wallT0, s.wallVc, s.wallX0, s.wallY0);
   m_walls.placeAt(time());
   D.evaluateAtState();

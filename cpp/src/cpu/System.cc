@@ -139,12 +139,12 @@ void System::pairSlots(int b, int e, bool advance, Real& maxOverlap, std::uint8_
 
 void System::currentForces(std::vector<Real>& fx, std::vector<Real>& fy, std::vector<Real>& tq) {
   Disks& D = m_disks;
-  std::vector<Real> keepX = D.fx, keepY = D.fy, keepT = D.tq;
+  Column<Real> keepX = D.fx, keepY = D.fy, keepT = D.tq;
   const Real keepOverlap = m_maxOverlapSeen;
   computeForces(false);
-  fx.swap(D.fx);
-  fy.swap(D.fy);
-  tq.swap(D.tq);
+  fx.assign(D.fx.begin(), D.fx.end());
+  fy.assign(D.fy.begin(), D.fy.end());
+  tq.assign(D.tq.begin(), D.tq.end());
   D.fx = std::move(keepX);
   D.fy = std::move(keepY);
   D.tq = std::move(keepT);
@@ -198,8 +198,11 @@ std::string System::stepThreaded(std::int64_t n) {
 #pragma omp parallel num_threads(nt)
   {
     const int t = omp_get_thread_num(), T = omp_get_num_threads();
-    const int b = static_cast<int>(static_cast<long>(N) * t / T);
-    const int e = static_cast<int>(static_cast<long>(N) * (t + 1) / T);
+    // blocks start on a cache line of the disks' columns (Column.h): no line is
+    // written by both threads
+    constexpr long kLine = kCacheLine / sizeof(Real);
+    auto start = [&](int u) { return u == T ? N : static_cast<int>(N * long(u) / T / kLine * kLine); };
+    const int b = start(t), e = start(t + 1);
     Real maxOverlap = 0;
     std::uint8_t dense = 1;  // SIMD kernel or one pair at a time, by the touching share
     std::uint8_t stuckFirst = 1;  // the kernel's form, by the sliding share
