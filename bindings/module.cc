@@ -8,6 +8,7 @@
 
 #include "Multiversion.h"
 #include "System.h"
+#include "forcechain/neighbor/RebuildCriterion.h"
 #include "forcechain/host/Percolation.h"
 #include "State.h"
 
@@ -117,6 +118,8 @@ NB_MODULE(_core, m) {
         "now on; False if the CPU lacks it. Same bits either way (for tests).");
   m.def("kernel_instruction_set", &kernelInstructionSet,
         "Instruction set of the contact kernel version this CPU runs.");
+  m.def("adapted_skin", &adaptedSkin, "skin"_a, "bridge_range"_a, "lasted"_a, "dense"_a,
+        "The next Verlet list's skin [d] with neighbor_skin = 'auto' (RebuildCriterion.h).");
   m.def("threads", &engineThreads, "OpenMP threads a realization's step uses.");
   m.def("set_threads", &setEngineThreads, "n"_a, "Set the OpenMP threads of a step (bits unchanged).");
   m.def("bridge_force", [](const BridgeParams& b, double R, double s) { return bridgeForce(b, R, s); });
@@ -143,6 +146,7 @@ NB_MODULE(_core, m) {
       .def_rw("integrator", &SystemParams::integrator)
       .def_rw("gear_c0", &SystemParams::gearC0)
       .def_rw("skin", &SystemParams::skin)
+      .def_rw("adaptive_skin", &SystemParams::adaptiveSkin)
       .def_rw("max_overlap", &SystemParams::maxOverlap)
       .def_rw("walls", &SystemParams::walls);
 
@@ -197,6 +201,7 @@ NB_MODULE(_core, m) {
       .def_prop_ro("time", &System::time)
       .def_prop_ro("side", &System::side)
       .def_prop_ro("rebuild_count", &System::rebuildCount)
+      .def_prop_ro("skin", &System::skin, "the current Verlet list's skin [d]")
       .def("side_at", &System::sideAt, "t"_a)
       .def("set_wall_speed", &System::setWallSpeed, "vc"_a)
       .def(

@@ -95,6 +95,9 @@ def set_instruction_set(name: str) -> bool:
 def kernel_instruction_set() -> str:
     """Instruction set of the contact kernel version this CPU runs."""
 
+def adapted_skin(skin: float, bridge_range: float, lasted: int, dense: bool) -> float:
+    """The next Verlet list's skin [d] with neighbor_skin = 'auto' (RebuildCriterion.h)."""
+
 def threads() -> int:
     """OpenMP threads a realization's step uses."""
 
@@ -168,6 +171,10 @@ class SystemParams:
     @skin.setter
     def skin(self, arg: float, /) -> None: ...
     @property
+    def adaptive_skin(self) -> bool: ...
+    @adaptive_skin.setter
+    def adaptive_skin(self, arg: bool, /) -> None: ...
+    @property
     def max_overlap(self) -> float: ...
     @max_overlap.setter
     def max_overlap(self, arg: float, /) -> None: ...
@@ -201,6 +208,9 @@ class System:
     def side(self) -> float: ...
     @property
     def rebuild_count(self) -> int: ...
+    @property
+    def skin(self) -> float:
+        """the current Verlet list's skin [d]"""
     def side_at(self, t: float) -> float: ...
     def set_wall_speed(self, vc: float) -> None: ...
     @property

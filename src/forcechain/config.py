@@ -23,6 +23,8 @@ import tomli_w
 K_N_SIM = 2.0 * math.pi**2
 #: Reference wall speed v_0 [d / tau_c] (SPEC §7).
 V_0 = 2.5e-5
+#: The first Verlet list's skin with ``neighbor_skin = "auto"`` [d]; later ones adapt.
+AUTO_FIRST_SKIN = 0.15
 
 
 class ConfigError(ValueError):
@@ -79,7 +81,9 @@ class Config:
         d_rho_sample: sample spacing in rho. d_rho_snapshot: snapshot spacing in rho.
         snapshot_rho: extra packing fractions at which full snapshots are stored.
         realizations: ensemble size R. seed: base seed of the ensemble.
-        neighbor_skin: Verlet-list skin [d]; changes speed, never results.
+        neighbor_skin: Verlet-list skin [d], or ``auto`` (default): chosen anew at each
+        rebuild from how long the last list lasted (docs/model.md). Changes speed, never
+        results.
         max_overlap: an overlap beyond this stops the run as a numerical failure [d].
     """
 
@@ -131,7 +135,7 @@ class Config:
     size_scaling: str = "fixed_speed"
     jamming_method: str = "inflection"
     # engine
-    neighbor_skin: float = 0.15
+    neighbor_skin: float | str = "auto"
     max_overlap: float = 0.5
 
     def __post_init__(self) -> None:
@@ -215,6 +219,14 @@ class Config:
     def n_disks(self) -> int:
         """Interior disks: ``N``, or ``round(2000 (L/50)^2)`` when ``L`` is set."""
         return self.N if self.L is None else round(2000 * (self.L / 50.0) ** 2)
+
+    @property
+    def first_skin(self) -> float:
+        """The skin of the first Verlet list [d]: ``neighbor_skin``, or for ``auto`` 0.15 d
+        (at least 2.5 times the largest rupture distance)."""
+        if self.neighbor_skin != "auto":
+            return float(self.neighbor_skin)
+        return max(AUTO_FIRST_SKIN, 2.5 * self.bridge_range)
 
     @property
     def wall_speed(self) -> float:
@@ -358,7 +370,12 @@ def _validate(cfg: Config) -> None:
     _number(cfg, "stationary_tolerance", lo=0)
     _number(cfg, "max_relax_time", lo=0, lo_open=True)
     _integer(cfg, "relax_check_every", 1)
-    _number(cfg, "neighbor_skin", lo=0, lo_open=True)
+    if cfg.neighbor_skin != "auto":
+        if isinstance(cfg.neighbor_skin, str):
+            raise ConfigError(
+                "neighbor_skin", f"must be a number or 'auto', got {cfg.neighbor_skin!r}"
+            )
+        _number(cfg, "neighbor_skin", lo=0, lo_open=True)
     _number(cfg, "max_overlap", lo=0, lo_open=True)
     for key, allowed in _CHOICES.items():
         value = getattr(cfg, key)
@@ -385,7 +402,8 @@ def _validate(cfg: Config) -> None:
                 "rupture_distance",
                 "needs bridge_volume too: the bridge force's s_hat = s sqrt(R/V) uses V",
             )
-    if cfg.cohesive and 2 * cfg.bridge_range > cfg.neighbor_skin:
+    fixed_skin = None if cfg.neighbor_skin == "auto" else float(cfg.neighbor_skin)
+    if cfg.cohesive and fixed_skin is not None and 2 * cfg.bridge_range > fixed_skin:
         raise ConfigError(
             "neighbor_skin",
             f"{cfg.neighbor_skin} d must exceed twice the largest rupture distance "

@@ -83,7 +83,8 @@ def _system_params(config: Config, walls: _core.WallParams) -> _core.SystemParam
     p.dt = config.dt
     p.integrator = getattr(_core.Integrator, config.integrator)
     p.gear_c0 = config.gear_c0
-    p.skin = config.neighbor_skin
+    p.skin = config.first_skin
+    p.adaptive_skin = config.neighbor_skin == "auto"
     p.max_overlap = config.max_overlap
     p.walls = walls
     return p

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -76,6 +77,8 @@ def test_derived_quantities() -> None:
         ({"protocol": "static"}, "protocol"),
         ({"bridge_volume": -1e-8}, "bridge_volume"),
         ({"bridge_volume": 1.6e-8, "neighbor_skin": 0.004}, "neighbor_skin"),
+        ({"neighbor_skin": "fast"}, "neighbor_skin"),
+        ({"neighbor_skin": 0.0}, "neighbor_skin"),
         ({"rupture_distance": 0.0028}, "rupture_distance"),
     ],
 )
@@ -165,3 +168,20 @@ def test_config_error_survives_pickling() -> None:
     err = fc.ConfigError("rho_start", "too dense")
     back = pickle.loads(pickle.dumps(err))
     assert isinstance(back, fc.ConfigError) and back.key == "rho_start" and str(back) == str(err)
+
+
+def test_neighbor_skin_auto_and_the_ensemble_identity() -> None:
+    """neighbor_skin: "auto" by default (the first list 0.15 d, or 2.5 times the largest
+    rupture distance when cohesive), a number fixes it; either way it changes speed,
+    never results, so it is no part of what makes two runs the same ensemble."""
+    from forcechain.io.rundir import identity_hash
+
+    cfg = fc.Config()
+    assert cfg.neighbor_skin == "auto" and cfg.first_skin == 0.15
+    assert cfg.replace(neighbor_skin=0.3).first_skin == 0.3
+    wet = cfg.replace(bridge_volume=1.6e-8, neighbor_skin="auto")
+    assert wet.first_skin == max(0.15, 2.5 * wet.bridge_range)
+    assert identity_hash(cfg) == identity_hash(cfg.replace(neighbor_skin=0.1))
+    assert identity_hash(cfg) != identity_hash(cfg.replace(mu=0.3))
+    again = fc.Config.from_dict(tomllib.loads(cfg.to_toml()))
+    assert again == cfg

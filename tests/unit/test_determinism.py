@@ -88,6 +88,31 @@ def test_neighbor_skin_does_not_change_bits(integrator: str) -> None:
     np.testing.assert_array_equal(a.velocities, b.velocities)
 
 
+def test_adaptive_skin_does_not_change_bits(integrator: str) -> None:
+    """neighbor_skin = "auto" picks a new skin at every rebuild: the same bits as a fixed
+    skin, with two threads too (the threaded step adapts it the same way)."""
+    from forcechain import _core
+
+    fixed = fc.Simulation(small(integrator, neighbor_skin=0.15), 3)
+    fixed.step(2000)
+    before = _core.threads()
+    try:
+        for threads in (1, 2):
+            _core.set_threads(threads)
+            big = small(integrator).replace(N=1200)  # threaded from 1000 disks on
+            auto = fc.Simulation(big.replace(neighbor_skin="auto"), 3)
+            ref = fc.Simulation(big.replace(neighbor_skin=0.15), 3)
+            auto.step(1500)
+            ref.step(1500)
+            assert auto._sys.skin != 0.15  # it adapted
+            assert state_bytes(auto) == state_bytes(ref)
+    finally:
+        _core.set_threads(before)
+    auto = fc.Simulation(small(integrator, neighbor_skin="auto"), 3)
+    auto.step(2000)
+    assert state_bytes(auto) == state_bytes(fixed)
+
+
 def test_checkpoint_restore_continues_bit_identically(integrator: str, tmp_path: Path) -> None:
     ref = fc.Simulation(small(integrator), 4)
     ref.step(2500)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -71,3 +72,53 @@ def test_contacts_equal_brute_force_overlaps_while_moving() -> None:
         checked += len(got)
     assert checked > 100
     assert sim._sys.rebuild_count > 20
+
+
+@pytest.mark.parametrize("dense, K", [(True, 23.0), (False, 70.0)])
+@pytest.mark.parametrize("u", [2e-5, 1e-4, 1e-3])
+@pytest.mark.parametrize("bridge", [0.0, 0.004])
+def test_adaptive_skin_settles_at_the_cost_optimum(
+    dense: bool, K: float, u: float, bridge: float
+) -> None:
+    """The rule of neighbor_skin = "auto" (RebuildCriterion.h), iterated on lists that
+    last room / (2 u) steps (disks moving u d per step): it settles at the room
+    sqrt(2 u K) that balances the listed pairs' cost against the rebuilds', changes by
+    at most 2x per rebuild, and keeps the room within [max(0.01, b), 0.5] d."""
+    from forcechain import _core
+
+    skin, rooms = 0.15 + bridge, []
+    for _ in range(40):
+        room = skin - bridge
+        lasted = max(1, int(room / (2 * u)))
+        nxt = _core.adapted_skin(skin, bridge, lasted, dense)
+        assert 0.5 - 1e-12 <= (nxt - bridge) / room <= 2 + 1e-12
+        assert max(0.01, bridge) - 1e-15 <= nxt - bridge <= 0.5 + 1e-15
+        skin = nxt
+        rooms.append(skin - bridge)
+    best = min(max(np.sqrt(2 * u * K), max(0.01, bridge)), 0.5)
+    assert rooms[-1] == pytest.approx(best, rel=0.05)  # int() rounding of the steps
+    assert rooms[-1] == pytest.approx(rooms[-2], rel=0.02)  # settled
+
+
+def test_adaptive_skin_follows_the_motion() -> None:
+    """neighbor_skin = "auto" in the engine: a hot gas's lists run out within a few
+    steps, so its skin grows; a packing compressed fast and then slowly lists for
+    thousands of steps, so its skin shrinks; the contacts stay exactly the overlapping
+    pairs throughout."""
+    gas = fc.Simulation(free_config(N=200, v_init=1.0, L=30.0, neighbor_skin="auto"), 4)
+    gas.step(400)  # lists at 0.15 d last ~4 steps at v ~ 1 d / tau_c
+    assert gas._sys.skin > 0.3
+    cfg = fc.Config().replace(
+        N=200, v_c=0.02, rho_start=0.62, rho_end=0.86, wall_motion="rigid", neighbor_skin="auto"
+    )
+    dense = fc.Simulation(cfg, 8)
+    dense.step(2300)  # compressed to rho ~ 0.82
+    dense.set_wall_speed(0.002)  # walls 4e-5 d per step: lists last ~2000 steps
+    for _ in range(16):
+        dense.step(500)
+        c = dense.contacts()
+        interior = c.j >= 0
+        got = set(zip(c.i[interior].tolist(), c.j[interior].tolist(), strict=True))
+        assert got == brute_pairs(dense.positions, dense.diameters, 0.0)
+    assert dense.sample().Z > 3
+    assert 0.01 <= dense._sys.skin < 0.075  # half the first skin, 0.15 d, or less

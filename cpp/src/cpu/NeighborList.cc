@@ -67,13 +67,16 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
   wMbar.clear();
   wPairI.clear();
   std::vector<int> row;
+  m_touchingAtBuild = 0;
   for (int i = 0; i < N; ++i) {
     row.clear();
     const Real xi = px[i], yi = py[i], ri = D.radius[i];
     m_cells.forEachNear(xi, yi, [&](int j) {
       if (j <= i) return;
-      const Real dx = xi - px[j], dy = yi - py[j], rc = ri + D.radius[j] + skin;
-      if (dx * dx + dy * dy < rc * rc) row.push_back(j);
+      const Real dx = xi - px[j], dy = yi - py[j], rs = ri + D.radius[j], rc = rs + skin;
+      const Real r2 = dx * dx + dy * dy;
+      if (r2 < rc * rc) row.push_back(j);
+      m_touchingAtBuild += r2 < rs * rs;
     });
     std::sort(row.begin(), row.end());
     for (int j : row) {

@@ -57,6 +57,8 @@ class NeighborList {
   void clear();
   bool valid() const { return m_valid; }
   std::int64_t rebuilds() const { return m_rebuilds; }
+  /// Listed interior pairs that touched when the list was built.
+  long touchingAtBuild() const { return m_touchingAtBuild; }
 
   /// Largest squared displacement of disks [b, e) since the build [d^2].
   Real maxDisplacement2(const Real* x, const Real* y, int b, int e) const;
@@ -95,6 +97,7 @@ class NeighborList {
   Column<Real> m_refX, m_refY, m_wRefX, m_wRefY;  // positions at the build
   bool m_valid = false;
   std::int64_t m_rebuilds = 0;
+  long m_touchingAtBuild = 0;
   CellList m_cells, m_wallCells;
 };
 

@@ -29,7 +29,8 @@ System::System(const SystemParams& params, std::vector<Real> x, std::vector<Real
       m_disks(std::move(x), std::move(y), std::move(d), std::move(m), std::move(vx),
               std::move(vy), std::move(w)),
       m_walls(params.walls),
-      m_integrator(params.integrator, params.dt, params.gearC0, m_disks.size()) {
+      m_integrator(params.integrator, params.dt, params.gearC0, m_disks.size()),
+      m_skin(params.skin) {
   // Forces of the initial state without advancing the history (as LAMMPS's setup).
   m_disks.separateEvaluationVelocities(m_integrator.usesGear());
   computeForces(false);
@@ -40,21 +41,26 @@ void System::setWallSpeed(Real vc) { m_walls.setSpeed(vc, time()); }
 
 // ---------------------------------------------------------------- neighbour list
 
-void System::rebuildNeighbors() {
-  m_list.rebuild(m_disks.view(), m_walls, m_p.skin);
+void System::rebuildList(std::int64_t step, bool ranOut) {
+  if (m_p.adaptiveSkin && ranOut)  // the touching share the path choice uses (isDense)
+    m_skin = adaptedSkin(m_skin, m_p.bridgeRange, step - m_listBuiltAt,
+                         isDense(static_cast<int>(m_list.touchingAtBuild()),
+                                 static_cast<int>(m_list.nbr.size())));
+  m_list.rebuild(m_disks.view(), m_walls, m_skin);
   m_slots.resize(m_list.nbr.size(), m_list.wNbr.size());
+  m_listBuiltAt = step;
 }
 
 bool System::needsRebuild(Real maxDisk) const {
-  return listNeedsRebuild(maxDisk, m_list.maxWallDisplacement(m_walls), m_p.skin,
+  return listNeedsRebuild(maxDisk, m_list.maxWallDisplacement(m_walls), m_skin,
                           m_p.bridgeRange);
 }
 
 void System::maybeRebuild() {
-  if (!m_list.valid()) return rebuildNeighbors();
+  if (!m_list.valid()) return rebuildList(m_step, false);
   const Disks& D = m_disks;
   if (needsRebuild(std::sqrt(m_list.maxDisplacement2(D.x.data(), D.y.data(), 0, size()))))
-    rebuildNeighbors();
+    rebuildList(m_step, true);
 }
 
 void System::neighborPairs(std::vector<int>& pi, std::vector<int>& pj, std::vector<int>& wi,
@@ -163,7 +169,10 @@ std::string System::step(std::int64_t n) {
     const Real tNext = (m_step + 1) * dt;
     const Real d2 = m_integrator.predict(m_disks, 0, size(), m_list.refX(), m_list.refY());
     m_walls.placeAt(tNext);
-    if (!m_list.valid() || needsRebuild(std::sqrt(d2))) rebuildNeighbors();
+    if (!m_list.valid())
+      rebuildList(m_step, false);
+    else if (needsRebuild(std::sqrt(d2)))
+      rebuildList(m_step, true);
     pairForces(true);
     m_integrator.correct(m_disks, 0, size());
     ++m_step;
@@ -189,6 +198,7 @@ std::string System::stepThreaded(std::int64_t n) {
   const int nt = omp_get_max_threads();
   const int N = size();
   std::vector<Real> disp(nt, 0), overlapSeen(nt, 0);
+  Real wallDisp = 0;  // the walls' largest displacement since the build [d] (thread 0's)
   std::string err;
   const std::int64_t base = m_step;
   std::int64_t done = 0;
@@ -211,19 +221,26 @@ std::string System::stepThreaded(std::int64_t n) {
       disp[t] = m_integrator.predict(m_disks, b, e, m_list.refX(), m_list.refY());  // own disks
       // Every thread finished last step's wall forces before the last barrier, and reads
       // this step's walls through a view taken after the next one.
-      if (t == 0) m_walls.placeAt(tNext);
+      if (t == 0) {
+        m_walls.placeAt(tNext);
+        wallDisp = m_list.valid() ? m_list.maxWallDisplacement(m_walls) : 0;
+      }
+      // What the rebuild decision reads of the list, before the barrier: after it, one
+      // thread may already be rebuilding (new skin, new reference positions) while
+      // another still decides, and every thread must reach the same decision.
+      const bool valid = m_list.valid();
+      const Real skin = m_skin;
 #pragma omp barrier
       const WallView walls = m_walls.view();
-      // every thread reaches the same decision from the same numbers
-      bool rebuild = !m_list.valid();
+      bool rebuild = !valid;
       if (!rebuild) {
         Real maxI = 0;
         for (int u = 0; u < T; ++u) maxI = std::max(maxI, disp[u]);
-        rebuild = needsRebuild(std::sqrt(maxI));
+        rebuild = listNeedsRebuild(std::sqrt(maxI), wallDisp, skin, m_p.bridgeRange);
       }
       if (rebuild) {
 #pragma omp single
-        rebuildNeighbors();
+        rebuildList(base + s, valid);
       }
       wet ? pairSlots<true>(b, e, true, maxOverlap, dense, stuckFirst)
           : pairSlots<false>(b, e, true, maxOverlap, dense, stuckFirst);

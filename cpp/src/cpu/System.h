@@ -29,7 +29,8 @@ struct SystemParams {
   Real dt = 0.02;                 ///< [tau_c]
   Integrator integrator = Integrator::Verlet;
   Real gearC0 = Real(19) / 90;
-  Real skin = 0.15;               ///< Verlet-list skin [d]; never changes results
+  Real skin = 0.15;               ///< Verlet-list skin [d] (the first, if adaptive)
+  bool adaptiveSkin = false;      ///< adapt the skin at each rebuild (adaptedSkin)
   Real maxOverlap = 0.5;          ///< failure threshold on any overlap [d]
   WallParams walls{};
 };
@@ -114,8 +115,11 @@ class System {
                  const std::vector<Real>& vx, const std::vector<Real>& vy,
                  const std::vector<Real>& w);
 
+  /// Rebuild the Verlet list now (with the current skin).
+  void rebuildNeighbors() { rebuildList(m_step, false); }
+  /// The skin of the current list [d] (SystemParams::skin, or adapted at each rebuild).
+  Real skin() const { return m_skin; }
   /// Interior pairs and wall pairs currently in the Verlet list (for tests).
-  void rebuildNeighbors();
   void neighborPairs(std::vector<int>& pi, std::vector<int>& pj, std::vector<int>& wi,
                      std::vector<int>& wj) const;
   std::int64_t rebuildCount() const { return m_list.rebuilds(); }
@@ -123,6 +127,9 @@ class System {
  private:
   void maybeRebuild();
   bool needsRebuild(Real maxDiskDisplacement) const;
+  /// Build the list at step @p step; @p ranOut: the last list met the rebuild criterion
+  /// (then an adaptive skin adapts to how long it lasted).
+  void rebuildList(std::int64_t step, bool ranOut);
   void computeForces(bool advance);  // rebuild if needed, then pairForces
   void pairForces(bool advance);
   // Wet: capillary bridges on. A compile-time switch, so dry runs keep the plain law.
@@ -147,6 +154,8 @@ class System {
   std::uint8_t m_serialStuckFirst = 1;  // one thread: the kernel's stuck-first form (1)
   std::uint8_t m_serialDense = 1;  // one thread: SIMD kernel + gather (1) or scalar loop
   Real m_maxOverlapSeen = 0;
+  Real m_skin = 0;                 // the current list's skin [d]
+  std::int64_t m_listBuiltAt = 0;  // the step it was built at
 };
 
 }  // namespace forcechain

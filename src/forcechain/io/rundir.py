@@ -28,8 +28,9 @@ class RunDirectoryError(ConfigError):
 
 def identity_hash(config: Config) -> str:
     """What makes two runs the same ensemble: every key but ``realizations`` (so an
-    ensemble can be extended later)."""
-    return config.replace(realizations=1).hash()
+    ensemble can be extended later) and ``neighbor_skin`` (it changes speed, never
+    results: a run started with one skin may be resumed with another)."""
+    return config.replace(realizations=1, neighbor_skin="auto").hash()
 
 
 def realization_path(out: Path, k: int, kind: str = "h5") -> Path:
