@@ -202,6 +202,8 @@ NB_MODULE(_core, m) {
       .def_prop_ro("side", &System::side)
       .def_prop_ro("rebuild_count", &System::rebuildCount)
       .def_prop_ro("skin", &System::skin, "the current Verlet list's skin [d]")
+      .def("resume_skin", &System::resumeSkin, "skin"_a,
+           "An adaptive skin continues from this one [d] (a checkpoint's).")
       .def("side_at", &System::sideAt, "t"_a)
       .def("set_wall_speed", &System::setWallSpeed, "vc"_a)
       .def(

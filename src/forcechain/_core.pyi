@@ -211,6 +211,8 @@ class System:
     @property
     def skin(self) -> float:
         """the current Verlet list's skin [d]"""
+    def resume_skin(self, skin: float) -> None:
+        """An adaptive skin continues from this one [d] (a checkpoint's)."""
     def side_at(self, t: float) -> float: ...
     def set_wall_speed(self, vc: float) -> None: ...
     @property

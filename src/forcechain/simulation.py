@@ -521,6 +521,7 @@ class Simulation:
         data["next_sample"] = np.int64(self._next_sample)
         data["qs_rho_p"] = np.float64(self.qs_rho_p)
         data["lattice"] = np.array(self.lattice)
+        data["skin"] = np.float64(self._sys.skin)  # an adaptive skin resumes (speed only)
         with atomic_path(path) as tmp, open(tmp, "wb") as fh:
             np.savez(fh, **data)
 
@@ -550,6 +551,8 @@ class Simulation:
             None if math.isnan(L0) else L0,
             (float(data["center"][0]), float(data["center"][1])),
         )
+        if "skin" in data:  # checkpoints before the adaptive skin have none
+            self._sys.resume_skin(float(data["skin"]))
         self._sys.set_state(state_from_arrays(data))
         self._next_sample = int(data["next_sample"])
         self.qs_rho_p = float(data["qs_rho_p"]) if "qs_rho_p" in data else math.nan

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -100,11 +102,11 @@ def test_adaptive_skin_settles_at_the_cost_optimum(
     assert rooms[-1] == pytest.approx(rooms[-2], rel=0.02)  # settled
 
 
-def test_adaptive_skin_follows_the_motion() -> None:
+def test_adaptive_skin_follows_the_motion(tmp_path: Path) -> None:
     """neighbor_skin = "auto" in the engine: a hot gas's lists run out within a few
     steps, so its skin grows; a packing compressed fast and then slowly lists for
     thousands of steps, so its skin shrinks; the contacts stay exactly the overlapping
-    pairs throughout."""
+    pairs throughout, and a checkpoint resumes at the skin it had."""
     gas = fc.Simulation(free_config(N=200, v_init=1.0, L=30.0, neighbor_skin="auto"), 4)
     gas.step(400)  # lists at 0.15 d last ~4 steps at v ~ 1 d / tau_c
     assert gas._sys.skin > 0.3
@@ -122,3 +124,5 @@ def test_adaptive_skin_follows_the_motion() -> None:
         assert got == brute_pairs(dense.positions, dense.diameters, 0.0)
     assert dense.sample().Z > 3
     assert 0.01 <= dense._sys.skin < 0.075  # half the first skin, 0.15 d, or less
+    dense.checkpoint(tmp_path / "c.npz")
+    assert fc.Simulation.restore(tmp_path / "c.npz")._sys.skin == dense._sys.skin

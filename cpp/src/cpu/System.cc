@@ -51,6 +51,12 @@ void System::rebuildList(std::int64_t step, bool ranOut) {
   m_listBuiltAt = step;
 }
 
+void System::resumeSkin(Real skin) {
+  if (!m_p.adaptiveSkin || !std::isfinite(skin)) return;
+  const Real b = m_p.bridgeRange;
+  m_skin = b + std::clamp(skin - b, std::max(kMinRoom, b), kMaxRoom);
+}
+
 bool System::needsRebuild(Real maxDisk) const {
   return listNeedsRebuild(maxDisk, m_list.maxWallDisplacement(m_walls), m_skin,
                           m_p.bridgeRange);
@@ -192,7 +198,7 @@ std::string System::step(std::int64_t n) {
 std::string System::stepThreaded(std::int64_t n) {
 #if defined(_OPENMP)
   // One parallel region for all n steps; each thread owns a fixed block of disks (and
-  // so of list rows and wall pairs). Per step: predict + pack own disks | barrier |
+  // so of list rows and wall pairs). Per step: predict own disks | barrier |
   // (walls, thread 0) | barrier | (rebuild, one thread) | pair slots of own rows | barrier |
   // sums of own disks (the serial order, so the bits of one thread), correct own disks.
   const int nt = omp_get_max_threads();

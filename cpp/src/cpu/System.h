@@ -3,7 +3,7 @@
 /// history, and the time loop (one thread, or OpenMP over blocks of disks with the
 /// same bits). Physics comes from the header-only kernels in cpp/include/forcechain/;
 /// this class only composes its parts:
-///   Disks (Disks.h)            state, properties, forces, packed kinematics
+///   Disks (Disks.h)            state, properties, forces, the pair loops' view of them
 ///   Walls (Walls.h)            wall disks of the current segment (walls/WallKinematics.h)
 ///   NeighborList (...)         half list + wall pairs with their history
 ///   TimeIntegrator (...)       Gear / Verlet over disk ranges
@@ -119,6 +119,9 @@ class System {
   void rebuildNeighbors() { rebuildList(m_step, false); }
   /// The skin of the current list [d] (SystemParams::skin, or adapted at each rebuild).
   Real skin() const { return m_skin; }
+  /// An adaptive skin continues from @p skin [d] (a checkpoint's) at the next build,
+  /// within its bounds; a fixed skin stays. Changes speed, never results.
+  void resumeSkin(Real skin);
   /// Interior pairs and wall pairs currently in the Verlet list (for tests).
   void neighborPairs(std::vector<int>& pi, std::vector<int>& pj, std::vector<int>& wi,
                      std::vector<int>& wj) const;
