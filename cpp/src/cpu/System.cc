@@ -19,6 +19,7 @@ SystemParams withParams(SystemParams p) {
   return p;
 }
 constexpr std::int64_t kHealthEvery = 1024;  // steps between numerical-health checks
+constexpr int kSerialBlock = 1024;  // rows per block of the one-thread dense path (multiple of 8)
 constexpr int kMinDisksThreaded = 1000;  // fewer disks: one thread (barriers would dominate)
 }  // namespace
 
@@ -110,8 +111,18 @@ void System::forcesSerial(bool advance, Real& maxOverlap) {
   const int N = size();
   const WallView walls = m_walls.view();
   if (!Wet && m_serialDense && m_pairPath != PairPath::Scalar) {
-    pairSlots<false>(0, N, advance, maxOverlap, m_serialDense, m_serialStuckFirst);
-    gatherRows<false>(law(), advance, 0, N, m_disks, walls, m_list, m_slots, maxOverlap);
+    // in blocks of rows, each block's sums right after its slots: a disk's terms all
+    // come from rows up to its own, so its results are summed while still in cache
+    // (the slot results of N = 18000, ~4 MB, no longer pass through L3)
+    std::uint8_t anyDense = 0;
+    for (int r0 = 0; r0 < N; r0 += kSerialBlock) {
+      const int r1 = std::min(N, r0 + kSerialBlock);
+      std::uint8_t dense = 1;
+      pairSlots<false>(r0, r1, advance, maxOverlap, dense, m_serialStuckFirst);
+      gatherRows<false>(law(), advance, r0, r1, m_disks, walls, m_list, m_slots, maxOverlap);
+      anyDense |= dense;
+    }
+    m_serialDense = anyDense;
     return;
   }
   std::fill(m_disks.fx.begin(), m_disks.fx.end(), Real(0));
