@@ -59,6 +59,15 @@ def test_wall_pairs_equal_brute_force(seed: int, skin: float) -> None:
     )
 
 
+def assert_contacts_are_the_overlaps(sim: fc.Simulation) -> int:
+    """The engine's interior contacts are exactly the overlapping pairs; their number."""
+    c = sim.contacts()
+    interior = c.j >= 0
+    got = set(zip(c.i[interior].tolist(), c.j[interior].tolist(), strict=True))
+    assert got == brute_pairs(sim.positions, sim.diameters, 0.0)
+    return len(got)
+
+
 def test_contacts_equal_brute_force_overlaps_while_moving() -> None:
     """A hot gas compressed fast with a thin skin: at every check the engine's contacts
     are exactly the overlapping pairs (the rebuild criterion never misses one)."""
@@ -67,11 +76,7 @@ def test_contacts_equal_brute_force_overlaps_while_moving() -> None:
     checked = 0
     for _ in range(60):
         sim.step(25)
-        c = sim.contacts()
-        interior = c.j >= 0
-        got = set(zip(c.i[interior].tolist(), c.j[interior].tolist(), strict=True))
-        assert got == brute_pairs(sim.positions, sim.diameters, 0.0)
-        checked += len(got)
+        checked += assert_contacts_are_the_overlaps(sim)
     assert checked > 100
     assert sim._sys.rebuild_count > 20
 
@@ -118,10 +123,7 @@ def test_adaptive_skin_follows_the_motion(tmp_path: Path) -> None:
     dense.set_wall_speed(0.002)  # walls 4e-5 d per step: lists last ~2000 steps
     for _ in range(16):
         dense.step(500)
-        c = dense.contacts()
-        interior = c.j >= 0
-        got = set(zip(c.i[interior].tolist(), c.j[interior].tolist(), strict=True))
-        assert got == brute_pairs(dense.positions, dense.diameters, 0.0)
+        assert_contacts_are_the_overlaps(dense)
     assert dense.sample().Z > 3
     assert 0.01 <= dense._sys.skin < 0.075  # half the first skin, 0.15 d, or less
     dense.checkpoint(tmp_path / "c.npz")

@@ -221,12 +221,7 @@ template <bool Advance>
 FC_INLINE void wallSlotsBody(const PairLaw& law, int kb, int ke, const WallSlotPointers& a) {
   // the wall pairs as the disk slots: every slot, results selected (zeros where apart;
   // a disk's sum never holds -0, so adding them changes nothing)
-  const Real* __restrict px = a.kin.x;
-  const Real* __restrict py = a.kin.y;
-  const Real* __restrict pvx = a.kin.vx;
-  const Real* __restrict pvy = a.kin.vy;
-  const Real* __restrict pw = a.kin.w;
-  const Real* __restrict prad = a.kin.rad;
+  const KinView kin = a.kin;
   const int* __restrict I = a.i;
   const int* __restrict W = a.w;
   const Real* __restrict wx = a.walls.x;
@@ -245,7 +240,7 @@ FC_INLINE void wallSlotsBody(const PairLaw& law, int kb, int ke, const WallSlotP
 #pragma GCC ivdep
   for (int k = kb; k < ke; ++k) {
     const int i = I[k], w = W[k];
-    const Body bi{{px[i], py[i]}, {pvx[i], pvy[i]}, pw[i], prad[i]};
+    const Body bi = kin.body(i);
     const Body bw{{wx[w], wy[w]}, {wvx[w], wvy[w]}, 0, kWallRadius};
     ContactHistory h{{xiX[k], xiY[k]}, 0};
     ContactResult c;
