@@ -28,8 +28,8 @@ struct Disks {
         std::vector<Real> vx, std::vector<Real> vy, std::vector<Real> w);
 
   int size() const { return static_cast<int>(x.size()); }
-  /// Keep the evaluation point's velocities apart from the state's (Gear: the predicted
-  /// r1 / dt in ev*, which the corrector then replaces by the state's own).
+  /// Keep the evaluation point's velocities apart from the state's (Gear: its predictor
+  /// writes r1 / dt into ev*; evaluateAtState puts the state's own there).
   void separateEvaluationVelocities(bool on);
   /// The evaluation point becomes the current state (read-only evaluations): Gear copies
   /// the state's velocities into ev*; Verlet has nothing to do.
