@@ -207,6 +207,70 @@ __attribute__((target("avx512f"))) void screenColumnsGathers(
 }
 #endif
 
+/// The dilute path's listed slots: the full law on slots listed[0..count) (a screen's
+/// survivors, so no lane is wasted on pairs far apart), results packed by position in
+/// the list.
+struct ListedPointers {
+  KinView kin;
+  const int* listed;
+  const int* i;
+  const int* j;
+  const Real* mbar;
+  Real *xiX, *xiY;
+  Real *fx, *fy, *ti, *tj, *overlap;  // shape (count,)
+};
+
+template <bool Advance>
+FC_INLINE void listedBody(const PairLaw& law, int count, const ListedPointers& a) {
+  const Real* __restrict px = a.kin.x;
+  const Real* __restrict py = a.kin.y;
+  const Real* __restrict pvx = a.kin.vx;
+  const Real* __restrict pvy = a.kin.vy;
+  const Real* __restrict pw = a.kin.w;
+  const Real* __restrict prad = a.kin.rad;
+  const int* __restrict L = a.listed;
+  const int* __restrict I = a.i;
+  const int* __restrict J = a.j;
+  const Real* __restrict mbar = a.mbar;
+  Real* __restrict xiX = a.xiX;
+  Real* __restrict xiY = a.xiY;
+  Real* __restrict fx = a.fx;
+  Real* __restrict fy = a.fy;
+  Real* __restrict ti = a.ti;
+  Real* __restrict tj = a.tj;
+  Real* __restrict overlap = a.overlap;
+  const ContactParams cp = law.contact;
+  const Real dt = law.dt;
+#pragma GCC ivdep  // listed slots are distinct
+  for (int c = 0; c < count; ++c) {
+    const int k = L[c], i = I[k], j = J[k];
+    const Body bi{{px[i], py[i]}, {pvx[i], pvy[i]}, pw[i], prad[i]};
+    const Body bj{{px[j], py[j]}, {pvx[j], pvy[j]}, pw[j], prad[j]};
+    ContactHistory h{{xiX[k], xiY[k]}, 0};  // the dry law leaves flags alone
+    ContactResult r;
+    drySlot(cp, bi, bj, mbar[k], dt, Advance, h, r);
+    if constexpr (Advance) {
+      xiX[k] = h.xi.x;
+      xiY[k] = h.xi.y;
+    }
+    fx[c] = r.forceI.x;
+    fy[c] = r.forceI.y;
+    ti[c] = r.torqueI;
+    tj[c] = r.torqueJ;
+    overlap[c] = r.overlap;
+  }
+}
+FC_INLINE void listedAdvanceBody(const PairLaw& law, int count, const ListedPointers& a) {
+  listedBody<true>(law, count, a);
+}
+FC_INLINE void listedEvaluateBody(const PairLaw& law, int count, const ListedPointers& a) {
+  listedBody<false>(law, count, a);
+}
+FC_MULTIVERSION(void, listedAdvance, (const PairLaw& law, int count, const ListedPointers& a),
+                (law, count, a))
+FC_MULTIVERSION(void, listedEvaluate, (const PairLaw& law, int count, const ListedPointers& a),
+                (law, count, a))
+
 struct WallSlotPointers {
   KinView kin;
   WallView walls;
@@ -339,6 +403,7 @@ void SlotResults::resize(size_t P, size_t W) {
   torque.assign(2 * P + W + 1, 0);
   overlap.assign(P, 0);
   active.assign(P, 0);
+  listed.assign(P, 0);
 }
 
 void gatherGroups(int g0, int g1, const NeighborList& list, const SlotResults& s, Disks& D) {
@@ -363,6 +428,23 @@ void screenSlots(int kb, int ke, const KinView& kin, const NeighborList& list,
 #endif
   screenColumns(kb, ke, kin.x, kin.y, kin.rad, list.pairI.data(), list.nbr.data(), list.hist.xiX.data(),
                 list.hist.xiY.data(), list.hist.flags.data(), act);
+}
+
+void evaluateListedSlots(const PairLaw& law, bool advance, const int* listed, int count,
+                         const KinView& kin, NeighborList& list, SlotResults& out) {
+  const ListedPointers a{kin,
+                         listed,
+                         list.pairI.data(),
+                         list.nbr.data(),
+                         list.pairMbar.data(),
+                         list.hist.xiX.data(),
+                         list.hist.xiY.data(),
+                         out.fx.data(),
+                         out.fy.data(),
+                         out.torque.data(),
+                         out.torque.data() + out.slots,
+                         out.overlap.data()};
+  advance ? listedAdvance(law, count, a) : listedEvaluate(law, count, a);
 }
 
 Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const KinView& kin,

@@ -26,7 +26,8 @@ struct SlotResults {
   Column<Real> torque;    ///< [m d^2 / tau_c^2], shape (2P + W + 1,)
   Column<Real> overlap;   ///< overlap where touching, else 0 [d], shape (P,)
   Column<Real> woverlap;  ///< the wall slots' overlap [d], shape (W,)
-  Column<std::uint8_t> active;  ///< screenSlots' verdict per slot, shape (P,)
+  Column<std::uint8_t> active;
+  Column<int> listed;  ///< the dilute path's screened slots, increasing, shape (P,)  ///< screenSlots' verdict per slot, shape (P,)
   size_t slots = 0;            ///< P
   void resize(size_t P, size_t W);
   /// Slot k's result as the one-pair loops produce it.
@@ -73,6 +74,12 @@ SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int
 /// one-pair loops skip without writing anything; they test the others exactly.
 void screenSlots(int kb, int ke, const KinView& kin, const NeighborList& list,
                  std::uint8_t* act);
+/// The dry law on the slots listed[0..count) (distinct), every one evaluated
+/// (vectorised): the force on i, the torques and the overlap (0 where apart) of
+/// listed[c] into out.fx[c], fy[c], torque[c], torque[P + c], overlap[c]; springs in
+/// place. The dilute path's scratch use of @p out (the dense path rewrites every slot).
+void evaluateListedSlots(const PairLaw& law, bool advance, const int* listed, int count,
+                         const KinView& kin, NeighborList& list, SlotResults& out);
 /// The screen's relative margin: a pair the screen misses is further apart than touching
 /// by far more than any rounding of its distance, whatever the instruction set.
 inline constexpr Real kScreenMargin = Real(1) + Real(1e-9);

@@ -123,17 +123,46 @@ int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const W
   screenSlots(kb, ke, kin, list, scratch.active.data());
   const SlotColumns S(list);
   int acting = 0;
-  forEachActive(scratch.active.data(), kb, ke, [&](int k) {
-    acting += scalarSlot<Wet>(law, advance, k, kin, S, [&](int i, int j, const ContactResult& c) {
-      Fx[i] += c.forceI.x;  // Newton's third law: scatter to j
-      Fy[i] += c.forceI.y;
-      Tq[i] += c.torqueI;
-      Fx[j] -= c.forceI.x;
-      Fy[j] -= c.forceI.y;
-      Tq[j] += c.torqueJ;
-      maxOverlap = std::max(maxOverlap, c.overlap);
+  auto scatter = [&](int i, int j, Real fx, Real fy, Real ti, Real tj) {
+    Fx[i] += fx;  // Newton's third law: scatter to j
+    Fy[i] += fy;
+    Tq[i] += ti;
+    Fx[j] -= fx;
+    Fy[j] -= fy;
+    Tq[j] += tj;
+  };
+  if constexpr (!Wet) {
+    // the screened slots in a list, the law on all of them as vectors, then the scatter
+    // in slot order: the one-pair law's bits (a pair apart gets zeros and a zero spring,
+    // and, as releaseSlot does, no flags)
+    int* __restrict listed = scratch.listed.data();
+    int count = 0;
+    forEachActive(scratch.active.data(), kb, ke, [&](int k) { listed[count++] = k; });
+    evaluateListedSlots(law, advance, listed, count, kin, list, scratch);
+    const Real* __restrict rfx = scratch.fx.data();
+    const Real* __restrict rfy = scratch.fy.data();
+    const Real* __restrict rti = scratch.torque.data();
+    const Real* __restrict rtj = scratch.torque.data() + scratch.slots;
+    const Real* __restrict rov = scratch.overlap.data();
+    for (int c = 0; c < count; ++c) {
+      const int k = listed[c], i = S.pairI[k], j = S.nbr[k];
+      const Real dx = kin.x[i] - kin.x[j], dy = kin.y[i] - kin.y[j];
+      if (!touches(dx * dx + dy * dy, kin.rad[i] + kin.rad[j])) {  // drySlot's own test
+        if (advance) S.flags[k] = 0;
+        continue;
+      }
+      ++acting;
+      scatter(i, j, rfx[c], rfy[c], rti[c], rtj[c]);
+      maxOverlap = std::max(maxOverlap, rov[c]);
+    }
+  } else {
+    forEachActive(scratch.active.data(), kb, ke, [&](int k) {
+      acting += scalarSlot<Wet>(law, advance, k, kin, S, [&](int i, int j, const ContactResult& c) {
+        scatter(i, j, c.forceI.x, c.forceI.y, c.torqueI, c.torqueJ);
+        maxOverlap = std::max(maxOverlap, c.overlap);
+      });
     });
-  });
+  }
   // the wall slots, one loop over all of them too (wallPairs' order)
   const int* __restrict wPairI = list.wPairI.data();
   const int* __restrict wNbr = list.wNbr.data();
