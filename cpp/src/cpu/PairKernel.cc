@@ -198,7 +198,8 @@ __attribute__((target("avx512f"))) void screenColumnsGathers(
     m |= _mm512_cmp_pd_mask(_mm512_loadu_pd(xiX + k), zero, _CMP_NEQ_UQ);
     m |= _mm512_cmp_pd_mask(_mm512_loadu_pd(xiY + k), zero, _CMP_NEQ_UQ);
     const __m512i f =
-        _mm512_maskz_cvtepu8_epi64(0xff, _mm_loadl_epi64(reinterpret_cast<const __m128i*>(flags + k)));
+        _mm512_maskz_cvtepu8_epi64(0xff, _mm_loadl_epi64(reinterpret_cast<const __m128i*>(
+                                              flags + k)));
     m |= _mm512_test_epi64_mask(f, f);
     _mm_storel_epi64(reinterpret_cast<__m128i*>(act + k),
                      _mm512_maskz_cvtepi64_epi8(0xff, _mm512_maskz_mov_epi64(m, one)));
@@ -222,42 +223,25 @@ struct ListedPointers {
 
 template <bool Advance>
 FC_INLINE void listedBody(const PairLaw& law, int count, const ListedPointers& a) {
-  const Real* __restrict px = a.kin.x;
-  const Real* __restrict py = a.kin.y;
-  const Real* __restrict pvx = a.kin.vx;
-  const Real* __restrict pvy = a.kin.vy;
-  const Real* __restrict pw = a.kin.w;
-  const Real* __restrict prad = a.kin.rad;
-  const int* __restrict L = a.listed;
-  const int* __restrict I = a.i;
-  const int* __restrict J = a.j;
-  const Real* __restrict mbar = a.mbar;
-  Real* __restrict xiX = a.xiX;
-  Real* __restrict xiY = a.xiY;
-  Real* __restrict fx = a.fx;
-  Real* __restrict fy = a.fy;
-  Real* __restrict ti = a.ti;
-  Real* __restrict tj = a.tj;
-  Real* __restrict overlap = a.overlap;
-  const ContactParams cp = law.contact;
-  const Real dt = law.dt;
+  // the disks through KinView::body: under ivdep GCC gathers from its columns as from
+  // restrict pointers (the same vector code)
+  const ListedPointers p = a;
 #pragma GCC ivdep  // listed slots are distinct
   for (int c = 0; c < count; ++c) {
-    const int k = L[c], i = I[k], j = J[k];
-    const Body bi{{px[i], py[i]}, {pvx[i], pvy[i]}, pw[i], prad[i]};
-    const Body bj{{px[j], py[j]}, {pvx[j], pvy[j]}, pw[j], prad[j]};
-    ContactHistory h{{xiX[k], xiY[k]}, 0};  // the dry law leaves flags alone
+    const int k = p.listed[c];
+    ContactHistory h{{p.xiX[k], p.xiY[k]}, 0};  // the dry law leaves flags alone
     ContactResult r;
-    drySlot(cp, bi, bj, mbar[k], dt, Advance, h, r);
+    drySlot(law.contact, p.kin.body(p.i[k]), p.kin.body(p.j[k]), p.mbar[k], law.dt, Advance, h,
+            r);
     if constexpr (Advance) {
-      xiX[k] = h.xi.x;
-      xiY[k] = h.xi.y;
+      p.xiX[k] = h.xi.x;
+      p.xiY[k] = h.xi.y;
     }
-    fx[c] = r.forceI.x;
-    fy[c] = r.forceI.y;
-    ti[c] = r.torqueI;
-    tj[c] = r.torqueJ;
-    overlap[c] = r.overlap;
+    p.fx[c] = r.forceI.x;
+    p.fy[c] = r.forceI.y;
+    p.ti[c] = r.torqueI;
+    p.tj[c] = r.torqueJ;
+    p.overlap[c] = r.overlap;
   }
 }
 FC_INLINE void listedAdvanceBody(const PairLaw& law, int count, const ListedPointers& a) {
@@ -426,23 +410,15 @@ void screenSlots(int kb, int ke, const KinView& kin, const NeighborList& list,
                                 list.hist.xiX.data(), list.hist.xiY.data(),
                                 list.hist.flags.data(), act);
 #endif
-  screenColumns(kb, ke, kin.x, kin.y, kin.rad, list.pairI.data(), list.nbr.data(), list.hist.xiX.data(),
-                list.hist.xiY.data(), list.hist.flags.data(), act);
+  screenColumns(kb, ke, kin.x, kin.y, kin.rad, list.pairI.data(), list.nbr.data(),
+                list.hist.xiX.data(), list.hist.xiY.data(), list.hist.flags.data(), act);
 }
 
 void evaluateListedSlots(const PairLaw& law, bool advance, const int* listed, int count,
                          const KinView& kin, NeighborList& list, SlotResults& out) {
-  const ListedPointers a{kin,
-                         listed,
-                         list.pairI.data(),
-                         list.nbr.data(),
-                         list.pairMbar.data(),
-                         list.hist.xiX.data(),
-                         list.hist.xiY.data(),
-                         out.fx.data(),
-                         out.fy.data(),
-                         out.torque.data(),
-                         out.torque.data() + out.slots,
+  const ListedPointers a{kin, listed, list.pairI.data(), list.nbr.data(), list.pairMbar.data(),
+                         list.hist.xiX.data(), list.hist.xiY.data(), out.fx.data(),
+                         out.fy.data(), out.torque.data(), out.torque.data() + out.slots,
                          out.overlap.data()};
   advance ? listedAdvance(law, count, a) : listedEvaluate(law, count, a);
 }

@@ -26,8 +26,8 @@ struct SlotResults {
   Column<Real> torque;    ///< [m d^2 / tau_c^2], shape (2P + W + 1,)
   Column<Real> overlap;   ///< overlap where touching, else 0 [d], shape (P,)
   Column<Real> woverlap;  ///< the wall slots' overlap [d], shape (W,)
-  Column<std::uint8_t> active;
-  Column<int> listed;  ///< the dilute path's screened slots, increasing, shape (P,)  ///< screenSlots' verdict per slot, shape (P,)
+  Column<std::uint8_t> active;  ///< screenSlots' verdict per slot, shape (P,)
+  Column<int> listed;           ///< the dilute path's screened slots, increasing, shape (P,)
   size_t slots = 0;            ///< P
   void resize(size_t P, size_t W);
   /// Slot k's result as the one-pair loops produce it.

@@ -228,7 +228,9 @@ std::string System::stepThreaded(std::int64_t n) {
     // blocks start on a cache line of the disks' columns (Column.h): no line is
     // written by both threads
     constexpr long kLine = kCacheLine / sizeof(Real);
-    auto start = [&](int u) { return u == T ? N : static_cast<int>(N * long(u) / T / kLine * kLine); };
+    auto start = [&](int u) {
+      return u == T ? N : static_cast<int>(N * long(u) / T / kLine * kLine);
+    };
     const int b = start(t), e = start(t + 1);
     Real maxOverlap = 0;
     std::uint8_t dense = 1;  // SIMD kernel or one pair at a time, by the touching share
