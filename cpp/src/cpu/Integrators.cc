@@ -1,7 +1,6 @@
 #include "Integrators.h"
 
 #include <algorithm>
-#include <cstring>
 
 #include "Multiversion.h"
 #include "forcechain/integrate/VelocityVerlet.h"
@@ -58,34 +57,6 @@ FC_INLINE void scaleRangeBody(int b, int e, Real scale, const Real* __restrict v
 FC_MULTIVERSION(void, scaleRange,
                 (int b, int e, Real scale, const Real* __restrict v, Real* __restrict out),
                 (b, e, scale, v, out))
-
-/// The largest squared displacement of disks [b, e) from (refX, refY) [d^2]. Explicit
-/// 8-lane vectors (GCC vector extensions): GCC does not vectorise a max of doubles by
-/// itself. Max is exact, so any order of the reduction gives the same value.
-FC_INLINE Real maxDisplacement2Body(int b, int e, const Real* __restrict x,
-                                    const Real* __restrict y, const Real* __restrict refX,
-                                    const Real* __restrict refY) {
-  typedef Real Lanes __attribute__((vector_size(8 * sizeof(Real))));
-  Lanes top = {0, 0, 0, 0, 0, 0, 0, 0};
-  int i = b;
-  for (; i + 8 <= e; i += 8) {
-    Lanes px, py, rx, ry;
-    std::memcpy(&px, x + i, sizeof px);
-    std::memcpy(&py, y + i, sizeof py);
-    std::memcpy(&rx, refX + i, sizeof rx);
-    std::memcpy(&ry, refY + i, sizeof ry);
-    const Lanes dx = px - rx, dy = py - ry, d2 = dx * dx + dy * dy;
-    top = d2 > top ? d2 : top;
-  }
-  Real d2 = 0;
-  for (; i < e; ++i) d2 = std::max(d2, squaredDisplacement(x[i], y[i], refX[i], refY[i]));
-  for (int l = 0; l < 8; ++l) d2 = std::max(d2, top[l]);
-  return d2;
-}
-FC_MULTIVERSION(Real, maxDisplacement2,
-                (int b, int e, const Real* __restrict x, const Real* __restrict y,
-                 const Real* __restrict refX, const Real* __restrict refY),
-                (b, e, x, y, refX, refY))
 
 FC_INLINE void verletKickRangeBody(int b, int e, Real dt, const Real* __restrict force,
                                    const Real* __restrict invMass, Real* __restrict v) {
@@ -157,7 +128,7 @@ Real TimeIntegrator::predict(Disks& D, int b, int e, const Real* refX, const Rea
   } else {  // the forces see the state itself
     for (int c = 0; c < 3; ++c) verletKickDriftRange(b, e, dt, a[c], inv[c], q[c], v[c]);
   }
-  return refX ? maxDisplacement2(b, e, q[0], q[1], refX, refY) : 0;
+  return refX ? maxSquaredDisplacement(b, e, q[0], q[1], refX, refY) : 0;
 }
 
 void TimeIntegrator::correct(Disks& D, int b, int e) {

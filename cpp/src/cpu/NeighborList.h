@@ -18,6 +18,11 @@ inline Real squaredDisplacement(Real x, Real y, Real refX, Real refY) {
   return dx * dx + dy * dy;
 }
 
+/// The largest squaredDisplacement of disks [b, e) from (refX, refY) [d^2]; centres
+/// and references shape (N,). One vectorised pass (an instruction-set copy each).
+Real maxSquaredDisplacement(int b, int e, const Real* x, const Real* y, const Real* refX,
+                            const Real* refY);
+
 /// The contact histories of a list's slots, in columns: the SIMD kernel loads and stores
 /// each spring component as one vector (an array of ContactHistory made it store the
 /// springs element by element, two scalar stores per slot).

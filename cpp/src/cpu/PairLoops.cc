@@ -9,29 +9,39 @@
 
 namespace forcechain {
 
+namespace {
+/// Wall slot k of a disk with kinematics @p bi, one pair at a time: screened out
+/// (pairMayAct, releaseSlot) or through evaluateSlot; onPair(c) sees it if it acts.
+template <bool Wet, class OnPair>
+FC_INLINE void wallSlot(const PairLaw& law, bool advance, int k, const Body& bi,
+                        const WallView& walls, NeighborList& list, OnPair&& onPair) {
+  const int w = list.wNbr[k];
+  ContactHistory h = list.wHist[k];
+  const Real dx = bi.r.x - walls.x[w], dy = bi.r.y - walls.y[w];
+  if (!pairMayAct<Wet>(dx * dx + dy * dy, bi.radius + kWallRadius, h)) {  // most wall pairs
+    if (releaseSlot(h, advance)) list.wHist.set(k, h);
+    return;
+  }
+  const Body bw{{walls.x[w], walls.y[w]}, {walls.vx[w], walls.vy[w]}, 0, kWallRadius};
+  ContactResult c;
+  const bool acts =
+      evaluateSlot<Wet>(law.contact, law.bridge, bi, bw, list.wMbar[k], law.dt, advance, h, c);
+  if (advance) list.wHist.set(k, h);
+  if (acts) onPair(c);
+}
+}  // namespace
+
 template <bool Wet>
 void wallPairs(const PairLaw& law, bool advance, int i, const KinView& kin, const WallView& walls,
                NeighborList& list, Real& fx, Real& fy, Real& tq, Real& maxOverlap) {
   const Body bi = kin.body(i);
-  for (int k = list.wRowStart[i]; k < list.wRowStart[i + 1]; ++k) {
-    const int w = list.wNbr[k];
-    ContactHistory hl = list.wHist[k];
-    const Real dx = bi.r.x - walls.x[w], dy = bi.r.y - walls.y[w];
-    if (!pairMayAct<Wet>(dx * dx + dy * dy, bi.radius + kWallRadius, hl)) {  // most wall pairs
-      if (releaseSlot(hl, advance)) list.wHist.set(k, hl);
-      continue;
-    }
-    const Body bw{{walls.x[w], walls.y[w]}, {walls.vx[w], walls.vy[w]}, 0, kWallRadius};
-    ContactResult c;
-    if (evaluateSlot<Wet>(law.contact, law.bridge, bi, bw, list.wMbar[k], law.dt, advance, hl,
-                          c)) {
+  for (int k = list.wRowStart[i]; k < list.wRowStart[i + 1]; ++k)
+    wallSlot<Wet>(law, advance, k, bi, walls, list, [&](const ContactResult& c) {
       fx += c.forceI.x;
       fy += c.forceI.y;
       tq += c.torqueI;
       maxOverlap = std::max(maxOverlap, c.overlap);
-    }
-    if (advance) list.wHist.set(k, hl);
-  }
+    });
 }
 
 namespace {
@@ -164,30 +174,14 @@ int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const W
     });
   }
   // the wall slots, one loop over all of them too (wallPairs' order)
-  const int* __restrict wPairI = list.wPairI.data();
-  const int* __restrict wNbr = list.wNbr.data();
-  const Real* __restrict wMbar = list.wMbar.data();
-  Real* __restrict wxiX = list.wHist.xiX.data();
-  Real* __restrict wxiY = list.wHist.xiY.data();
-  std::uint8_t* __restrict wflags = list.wHist.flags.data();
   for (int k = list.wRowStart[b]; k < list.wRowStart[e]; ++k) {
-    const int i = wPairI[k], w = wNbr[k];
-    ContactHistory h{{wxiX[k], wxiY[k]}, wflags[k]};
-    const Real dx = kin.x[i] - walls.x[w], dy = kin.y[i] - walls.y[w];
-    if (!pairMayAct<Wet>(dx * dx + dy * dy, kin.rad[i] + kWallRadius, h)) {  // most wall pairs
-      if (releaseSlot(h, advance)) wxiX[k] = wxiY[k] = 0, wflags[k] = 0;
-      continue;
-    }
-    const Body bw{{walls.x[w], walls.y[w]}, {walls.vx[w], walls.vy[w]}, 0, kWallRadius};
-    ContactResult c;
-    const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, kin.body(i), bw, wMbar[k],
-                                        law.dt, advance, h, c);
-    if (advance) wxiX[k] = h.xi.x, wxiY[k] = h.xi.y, wflags[k] = h.flags;
-    if (!acts) continue;
-    Fx[i] += c.forceI.x;
-    Fy[i] += c.forceI.y;
-    Tq[i] += c.torqueI;
-    maxOverlap = std::max(maxOverlap, c.overlap);
+    const int i = list.wPairI[k];
+    wallSlot<Wet>(law, advance, k, kin.body(i), walls, list, [&](const ContactResult& c) {
+      Fx[i] += c.forceI.x;
+      Fy[i] += c.forceI.y;
+      Tq[i] += c.torqueI;
+      maxOverlap = std::max(maxOverlap, c.overlap);
+    });
   }
   return acting;
 }
