@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "Multiversion.h"
+#include "NeighborList.h"
 #include "forcechain/integrate/VelocityVerlet.h"
 
 namespace forcechain {
@@ -48,6 +49,40 @@ FC_MULTIVERSION(void, verletKickDriftRange,
                 (int b, int e, Real dt, const Real* __restrict force,
                  const Real* __restrict invMass, Real* __restrict q, Real* __restrict v),
                 (b, e, dt, force, invMass, q, v))
+
+/// Verlet's second half kick of one step and the kick and drift of the next, in one pass
+/// over disks [b, e) (the forces do not change between them, so these are the operations
+/// of verletKickRange then verletKickDriftRange: the same bits, one pass fewer over the
+/// velocities, forces and masses). In blocks, each block's largest squared displacement
+/// from (refX, refY) taken while its positions are in L1 (the list's rebuild test; 0 if
+/// refX is null).
+FC_INLINE Real verletKickKickDriftRangeBody(int b, int e, Real dt, const Real* const* force,
+                                            const Real* const* invMass, Real* const* q,
+                                            Real* const* v, const Real* refX,
+                                            const Real* refY) {
+  constexpr int kBlock = 512;  // disks per block: 13 columns of it stay in L1
+  Real d2 = 0;
+  for (int bb = b; bb < e; bb += kBlock) {
+    const int be = std::min(e, bb + kBlock);
+    for (int c = 0; c < 3; ++c) {
+      const Real* __restrict f = force[c];
+      const Real* __restrict inv = invMass[c];
+      Real* __restrict qc = q[c];
+      Real* __restrict vc = v[c];
+      for (int i = bb; i < be; ++i) {
+        const Real a = f[i] * inv[i];
+        verletKick(vc[i], a, dt);
+        verletKickDrift(qc[i], vc[i], a, dt);
+      }
+    }
+    if (refX) d2 = std::max(d2, maxSquaredDisplacementBody(bb, be, q[0], q[1], refX, refY));
+  }
+  return d2;
+}
+FC_MULTIVERSION(Real, verletKickKickDriftRange,
+                (int b, int e, Real dt, const Real* const* force, const Real* const* invMass,
+                 Real* const* q, Real* const* v, const Real* refX, const Real* refY),
+                (b, e, dt, force, invMass, q, v, refX, refY))
 
 /// out = v * scale over disks [b, e).
 FC_INLINE void scaleRangeBody(int b, int e, Real scale, const Real* __restrict v,
@@ -129,6 +164,19 @@ Real TimeIntegrator::predict(Disks& D, int b, int e, const Real* refX, const Rea
     for (int c = 0; c < 3; ++c) verletKickDriftRange(b, e, dt, a[c], inv[c], q[c], v[c]);
   }
   return refX ? maxSquaredDisplacement(b, e, q[0], q[1], refX, refY) : 0;
+}
+
+Real TimeIntegrator::correctAndPredict(Disks& D, int b, int e, const Real* refX,
+                                       const Real* refY) {
+  if (usesGear()) {
+    correct(D, b, e);
+    return predict(D, b, e, refX, refY);
+  }
+  Real* q[3] = {D.x.data(), D.y.data(), D.th.data()};
+  Real* v[3] = {D.vx.data(), D.vy.data(), D.w.data()};
+  const Real* a[3] = {D.fx.data(), D.fy.data(), D.tq.data()};
+  const Real* inv[3] = {D.invM.data(), D.invM.data(), D.invI.data()};
+  return verletKickKickDriftRange(b, e, m_dt, a, inv, q, v, refX, refY);
 }
 
 void TimeIntegrator::correct(Disks& D, int b, int e) {

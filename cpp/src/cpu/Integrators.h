@@ -33,6 +33,10 @@ class TimeIntegrator {
   Real predict(Disks& disks, int b, int e, const Real* refX, const Real* refY);
   /// Gear: correct (and write the velocities); Verlet: the second half kick.
   void correct(Disks& disks, int b, int e);
+  /// correct() of one step then predict() of the next, as one pass where the scheme
+  /// allows (Verlet: nothing reads the velocities between its two half kicks); the same
+  /// bits as the two calls. Returns predict()'s displacement.
+  Real correctAndPredict(Disks& disks, int b, int e, const Real* refX, const Real* refY);
   /// The disks' velocities changed from outside (Gear: r1 = v dt follows).
   void velocitiesChanged(const Disks& disks);
 

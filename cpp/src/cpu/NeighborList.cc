@@ -10,31 +10,6 @@
 namespace forcechain {
 
 namespace {
-/// The largest squared displacement of disks [b, e) from (refX, refY) [d^2]. Explicit
-/// 8-lane vectors (GCC vector extensions): GCC does not vectorise a max of doubles by
-/// itself. Max is exact, so any order of the reduction gives the same value.
-FC_INLINE Real maxSquaredDisplacementBody(int b, int e, const Real* __restrict x,
-                                          const Real* __restrict y,
-                                          const Real* __restrict refX,
-                                          const Real* __restrict refY) {
-  typedef Real Lanes __attribute__((vector_size(8 * sizeof(Real))));
-  Lanes top = {0, 0, 0, 0, 0, 0, 0, 0};
-  int i = b;
-  for (; i + 8 <= e; i += 8) {
-    Lanes px, py, rx, ry;
-    std::memcpy(&px, x + i, sizeof px);
-    std::memcpy(&py, y + i, sizeof py);
-    std::memcpy(&rx, refX + i, sizeof rx);
-    std::memcpy(&ry, refY + i, sizeof ry);
-    const Lanes dx = px - rx, dy = py - ry, d2 = dx * dx + dy * dy;
-    top = d2 > top ? d2 : top;
-  }
-  Real d2 = 0;
-  for (; i < e; ++i) d2 = std::max(d2, squaredDisplacement(x[i], y[i], refX[i], refY[i]));
-  for (int l = 0; l < 8; ++l) d2 = std::max(d2, top[l]);
-  return d2;
-}
-
 /// The history of (i, j) in sorted rows, or a zero one.
 ContactHistory carried(const Column<int>& start, const Column<int>& nbr,
                        const HistoryColumns& hist, int i, int j) {

@@ -3,6 +3,8 @@
 /// (row i holds j > i, ascending) and a list of wall pairs per disk, each slot with its
 /// reduced mass and its history. A rebuild carries every history over by (i, j), so
 /// the list's extent (the skin, the rebuild times) never changes a result.
+#include <algorithm>
+#include <cstring>
 #include <vector>
 
 #include "Column.h"
@@ -16,6 +18,31 @@ namespace forcechain {
 inline Real squaredDisplacement(Real x, Real y, Real refX, Real refY) {
   const Real dx = x - refX, dy = y - refY;
   return dx * dx + dy * dy;
+}
+
+/// The largest squared displacement of disks [b, e) from (refX, refY) [d^2]. Explicit
+/// 8-lane vectors (GCC vector extensions): GCC does not vectorise a max of doubles by
+/// itself. Max is exact, so any order of the reduction gives the same value.
+FC_INLINE Real maxSquaredDisplacementBody(int b, int e, const Real* __restrict x,
+                                          const Real* __restrict y,
+                                          const Real* __restrict refX,
+                                          const Real* __restrict refY) {
+  typedef Real Lanes __attribute__((vector_size(8 * sizeof(Real))));
+  Lanes top = {0, 0, 0, 0, 0, 0, 0, 0};
+  int i = b;
+  for (; i + 8 <= e; i += 8) {
+    Lanes px, py, rx, ry;
+    std::memcpy(&px, x + i, sizeof px);
+    std::memcpy(&py, y + i, sizeof py);
+    std::memcpy(&rx, refX + i, sizeof rx);
+    std::memcpy(&ry, refY + i, sizeof ry);
+    const Lanes dx = px - rx, dy = py - ry, d2 = dx * dx + dy * dy;
+    top = d2 > top ? d2 : top;
+  }
+  Real d2 = 0;
+  for (; i < e; ++i) d2 = std::max(d2, squaredDisplacement(x[i], y[i], refX[i], refY[i]));
+  for (int l = 0; l < 8; ++l) d2 = std::max(d2, top[l]);
+  return d2;
 }
 
 /// The largest squaredDisplacement of disks [b, e) from (refX, refY) [d^2]; centres

@@ -182,18 +182,26 @@ std::string System::step(std::int64_t n) {
   if (omp_get_max_threads() > 1 && size() >= kMinDisksThreaded) return stepThreaded(n);
 #endif
   const Real dt = m_p.dt;
+  bool corrected = true;  // the last step's correct() is done (else it joins this predict)
   for (std::int64_t s = 0; s < n; ++s) {
     const Real tNext = (m_step + 1) * dt;
-    const Real d2 = m_integrator.predict(m_disks, 0, size(), m_list.refX(), m_list.refY());
+    const Real* refX = m_list.refX();
+    const Real* refY = m_list.refY();
+    const Real d2 = corrected ? m_integrator.predict(m_disks, 0, size(), refX, refY)
+                              : m_integrator.correctAndPredict(m_disks, 0, size(), refX, refY);
     m_walls.placeAt(tNext);
     if (!m_list.valid())
       rebuildList(m_step, false);
     else if (needsRebuild(std::sqrt(d2)))
       rebuildList(m_step, true);
     pairForces(true);
-    m_integrator.correct(m_disks, 0, size());
     ++m_step;
-    if ((m_step % kHealthEvery) == 0 || s + 1 == n) {
+    // the health check and the caller read whole steps; other steps' corrections join
+    // the next step's predict (one pass over the disks fewer)
+    const bool whole = (m_step % kHealthEvery) == 0 || s + 1 == n;
+    corrected = whole;
+    if (whole) {
+      m_integrator.correct(m_disks, 0, size());
       std::string err = health();
       if (!err.empty()) {
         m_disks.evaluateAtState();
@@ -235,9 +243,13 @@ std::string System::stepThreaded(std::int64_t n) {
     Real maxOverlap = 0;
     std::uint8_t dense = 1;  // SIMD kernel or one pair at a time, by the touching share
     std::uint8_t stuckFirst = 1;  // the kernel's form, by the sliding share
+    bool corrected = true;  // as in step(): a correction joins the next predict
     for (std::int64_t s = 0; s < n; ++s) {
       const Real tNext = (base + s + 1) * dt;
-      disp[t] = m_integrator.predict(m_disks, b, e, m_list.refX(), m_list.refY());  // own disks
+      const Real* refX = m_list.refX();
+      const Real* refY = m_list.refY();
+      disp[t] = corrected ? m_integrator.predict(m_disks, b, e, refX, refY)  // own disks
+                          : m_integrator.correctAndPredict(m_disks, b, e, refX, refY);
       // Every thread finished last step's wall forces before the last barrier, and reads
       // this step's walls through a view taken after the next one.
       if (t == 0) {
@@ -266,9 +278,11 @@ std::string System::stepThreaded(std::int64_t n) {
 #pragma omp barrier
       wet ? gatherRows<true>(pairLaw, true, b, e, m_disks, walls, m_list, m_slots, maxOverlap)
           : gatherRows<false>(pairLaw, true, b, e, m_disks, walls, m_list, m_slots, maxOverlap);
-      m_integrator.correct(m_disks, b, e);
       overlapSeen[t] = maxOverlap;
-      if (((base + s + 1) % kHealthEvery) == 0 || s + 1 == n) {
+      const bool whole = ((base + s + 1) % kHealthEvery) == 0 || s + 1 == n;
+      corrected = whole;
+      if (whole) {
+        m_integrator.correct(m_disks, b, e);
 #pragma omp barrier
 #pragma omp single
         {
