@@ -22,6 +22,7 @@ struct SlotPointers {
   Real *xiX, *xiY;  // springs (HistoryColumns)
   Real *fx, *fy, *ti, *tj, *overlap;
   Real *jfx, *jfy;  // the force on j (SlotResults' second half)
+  int* sliders;     // scratch, shape (P,): the sliding slots of [kb, ke) from sliders[kb]
 };
 
 constexpr int kBlock = 256;  // slots per pass pair: the sliding marks stay in L1
@@ -52,11 +53,12 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
   Real* __restrict jfx = a.jfx;
   Real* __restrict jfy = a.jfy;
   const ContactParams cp = law.contact;
-  const BridgeParams bp{};  // dry
   const Real dt = law.dt;
   long sliding[kBlock];  // 1 where the slot's contact slides (64 bits, like the law's data)
   constexpr Friction Mode = StuckFirst ? Friction::kStuckOnly : Friction::kCoulomb;
   long slid = 0;
+  int* __restrict sliders = a.sliders + kb;
+  int listed = 0;  // sliding slots on the list
   for (int cb = kb; cb < ke; cb += kBlock) {
     const int ce = std::min(ke, cb + kBlock), n = ce - cb;
     // Pass 1, every slot: the law as if no contact slid (no cap: its square root and
@@ -90,26 +92,42 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
     for (int k = 0; k < n; ++k) anySliding += sliding[k];
     slid += anySliding;
     if (!StuckFirst || anySliding == 0) continue;
-    // Pass 2, the sliding slots: the full law from the untouched spring, one at a time
-    // (the same operations, so the same bits as evaluating every slot with the cap)
-    for (int k = cb; k < ce; ++k) {
-      if (sliding[k - cb] == 0) continue;
-      ContactHistory h{{xiX[k], xiY[k]}, 0};  // the spring before pass 1
-      const Body bi = a.kin.body(I[k]), bj = a.kin.body(J[k]);
-      ContactResult c;
-      evaluateSlot<false>(cp, bp, bi, bj, mbar[k], dt, Advance, h, c);
-      if constexpr (Advance) {
-        xiX[k] = h.xi.x;
-        xiY[k] = h.xi.y;
+    // the block's sliding slots onto the list, eight marks at a time (most eights hold
+    // none, and a branch per slot mispredicted at every slider)
+    for (int k0 = 0; k0 < n; k0 += 8) {
+      const int k1 = std::min(n, k0 + 8);
+      long any = 0;
+      for (int k = k0; k < k1; ++k) any |= sliding[k];
+      if (any == 0) continue;
+      for (int k = k0; k < k1; ++k) {
+        sliders[listed] = cb + k;
+        listed += sliding[k] != 0;
       }
-      fx[k] = c.forceI.x;
-      fy[k] = c.forceI.y;
-      jfx[k] = -c.forceI.x;
-      jfy[k] = -c.forceI.y;
-      ti[k] = c.torqueI;
-      tj[k] = c.torqueJ;
-      overlap[k] = c.overlap;
     }
+  }
+  // Pass 2, the sliding slots: the full law from the untouched spring, as vectors over
+  // the list (the same operations per slot, so the same bits as evaluating every slot
+  // with the cap)
+#pragma GCC ivdep  // listed slots are distinct
+  for (int c = 0; c < listed; ++c) {
+    const int k = sliders[c];
+    const int i = I[k], j = J[k];
+    const Body bi{{px[i], py[i]}, {pvx[i], pvy[i]}, pw[i], prad[i]};
+    const Body bj{{px[j], py[j]}, {pvx[j], pvy[j]}, pw[j], prad[j]};
+    ContactHistory h{{xiX[k], xiY[k]}, 0};  // the spring before pass 1
+    ContactResult r;
+    drySlot<Friction::kCoulomb>(cp, bi, bj, mbar[k], dt, Advance, h, r);
+    if constexpr (Advance) {
+      xiX[k] = h.xi.x;
+      xiY[k] = h.xi.y;
+    }
+    fx[k] = r.forceI.x;
+    fy[k] = r.forceI.y;
+    jfx[k] = -r.forceI.x;
+    jfy[k] = -r.forceI.y;
+    ti[k] = r.torqueI;
+    tj[k] = r.torqueJ;
+    overlap[k] = r.overlap;
   }
   return slid;
 }
@@ -455,7 +473,8 @@ SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int
                        out.torque.data() + P,
                        out.overlap.data(),
                        out.fx.data() + P,
-                       out.fy.data() + P};
+                       out.fy.data() + P,
+                       out.listed.data()};
   const long sliding = !advance     ? slotsEvaluate(law, kb, ke, a)
                        : stuckFirst ? slotsAdvance(law, kb, ke, a)
                                     : slotsAdvanceFull(law, kb, ke, a);
