@@ -29,7 +29,8 @@ add_library(forcechain_cpu STATIC
 target_include_directories(forcechain_cpu PUBLIC cpp/include cpp/src/cpu)
 set_target_properties(forcechain_cpu PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # -O3 without -ffast-math: bit-reproducibility and IEEE semantics are part of the contract.
-# -ffp-contract=off: no FMA contraction, so results do not depend on the compiler's choice.
+# -ffp-contract=off: no FMA contraction, so results do not depend on the compiler's choice
+# (the law's fused multiply-adds are explicit: fmadd in core/Vec2.h).
 # -fno-math-errno: sqrt becomes one instruction; IEEE results are unchanged.
 target_compile_options(forcechain_cpu PRIVATE -O3 -ffp-contract=off -fno-math-errno -fopenmp-simd -Wall -Wextra)
 # The packed contact kernel computes both branches of the Coulomb cap and selects:

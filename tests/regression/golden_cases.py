@@ -60,9 +60,49 @@ def record(config: fc.Config) -> dict[str, np.ndarray]:
     }
 
 
+def perturbed_spread(config: fc.Config, trajectories: int, size: float) -> np.ndarray:
+    """How far apart round-off leaves two runs of a case at step STEPS: Z and Pi at the
+    end of ``trajectories`` runs whose start positions differ by Gaussian noise of
+    ``size`` [d] (the first run unperturbed). Shape (trajectories, 2). The scale of the
+    step-STEPS tolerances of test_golden.py:
+
+        python tests/regression/golden_cases.py --spread 16 1e-12
+    """
+    import tempfile
+
+    out = []
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "start.npz"
+        for k in range(trajectories):
+            sim = fc.Simulation(config, config.seed)
+            if k:
+                sim.checkpoint(path)
+                with np.load(path) as z:
+                    data = {key: z[key] for key in z.files}
+                rng = np.random.default_rng(k)
+                for key in ("x", "y"):
+                    data[key] = data[key] + size * rng.standard_normal(data[key].shape)
+                np.savez(path, **data)
+                sim = fc.Simulation.restore(path)
+            sim.step(STEPS)
+            s = sim.sample()
+            out.append((s.Z, s.Pi))
+    return np.array(out)
+
+
 if __name__ == "__main__":
     import sys
 
+    if sys.argv[1:2] == ["--spread"]:
+        runs, size = int(sys.argv[2]), float(sys.argv[3])
+        for name, cfg in cases().items():
+            zp = perturbed_spread(cfg, runs, size)
+            rel = zp[:, 1] / zp[0, 1] - 1
+            print(
+                f"{name:20s} Z sd {zp[:, 0].std():.3f} max|dZ| {abs(zp[:, 0] - zp[0, 0]).max():.3f}"
+                f"  Pi sd {100 * rel.std():.2f} % max|dPi| {100 * abs(rel).max():.2f} %"
+            )
+        sys.exit(0)
     GOLDEN_DIR.mkdir(exist_ok=True)
     only = set(sys.argv[1:])  # regenerate only these cases (default: all)
     for name, cfg in cases().items():

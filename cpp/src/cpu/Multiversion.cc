@@ -13,8 +13,10 @@ namespace {
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
 InstructionSet bestInstructionSet() {
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f")) return InstructionSet::Avx512;
-  if (__builtin_cpu_supports("avx2")) return InstructionSet::Avx2;
+  // the AVX2 and AVX-512 copies use FMA instructions (Multiversion.h)
+  const bool fma = __builtin_cpu_supports("fma");
+  if (fma && __builtin_cpu_supports("avx512f")) return InstructionSet::Avx512;
+  if (fma && __builtin_cpu_supports("avx2")) return InstructionSet::Avx2;
   return InstructionSet::Sse2;
 }
 #else

@@ -8,7 +8,10 @@
 /// avx512f in the environment, or setInstructionSet), so a test can run every copy in
 /// turn. Safe for bit-reproducibility because the build forbids FMA contraction
 /// (-ffp-contract=off): every copy performs the same IEEE operations in the same order,
-/// only more of them at once (tests/unit/test_determinism.py).
+/// only more of them at once (tests/unit/test_determinism.py). The law's explicit fused
+/// multiply-adds (fmadd, Vec2.h) are FMA instructions in the AVX2 and AVX-512 copies
+/// (both target FMA, so a CPU runs them only if it has it) and libm's fma in the SSE2
+/// copy: one rounding either way.
 #include <string>
 #include <vector>
 
@@ -34,8 +37,8 @@ void setEngineThreads(int n);
 
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
 #define FC_MULTIVERSION(ret, name, params, args)                                        \
-  __attribute__((target("avx512f"))) ret name##Avx512 params { return name##Body args; } \
-  __attribute__((target("avx2"))) ret name##Avx2 params { return name##Body args; }      \
+  __attribute__((target("avx512f,fma"))) ret name##Avx512 params { return name##Body args; } \
+  __attribute__((target("avx2,fma"))) ret name##Avx2 params { return name##Body args; }      \
   ret name##Sse2 params { return name##Body args; }                                     \
   ret name params {                                                                     \
     switch (activeInstructionSet()) {                                                   \

@@ -157,12 +157,9 @@ Real NeighborList::maxDisplacement2(const Real* x, const Real* y, int b, int e) 
 }
 
 Real NeighborList::maxWallDisplacement(const Walls& walls) const {
-  Real maxW = 0;
-  const Real* wx = walls.x().data();
-  const Real* wy = walls.y().data();
-  for (int k = 0; k < walls.count(); ++k)
-    maxW = std::max(maxW, squaredDisplacement(wx[k], wy[k], m_wRefX[k], m_wRefY[k]));
-  return std::sqrt(maxW);
+  // the disks' vectorised pass (a scalar max is one long dependent chain)
+  return std::sqrt(maxSquaredDisplacement(0, walls.count(), walls.x().data(), walls.y().data(),
+                                          m_wRefX.data(), m_wRefY.data()));
 }
 
 long NeighborList::slotOf(int i, int j, bool wall) const {

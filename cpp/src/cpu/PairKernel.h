@@ -86,6 +86,20 @@ inline constexpr Real kScreenMargin = Real(1) + Real(1e-9);
 
 /// Slots of rows [b, e) one pair at a time into @p out (pairs that cannot act: zeros).
 /// Returns the number of pairs that act.
+/// One listed pair through evaluateSlot (PairSlot.h), out of line and compiled per
+/// instruction set: the law's fused multiply-adds are then FMA instructions, not libm
+/// calls, in the one-pair loops (which are compiled for the baseline). The same bits.
+bool evaluatePairDry(const PairLaw& law, const Body& bi, const Body& bj, Real mbar, bool advance,
+                     ContactHistory& h, ContactResult& out);
+bool evaluatePairWet(const PairLaw& law, const Body& bi, const Body& bj, Real mbar, bool advance,
+                     ContactHistory& h, ContactResult& out);
+template <bool Wet>
+inline bool evaluatePair(const PairLaw& law, const Body& bi, const Body& bj, Real mbar,
+                         bool advance, ContactHistory& h, ContactResult& out) {
+  return Wet ? evaluatePairWet(law, bi, bj, mbar, advance, h, out)
+             : evaluatePairDry(law, bi, bj, mbar, advance, h, out);
+}
+
 template <bool Wet>
 int scalarSlots(const PairLaw& law, bool advance, int b, int e, const KinView& kin,
                 NeighborList& list, SlotResults& out, Real& maxOverlap);

@@ -24,8 +24,7 @@ FC_INLINE void wallSlot(const PairLaw& law, bool advance, int k, const Body& bi,
   }
   const Body bw{{walls.x[w], walls.y[w]}, {walls.vx[w], walls.vy[w]}, 0, kWallRadius};
   ContactResult c;
-  const bool acts =
-      evaluateSlot<Wet>(law.contact, law.bridge, bi, bw, list.wMbar[k], law.dt, advance, h, c);
+  const bool acts = evaluatePair<Wet>(law, bi, bw, list.wMbar[k], advance, h, c);
   if (advance) list.wHist.set(k, h);
   if (acts) onPair(c);
 }
@@ -71,8 +70,7 @@ FC_INLINE bool scalarSlot(const PairLaw& law, bool advance, int k, const KinView
     return false;
   }
   ContactResult c;
-  const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, kin.body(i), kin.body(j), S.mbar[k],
-                                      law.dt, advance, h, c);
+  const bool acts = evaluatePair<Wet>(law, kin.body(i), kin.body(j), S.mbar[k], advance, h, c);
   if (advance) S.xiX[k] = h.xi.x, S.xiY[k] = h.xi.y, S.flags[k] = h.flags;
   if (acts) onPair(i, j, c);  // else a bridge that ruptured this step
   return true;

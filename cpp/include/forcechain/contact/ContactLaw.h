@@ -28,21 +28,23 @@ FC_HOSTDEV FC_INLINE void touchingContact(const ContactParams& p, Vec2 rij, Real
   const Real overlap = rsum - r;
   // lever arm: distance from the centre to the contact point (half the overlap less), or
   // the radius (less exactly 0)
-  const Real shrink = p.leverShrink * overlap;
-  const Real ai = radI - shrink, aj = radJ - shrink;
-  const Real vn = dot(v, n);
-  const Vec2 vt = v - vn * n - (ai * omegaI + aj * omegaJ) * t;
+  const Real ai = fmadd(-p.leverShrink, overlap, radI);
+  const Real aj = fmadd(-p.leverShrink, overlap, radJ);
+  // v_t = v - (v . n) n - (a_i w_i + a_j w_j) t, fused where a product meets a sum
+  const Real vn = fmadd(v.x, n.x, v.y * n.y);
+  const Real spin = fmadd(ai, omegaI, aj * omegaJ);
+  const Vec2 vt = {fmadd(-spin, t.x, fmadd(-vn, n.x, v.x)), fmadd(-spin, t.y, fmadd(-vn, n.y, v.y))};
 
   const Real fn = normalForce(p, overlap, vn, mbar);
   bool sliding;
   const Vec2 ft = tangentialForce<Mode>(p, xi, n, vt, mbar, std::fabs(fn), dt, advance, sliding);
 
-  const Real nxft = cross(n, ft);
-  out.forceI = fn * n + ft;
+  const Real nxft = fmadd(n.x, ft.y, -(n.y * ft.x));  // n x F_t
+  out.forceI = {fmadd(fn, n.x, ft.x), fmadd(fn, n.y, ft.y)};
   out.torqueI = -ai * nxft;
   out.torqueJ = -aj * nxft;
   out.fn = fn;
-  out.ft = dot(ft, t);
+  out.ft = fmadd(ft.x, t.x, ft.y * t.y);
   out.overlap = overlap;
   out.n = n;
   out.sliding = sliding;

@@ -28,12 +28,13 @@ FC_HOSTDEV FC_INLINE Vec2 tangentialForce(const ContactParams& p, Vec2& xi, Vec2
                                           bool& sliding) {
   Vec2 s = xi;
   if (advance) {
-    s = s + dt * vt;
-    s = s - dot(n, s) * n;  // keep the spring in the current tangent plane
+    s = {fmadd(dt, vt.x, s.x), fmadd(dt, vt.y, s.y)};
+    const Real sn = fmadd(n.x, s.x, n.y * s.y);
+    s = {fmadd(-sn, n.x, s.x), fmadd(-sn, n.y, s.y)};  // keep it in the tangent plane
   }
   const Real damp = p.gammaT * mbar;
-  Vec2 f = {-(p.kt * s.x + damp * vt.x), -(p.kt * s.y + damp * vt.y)};
-  const Real fs2 = norm2(f);
+  Vec2 f = {-fmadd(p.kt, s.x, damp * vt.x), -fmadd(p.kt, s.y, damp * vt.y)};
+  const Real fs2 = fmadd(f.x, f.x, f.y * f.y);
   const Real cap = p.mu * fnAbs;
   sliding = fs2 > cap * cap;  // scale to the Coulomb cone, reset the spring
   if constexpr (Mode == Friction::kStuckOnly) {
@@ -44,7 +45,7 @@ FC_HOSTDEV FC_INLINE Vec2 tangentialForce(const ContactParams& p, Vec2& xi, Vec2
     const Real scale = sliding ? capScale : Real(1);
     f = scale * f;
     if (advance) {
-      const Vec2 reset = {-(f.x + damp * vt.x) * p.invKt, -(f.y + damp * vt.y) * p.invKt};
+      const Vec2 reset = {-fmadd(damp, vt.x, f.x) * p.invKt, -fmadd(damp, vt.y, f.y) * p.invKt};
       xi = {sliding ? reset.x : s.x, sliding ? reset.y : s.y};
     }
     return f;

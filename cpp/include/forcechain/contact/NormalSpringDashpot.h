@@ -7,7 +7,7 @@ namespace forcechain {
 /// Signed normal force magnitude along n [m d / tau_c^2].
 /// @param overlap x > 0 [d]; @param vn v_ij . n [d / tau_c]; @param mbar reduced mass [m]
 FC_HOSTDEV FC_INLINE Real normalForce(const ContactParams& p, Real overlap, Real vn, Real mbar) {
-  const Real fn = p.kn * overlap - p.gammaN * mbar * vn;
+  const Real fn = fmadd(p.kn, overlap, -(p.gammaN * mbar * vn));
   // option clip_normal (default off, as the literature): floor 0, else -inf (no floor)
   return fn < p.normalFloor ? p.normalFloor : fn;
 }

@@ -6,6 +6,13 @@
 
 namespace forcechain {
 
+/// a b + c rounded once (IEEE 754 fusedMultiplyAdd). The pair law uses it at fixed
+/// places (ContactLaw.h, NormalSpringDashpot.h, CundallStrack.h); every instruction-set
+/// copy runs exactly those: the FMA instruction where the copy targets FMA, else libm's
+/// fma, which rounds the same way. Nowhere else may the compiler fuse
+/// (-ffp-contract=off), so the bits never depend on its choice.
+FC_HOSTDEV FC_INLINE Real fmadd(Real a, Real b, Real c) { return std::fma(a, b, c); }
+
 /// A plain 2-vector. Trivially copyable so kernels can pass it by value.
 struct Vec2 {
   Real x;
