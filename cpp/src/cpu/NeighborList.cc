@@ -67,6 +67,8 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
   hist.clear();
   wHist.clear();
   pairMbar.clear();
+  pairRadI.clear();
+  pairRadJ.clear();
   wMbar.clear();
   wPairI.clear();
   std::vector<int> row;
@@ -85,6 +87,8 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
     for (int j : row) {
       nbr.push_back(j);
       pairMbar.push_back(D.mass[i] * D.mass[j] / (D.mass[i] + D.mass[j]));
+      pairRadI.push_back(ri);
+      pairRadJ.push_back(D.radius[j]);
       hist.push_back(carried(oldStart, oldNbr, oldHist, i, j));
     }
     rowStart[i + 1] = static_cast<int>(nbr.size());

@@ -119,6 +119,9 @@ class NeighborList {
   static constexpr int kGroup = 8;
   Column<int> groupStart, groupTerm;
   Column<Real> pairMbar;             ///< reduced mass [m] per slot
+  /// the radii [d] of slot k's disks, copies of theirs: the SIMD kernel loads them as
+  /// vectors instead of gathering them (two gathers fewer of its twelve)
+  Column<Real> pairRadI, pairRadJ;
   HistoryColumns hist;                    ///< per slot
   // wall pairs: slots [wRowStart[i], wRowStart[i+1]), wall disk wNbr[k]
   Column<int> wRowStart, wNbr, wPairI;  ///< wPairI[k]: disk of wall slot k

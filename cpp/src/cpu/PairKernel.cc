@@ -19,6 +19,7 @@ struct SlotPointers {
   const int* i;
   const int* j;
   const Real* mbar;
+  const Real *radI, *radJ;  // the slots' radii (NeighborList::pairRadI, pairRadJ)
   Real *xiX, *xiY;  // springs (HistoryColumns)
   Real *fx, *fy, *ti, *tj, *overlap;
   Real *jfx, *jfy;  // the force on j (SlotResults' second half)
@@ -39,7 +40,8 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
   const Real* __restrict pvx = a.kin.vx;
   const Real* __restrict pvy = a.kin.vy;
   const Real* __restrict pw = a.kin.w;
-  const Real* __restrict prad = a.kin.rad;
+  const Real* __restrict radI = a.radI;
+  const Real* __restrict radJ = a.radJ;
   const int* __restrict I = a.i;
   const int* __restrict J = a.j;
   const Real* __restrict mbar = a.mbar;
@@ -67,8 +69,8 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
 #pragma GCC ivdep  // the arrays never overlap (GCC ignores restrict on locals)
     for (int k = 0; k < n; ++k) {
       const int i = I[cb + k], j = J[cb + k];
-      const Body bi{{px[i], py[i]}, {pvx[i], pvy[i]}, pw[i], prad[i]};
-      const Body bj{{px[j], py[j]}, {pvx[j], pvy[j]}, pw[j], prad[j]};
+      const Body bi{{px[i], py[i]}, {pvx[i], pvy[i]}, pw[i], radI[cb + k]};
+      const Body bj{{px[j], py[j]}, {pvx[j], pvy[j]}, pw[j], radJ[cb + k]};
       const Vec2 before{xiX[cb + k], xiY[cb + k]};
       ContactHistory h{before, 0};  // the dry law leaves flags alone
       ContactResult c;
@@ -112,8 +114,8 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
   for (int c = 0; c < listed; ++c) {
     const int k = sliders[c];
     const int i = I[k], j = J[k];
-    const Body bi{{px[i], py[i]}, {pvx[i], pvy[i]}, pw[i], prad[i]};
-    const Body bj{{px[j], py[j]}, {pvx[j], pvy[j]}, pw[j], prad[j]};
+    const Body bi{{px[i], py[i]}, {pvx[i], pvy[i]}, pw[i], radI[k]};
+    const Body bj{{px[j], py[j]}, {pvx[j], pvy[j]}, pw[j], radJ[k]};
     ContactHistory h{{xiX[k], xiY[k]}, 0};  // the spring before pass 1
     ContactResult r;
     drySlot<Friction::kCoulomb>(cp, bi, bj, mbar[k], dt, Advance, h, r);
@@ -483,6 +485,8 @@ SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int
                        list.pairI.data(),
                        list.nbr.data(),
                        list.pairMbar.data(),
+                       list.pairRadI.data(),
+                       list.pairRadJ.data(),
                        list.hist.xiX.data(),
                        list.hist.xiY.data(),
                        out.fx.data(),
