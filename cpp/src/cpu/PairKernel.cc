@@ -336,15 +336,6 @@ FC_MULTIVERSION(void, wallSlotsAdvance,
 FC_MULTIVERSION(void, wallSlotsEvaluate,
                 (const PairLaw& law, int kb, int ke, const WallSlotPointers& a), (law, kb, ke, a))
 
-FC_INLINE bool evaluatePairDryBody(const PairLaw& law, const Body& bi, const Body& bj, Real mbar,
-                                   bool advance, ContactHistory& h, ContactResult& out) {
-  return evaluateSlot<false>(law.contact, law.bridge, bi, bj, mbar, law.dt, advance, h, out);
-}
-FC_INLINE bool evaluatePairWetBody(const PairLaw& law, const Body& bi, const Body& bj, Real mbar,
-                                   bool advance, ContactHistory& h, ContactResult& out) {
-  return evaluateSlot<true>(law.contact, law.bridge, bi, bj, mbar, law.dt, advance, h, out);
-}
-
 FC_MULTIVERSION(long, slotsAdvance, (const PairLaw& law, int kb, int ke, const SlotPointers& a),
                 (law, kb, ke, a))
 FC_MULTIVERSION(long, slotsAdvanceFull,
@@ -407,15 +398,6 @@ __attribute__((target("avx512f"))) void gatherGroupsAvx512(
 #endif
 
 }  // namespace
-
-FC_MULTIVERSION(bool, evaluatePairDry,
-                (const PairLaw& law, const Body& bi, const Body& bj, Real mbar, bool advance,
-                 ContactHistory& h, ContactResult& out),
-                (law, bi, bj, mbar, advance, h, out))
-FC_MULTIVERSION(bool, evaluatePairWet,
-                (const PairLaw& law, const Body& bi, const Body& bj, Real mbar, bool advance,
-                 ContactHistory& h, ContactResult& out),
-                (law, bi, bj, mbar, advance, h, out))
 
 void SlotResults::resize(size_t P, size_t W) {
   woverlap.assign(W, 0);

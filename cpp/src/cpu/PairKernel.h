@@ -86,20 +86,6 @@ inline constexpr Real kScreenMargin = Real(1) + Real(1e-9);
 
 /// Slots of rows [b, e) one pair at a time into @p out (pairs that cannot act: zeros).
 /// Returns the number of pairs that act.
-/// One listed pair through evaluateSlot (PairSlot.h), out of line and compiled per
-/// instruction set: the law's fused multiply-adds are then FMA instructions, not libm
-/// calls, in the one-pair loops (which are compiled for the baseline). The same bits.
-bool evaluatePairDry(const PairLaw& law, const Body& bi, const Body& bj, Real mbar, bool advance,
-                     ContactHistory& h, ContactResult& out);
-bool evaluatePairWet(const PairLaw& law, const Body& bi, const Body& bj, Real mbar, bool advance,
-                     ContactHistory& h, ContactResult& out);
-template <bool Wet>
-inline bool evaluatePair(const PairLaw& law, const Body& bi, const Body& bj, Real mbar,
-                         bool advance, ContactHistory& h, ContactResult& out) {
-  return Wet ? evaluatePairWet(law, bi, bj, mbar, advance, h, out)
-             : evaluatePairDry(law, bi, bj, mbar, advance, h, out);
-}
-
 template <bool Wet>
 int scalarSlots(const PairLaw& law, bool advance, int b, int e, const KinView& kin,
                 NeighborList& list, SlotResults& out, Real& maxOverlap);
@@ -123,11 +109,6 @@ void gatherRows(const PairLaw& law, bool advance, int b, int e, Disks& disks,
 /// force arrays.
 void gatherGroups(int g0, int g1, const NeighborList& list, const SlotResults& slots,
                   Disks& disks);
-
-/// Add the wall pairs of disk i to (fx, fy, tq).
-template <bool Wet>
-void wallPairs(const PairLaw& law, bool advance, int i, const KinView& kin, const WallView& walls,
-               NeighborList& list, Real& fx, Real& fy, Real& tq, Real& maxOverlap);
 
 /// The SIMD kernel pays off where at least this share of the listed pairs touch (dense
 /// 0.82: ~70 %; the dilute start: ~0). Only the cost depends on it, never the bits.

@@ -1,13 +1,21 @@
 /// The scalar pair loops of the CPU driver (PairKernel.h): wall pairs, rows one pair at a
 /// time, and the per-disk gather of the slot results. Compiled without the SIMD kernel's
-/// -fno-trapping-math: GCC then leaves these loops scalar, which measured faster.
+/// -fno-trapping-math: GCC then leaves these loops scalar, which measured faster. One
+/// copy per instruction set (Multiversion.h), the law inlined in each: the law's fused
+/// multiply-adds are FMA instructions there, and the compiler hoists its loop-invariant
+/// parts (the bridge's cube root) out of the loops.
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
 
+#include "Multiversion.h"
 #include "PairKernel.h"
 
 namespace forcechain {
+
+// The loops' lambdas inline into each instruction-set copy (a lambda's own function
+// would be compiled for the baseline, and call libm's fma).
+#define FC_LAMBDA_INLINE __attribute__((always_inline))
 
 namespace {
 /// Wall slot k of a disk with kinematics @p bi, one pair at a time: screened out
@@ -24,18 +32,21 @@ FC_INLINE void wallSlot(const PairLaw& law, bool advance, int k, const Body& bi,
   }
   const Body bw{{walls.x[w], walls.y[w]}, {walls.vx[w], walls.vy[w]}, 0, kWallRadius};
   ContactResult c;
-  const bool acts = evaluatePair<Wet>(law, bi, bw, list.wMbar[k], advance, h, c);
+  const bool acts =
+      evaluateSlot<Wet>(law.contact, law.bridge, bi, bw, list.wMbar[k], law.dt, advance, h, c);
   if (advance) list.wHist.set(k, h);
   if (acts) onPair(c);
 }
 }  // namespace
 
+namespace {
 template <bool Wet>
-void wallPairs(const PairLaw& law, bool advance, int i, const KinView& kin, const WallView& walls,
-               NeighborList& list, Real& fx, Real& fy, Real& tq, Real& maxOverlap) {
+FC_INLINE void wallPairsImpl(const PairLaw& law, bool advance, int i, const KinView& kin,
+                             const WallView& walls, NeighborList& list, Real& fx, Real& fy,
+                             Real& tq, Real& maxOverlap) {
   const Body bi = kin.body(i);
   for (int k = list.wRowStart[i]; k < list.wRowStart[i + 1]; ++k)
-    wallSlot<Wet>(law, advance, k, bi, walls, list, [&](const ContactResult& c) {
+    wallSlot<Wet>(law, advance, k, bi, walls, list, [&](const ContactResult& c) FC_LAMBDA_INLINE {
       fx += c.forceI.x;
       fy += c.forceI.y;
       tq += c.torqueI;
@@ -43,7 +54,6 @@ void wallPairs(const PairLaw& law, bool advance, int i, const KinView& kin, cons
     });
 }
 
-namespace {
 /// The slots' columns as raw pointers, loaded once (through the list, every store to a
 /// history would make the compiler reload them).
 struct SlotColumns {
@@ -70,7 +80,8 @@ FC_INLINE bool scalarSlot(const PairLaw& law, bool advance, int k, const KinView
     return false;
   }
   ContactResult c;
-  const bool acts = evaluatePair<Wet>(law, kin.body(i), kin.body(j), S.mbar[k], advance, h, c);
+  const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, kin.body(i), kin.body(j), S.mbar[k],
+                                      law.dt, advance, h, c);
   if (advance) S.xiX[k] = h.xi.x, S.xiY[k] = h.xi.y, S.flags[k] = h.flags;
   if (acts) onPair(i, j, c);  // else a bridge that ruptured this step
   return true;
@@ -93,11 +104,10 @@ FC_INLINE void forEachActive(const std::uint8_t* __restrict act, int kb, int ke,
   for (; k < ke; ++k)
     if (act[k]) f(k);
 }
-}  // namespace
 
 template <bool Wet>
-int scalarSlots(const PairLaw& law, bool advance, int b, int e, const KinView& kin,
-                NeighborList& list, SlotResults& out, Real& maxOverlap) {
+FC_INLINE int scalarSlotsImpl(const PairLaw& law, bool advance, int b, int e, const KinView& kin,
+                              NeighborList& list, SlotResults& out, Real& maxOverlap) {
   const int kb = list.rowStart[b], ke = list.rowStart[e];
   const size_t P = out.slots;
   // pairs that do not act give zeros (+0 where the one-pair loop wrote -0 for the force
@@ -109,8 +119,8 @@ int scalarSlots(const PairLaw& law, bool advance, int b, int e, const KinView& k
   screenSlots(kb, ke, kin, list, out.active.data());
   const SlotColumns S(list);
   int acting = 0;
-  forEachActive(out.active.data(), kb, ke, [&](int k) {
-    acting += scalarSlot<Wet>(law, advance, k, kin, S, [&](int, int, const ContactResult& c) {
+  forEachActive(out.active.data(), kb, ke, [&](int k) FC_LAMBDA_INLINE {
+    acting += scalarSlot<Wet>(law, advance, k, kin, S, [&](int, int, const ContactResult& c) FC_LAMBDA_INLINE {
       out.put(k, c.forceI.x, c.forceI.y, c.torqueI, c.torqueJ);
       maxOverlap = std::max(maxOverlap, c.overlap);
     });
@@ -119,8 +129,9 @@ int scalarSlots(const PairLaw& law, bool advance, int b, int e, const KinView& k
 }
 
 template <bool Wet>
-int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const WallView& walls,
-               NeighborList& list, SlotResults& scratch, Real& maxOverlap) {
+FC_INLINE int scalarRowsImpl(const PairLaw& law, bool advance, int b, int e, Disks& D,
+                             const WallView& walls, NeighborList& list, SlotResults& scratch,
+                             Real& maxOverlap) {
   // Each disk's sum keeps the serial order: the pairs (k, i), k < i, land first (slots
   // in increasing order), then its own row, then its walls (no later slot adds to it).
   const KinView kin = D.kin();
@@ -131,7 +142,7 @@ int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const W
   screenSlots(kb, ke, kin, list, scratch.active.data());
   const SlotColumns S(list);
   int acting = 0;
-  auto scatter = [&](int i, int j, Real fx, Real fy, Real ti, Real tj) {
+  auto scatter = [&](int i, int j, Real fx, Real fy, Real ti, Real tj) FC_LAMBDA_INLINE {
     Fx[i] += fx;  // Newton's third law: scatter to j
     Fy[i] += fy;
     Tq[i] += ti;
@@ -145,7 +156,7 @@ int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const W
     // and, as releaseSlot does, no flags)
     int* __restrict listed = scratch.listed.data();
     int count = 0;
-    forEachActive(scratch.active.data(), kb, ke, [&](int k) { listed[count++] = k; });
+    forEachActive(scratch.active.data(), kb, ke, [&](int k) FC_LAMBDA_INLINE { listed[count++] = k; });
     evaluateListedSlots(law, advance, listed, count, kin, list, scratch);
     const Real* __restrict rfx = scratch.fx.data();
     const Real* __restrict rfy = scratch.fy.data();
@@ -164,8 +175,8 @@ int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const W
       maxOverlap = std::max(maxOverlap, rov[c]);
     }
   } else {
-    forEachActive(scratch.active.data(), kb, ke, [&](int k) {
-      acting += scalarSlot<Wet>(law, advance, k, kin, S, [&](int i, int j, const ContactResult& c) {
+    forEachActive(scratch.active.data(), kb, ke, [&](int k) FC_LAMBDA_INLINE {
+      acting += scalarSlot<Wet>(law, advance, k, kin, S, [&](int i, int j, const ContactResult& c) FC_LAMBDA_INLINE {
         scatter(i, j, c.forceI.x, c.forceI.y, c.torqueI, c.torqueJ);
         maxOverlap = std::max(maxOverlap, c.overlap);
       });
@@ -174,7 +185,7 @@ int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const W
   // the wall slots, one loop over all of them too (wallPairs' order)
   for (int k = list.wRowStart[b]; k < list.wRowStart[e]; ++k) {
     const int i = list.wPairI[k];
-    wallSlot<Wet>(law, advance, k, kin.body(i), walls, list, [&](const ContactResult& c) {
+    wallSlot<Wet>(law, advance, k, kin.body(i), walls, list, [&](const ContactResult& c) FC_LAMBDA_INLINE {
       Fx[i] += c.forceI.x;
       Fy[i] += c.forceI.y;
       Tq[i] += c.torqueI;
@@ -185,8 +196,9 @@ int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const W
 }
 
 template <bool Wet>
-void gatherRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const WallView& walls,
-                NeighborList& list, const SlotResults& s, Real& maxOverlap) {
+FC_INLINE void gatherRowsImpl(const PairLaw& law, bool advance, int b, int e, Disks& D,
+                              const WallView& walls, NeighborList& list, const SlotResults& s,
+                              Real& maxOverlap) {
   // one loop per disk over its terms (NeighborList::term: the pairs (k, i), k < i, in
   // increasing k, then its own pairs in increasing j), then the walls: the order of the
   // serial scatter, so the same bits. Raw pointers, loaded once: the wall pairs' call
@@ -203,49 +215,80 @@ void gatherRows(const PairLaw& law, bool advance, int b, int e, Disks& D, const 
   Real* __restrict Fx = D.fx.data();
   Real* __restrict Fy = D.fy.data();
   Real* __restrict Tq = D.tq.data();
+  auto oneByOne = [&](int b0, int e0) FC_LAMBDA_INLINE {
+    for (int i = b0; i < e0; ++i) {
+      Real fx = 0, fy = 0, tq = 0;
+      for (int t = termStart[i]; t < termStart[i + 1]; ++t) {
+        const int m = term[t];
+        fx += sfx[m];
+        fy += sfy[m];
+        tq += st[m];
+      }
+      if constexpr (Wet) {
+        if (wRowStart[i] != wRowStart[i + 1])
+          wallPairsImpl<Wet>(law, advance, i, D.kin(), walls, list, fx, fy, tq, maxOverlap);
+      } else {  // evaluated beside the disk slots (evaluateWallSlots), in wallPairs' order
+        for (int k = wRowStart[i]; k < wRowStart[i + 1]; ++k) {
+          fx += wfx[k];
+          fy += wfy[k];
+          tq += wtq[k];
+        }
+      }
+      Fx[i] = fx;
+      Fy[i] = fy;
+      Tq[i] = tq;
+    }
+  };
   constexpr int G = NeighborList::kGroup;
   const int g0 = (b + G - 1) / G, g1 = e / G;  // groups within [b, e)
   if (!Wet && g0 < g1) {  // whole groups as vectors; the disks before and after one by one
     gatherGroups(g0, g1, list, s, D);
-    gatherRows<false>(law, advance, b, G * g0, D, walls, list, s, maxOverlap);
-    if (G * g1 < e) gatherRows<false>(law, advance, G * g1, e, D, walls, list, s, maxOverlap);
-    return;
-  }
-  for (int i = b; i < e; ++i) {
-    Real fx = 0, fy = 0, tq = 0;
-    for (int t = termStart[i]; t < termStart[i + 1]; ++t) {
-      const int m = term[t];
-      fx += sfx[m];
-      fy += sfy[m];
-      tq += st[m];
-    }
-    if constexpr (Wet) {
-      if (wRowStart[i] != wRowStart[i + 1])
-        wallPairs<Wet>(law, advance, i, D.kin(), walls, list, fx, fy, tq, maxOverlap);
-    } else {  // evaluated beside the disk slots (evaluateWallSlots), in wallPairs' order
-      for (int k = wRowStart[i]; k < wRowStart[i + 1]; ++k) {
-        fx += wfx[k];
-        fy += wfy[k];
-        tq += wtq[k];
-      }
-    }
-    Fx[i] = fx;
-    Fy[i] = fy;
-    Tq[i] = tq;
+    oneByOne(b, G * g0);
+    oneByOne(G * g1, e);
+  } else {
+    oneByOne(b, e);
   }
 }
 
-template int scalarSlots<false>(const PairLaw&, bool, int, int, const KinView&, NeighborList&,
-                                SlotResults&, Real&);
-template int scalarSlots<true>(const PairLaw&, bool, int, int, const KinView&, NeighborList&,
-                               SlotResults&, Real&);
-template int scalarRows<false>(const PairLaw&, bool, int, int, Disks&, const WallView&,
-                               NeighborList&, SlotResults&, Real&);
-template int scalarRows<true>(const PairLaw&, bool, int, int, Disks&, const WallView&,
-                              NeighborList&, SlotResults&, Real&);
-template void gatherRows<false>(const PairLaw&, bool, int, int, Disks&, const WallView&,
-                                NeighborList&, const SlotResults&, Real&);
-template void gatherRows<true>(const PairLaw&, bool, int, int, Disks&, const WallView&,
-                               NeighborList&, const SlotResults&, Real&);
+// One copy per instruction set of each loop, dry and wet (FC_MULTIVERSION takes plain
+// functions: a Body per template argument).
+#define FC_LOOP_COPIES(Name, Suffix, Wet, Ret, Params, Args)                   \
+  FC_INLINE Ret Name##Suffix##Body Params { return Name##Impl<Wet> Args; } \
+  FC_MULTIVERSION(Ret, Name##Suffix, Params, Args)
+
+#define FC_SLOTS_PARAMS                                                                      \
+  (const PairLaw& law, bool advance, int b, int e, const KinView& kin, NeighborList& list, \
+   SlotResults& out, Real& maxOverlap)
+#define FC_SLOTS_ARGS (law, advance, b, e, kin, list, out, maxOverlap)
+FC_LOOP_COPIES(scalarSlots, Dry, false, int, FC_SLOTS_PARAMS, FC_SLOTS_ARGS)
+FC_LOOP_COPIES(scalarSlots, Wet, true, int, FC_SLOTS_PARAMS, FC_SLOTS_ARGS)
+
+#define FC_ROWS_PARAMS                                                               \
+  (const PairLaw& law, bool advance, int b, int e, Disks& D, const WallView& walls, \
+   NeighborList& list, SlotResults& scratch, Real& maxOverlap)
+#define FC_ROWS_ARGS (law, advance, b, e, D, walls, list, scratch, maxOverlap)
+FC_LOOP_COPIES(scalarRows, Dry, false, int, FC_ROWS_PARAMS, FC_ROWS_ARGS)
+FC_LOOP_COPIES(scalarRows, Wet, true, int, FC_ROWS_PARAMS, FC_ROWS_ARGS)
+
+#define FC_GATHER_PARAMS                                                             \
+  (const PairLaw& law, bool advance, int b, int e, Disks& D, const WallView& walls, \
+   NeighborList& list, const SlotResults& s, Real& maxOverlap)
+#define FC_GATHER_ARGS (law, advance, b, e, D, walls, list, s, maxOverlap)
+FC_LOOP_COPIES(gatherRows, Dry, false, void, FC_GATHER_PARAMS, FC_GATHER_ARGS)
+FC_LOOP_COPIES(gatherRows, Wet, true, void, FC_GATHER_PARAMS, FC_GATHER_ARGS)
+}  // namespace
+
+template <>
+int scalarSlots<false> FC_SLOTS_PARAMS { return scalarSlotsDry FC_SLOTS_ARGS; }
+template <>
+int scalarSlots<true> FC_SLOTS_PARAMS { return scalarSlotsWet FC_SLOTS_ARGS; }
+template <>
+int scalarRows<false> FC_ROWS_PARAMS { return scalarRowsDry FC_ROWS_ARGS; }
+template <>
+int scalarRows<true> FC_ROWS_PARAMS { return scalarRowsWet FC_ROWS_ARGS; }
+template <>
+void gatherRows<false> FC_GATHER_PARAMS { gatherRowsDry FC_GATHER_ARGS; }
+template <>
+void gatherRows<true> FC_GATHER_PARAMS { gatherRowsWet FC_GATHER_ARGS; }
 
 }  // namespace forcechain
