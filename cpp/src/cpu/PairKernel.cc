@@ -21,19 +21,49 @@ struct SlotPointers {
   const Real* mbar;
   const Real *radI, *radJ;  // the slots' radii (NeighborList::pairRadI, pairRadJ)
   Real *xiX, *xiY;  // springs (HistoryColumns)
-  Real *fx, *fy, *ti, *tj, *overlap;
+  Real *fx, *fy, *ti, *tj;
   Real *jfx, *jfy;  // the force on j (SlotResults' second half)
   int* sliders;     // scratch, shape (P,): the sliding slots of [kb, ke) from sliders[kb]
 };
 
 constexpr int kBlock = 256;  // slots per pass pair: the sliding marks stay in L1
 
+FC_INLINE SlotSummary summarizeSlotsBody(const Real* overlap, int kb, int ke) {
+  // Explicit 8-lane vectors (GCC vector extensions, lowered to each clone's width): the
+  // compiler does not vectorise a max of doubles by itself, and a running scalar max is
+  // a dependent chain that cost 9 % of the dense step. Max is exact, so any order of the
+  // reduction gives the same value.
+  typedef Real Lanes __attribute__((vector_size(8 * sizeof(Real))));
+  typedef long long Counts __attribute__((vector_size(8 * sizeof(long long))));
+  Lanes top = {0, 0, 0, 0, 0, 0, 0, 0};
+  Counts count = {0, 0, 0, 0, 0, 0, 0, 0};
+  const Lanes zero = {0, 0, 0, 0, 0, 0, 0, 0};
+  int k = kb;
+  for (; k + 8 <= ke; k += 8) {
+    Lanes o;
+    std::memcpy(&o, overlap + k, sizeof o);
+    top = o > top ? o : top;
+    count -= (o > zero);  // a true comparison is -1 in every bit
+  }
+  SlotSummary s;
+  for (; k < ke; ++k) {
+    s.maxOverlap = std::max(s.maxOverlap, overlap[k]);
+    s.touching += overlap[k] > 0;
+  }
+  for (int l = 0; l < 8; ++l) {
+    s.maxOverlap = std::max(s.maxOverlap, top[l]);
+    s.touching += static_cast<int>(count[l]);
+  }
+  return s;
+}
+
 /// The dry law over slots [kb, ke). StuckFirst: every slot as if its contact stuck, then
 /// the sliding ones again with the full law (cheaper where few slide); else the full law
 /// on every slot. Same operations per slot either way, so the same bits. Returns the
-/// number of sliding slots (for the choice at the next step).
+/// largest overlap, the touching slots (each block's overlaps summarised while in L1,
+/// never stored) and the sliding ones (for the choice at the next step).
 template <bool Advance, bool StuckFirst>
-FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
+FC_INLINE SlotSummary slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
   // the disks' columns (KinView) as restrict pointers: indexed loads become gathers
   const Real* __restrict px = a.kin.x;
   const Real* __restrict py = a.kin.y;
@@ -51,7 +81,6 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
   Real* __restrict fy = a.fy;
   Real* __restrict ti = a.ti;
   Real* __restrict tj = a.tj;
-  Real* __restrict overlap = a.overlap;
   Real* __restrict jfx = a.jfx;
   Real* __restrict jfy = a.jfy;
   const ContactParams cp = law.contact;
@@ -59,6 +88,8 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
   long sliding[kBlock];  // 1 where the slot's contact slides (64 bits, like the law's data)
   constexpr Friction Mode = StuckFirst ? Friction::kStuckOnly : Friction::kCoulomb;
   long slid = 0;
+  Real overlap[kBlock];  // the block's overlaps [d], for the summary only
+  SlotSummary summary;
   int* __restrict sliders = a.sliders + kb;
   int listed = 0;  // sliding slots on the list
   for (int cb = kb; cb < ke; cb += kBlock) {
@@ -86,13 +117,16 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
       jfy[cb + k] = -c.forceI.y;
       ti[cb + k] = c.torqueI;
       tj[cb + k] = c.torqueJ;
-      overlap[cb + k] = c.overlap;
+      overlap[k] = c.overlap;
       sliding[k] = c.sliding;  // not a select to a double: that one blocks the vectoriser
     }
     long anySliding = 0;
 #pragma omp simd reduction(+ : anySliding)
     for (int k = 0; k < n; ++k) anySliding += sliding[k];
     slid += anySliding;
+    const SlotSummary block = summarizeSlotsBody(overlap, 0, n);  // pass 2 keeps overlaps
+    summary.maxOverlap = std::max(summary.maxOverlap, block.maxOverlap);
+    summary.touching += block.touching;
     if (!StuckFirst || anySliding == 0) continue;
     // the block's sliding slots onto the list, eight marks at a time (most eights hold
     // none, and a branch per slot mispredicted at every slider)
@@ -129,47 +163,19 @@ FC_INLINE long slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers&
     jfy[k] = -r.forceI.y;
     ti[k] = r.torqueI;
     tj[k] = r.torqueJ;
-    overlap[k] = r.overlap;
   }
-  return slid;
+  summary.sliding = static_cast<int>(slid);
+  return summary;
 }
 
-FC_INLINE long slotsAdvanceBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
+FC_INLINE SlotSummary slotsAdvanceBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
   return slotsBody<true, true>(law, kb, ke, a);
 }
-FC_INLINE long slotsAdvanceFullBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
+FC_INLINE SlotSummary slotsAdvanceFullBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
   return slotsBody<true, false>(law, kb, ke, a);
 }
-FC_INLINE long slotsEvaluateBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
+FC_INLINE SlotSummary slotsEvaluateBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
   return slotsBody<false, false>(law, kb, ke, a);
-}
-FC_INLINE SlotSummary summarizeSlotsBody(const Real* overlap, int kb, int ke) {
-  // Explicit 8-lane vectors (GCC vector extensions, lowered to each clone's width): the
-  // compiler does not vectorise a max of doubles by itself, and a running scalar max is
-  // a dependent chain that cost 9 % of the dense step. Max is exact, so any order of the
-  // reduction gives the same value.
-  typedef Real Lanes __attribute__((vector_size(8 * sizeof(Real))));
-  typedef long long Counts __attribute__((vector_size(8 * sizeof(long long))));
-  Lanes top = {0, 0, 0, 0, 0, 0, 0, 0};
-  Counts count = {0, 0, 0, 0, 0, 0, 0, 0};
-  const Lanes zero = {0, 0, 0, 0, 0, 0, 0, 0};
-  int k = kb;
-  for (; k + 8 <= ke; k += 8) {
-    Lanes o;
-    std::memcpy(&o, overlap + k, sizeof o);
-    top = o > top ? o : top;
-    count -= (o > zero);  // a true comparison is -1 in every bit
-  }
-  SlotSummary s;
-  for (; k < ke; ++k) {
-    s.maxOverlap = std::max(s.maxOverlap, overlap[k]);
-    s.touching += overlap[k] > 0;
-  }
-  for (int l = 0; l < 8; ++l) {
-    s.maxOverlap = std::max(s.maxOverlap, top[l]);
-    s.touching += static_cast<int>(count[l]);
-  }
-  return s;
 }
 FC_INLINE void screenColumnsBody(int kb, int ke, const Real* __restrict x,
                                  const Real* __restrict y, const Real* __restrict rad,
@@ -336,11 +342,11 @@ FC_MULTIVERSION(void, wallSlotsAdvance,
 FC_MULTIVERSION(void, wallSlotsEvaluate,
                 (const PairLaw& law, int kb, int ke, const WallSlotPointers& a), (law, kb, ke, a))
 
-FC_MULTIVERSION(long, slotsAdvance, (const PairLaw& law, int kb, int ke, const SlotPointers& a),
+FC_MULTIVERSION(SlotSummary, slotsAdvance, (const PairLaw& law, int kb, int ke, const SlotPointers& a),
                 (law, kb, ke, a))
-FC_MULTIVERSION(long, slotsAdvanceFull,
+FC_MULTIVERSION(SlotSummary, slotsAdvanceFull,
                 (const PairLaw& law, int kb, int ke, const SlotPointers& a), (law, kb, ke, a))
-FC_MULTIVERSION(long, slotsEvaluate, (const PairLaw& law, int kb, int ke, const SlotPointers& a),
+FC_MULTIVERSION(SlotSummary, slotsEvaluate, (const PairLaw& law, int kb, int ke, const SlotPointers& a),
                 (law, kb, ke, a))
 FC_MULTIVERSION(SlotSummary, summarizeSlots, (const Real* overlap, int kb, int ke),
                 (overlap, kb, ke))
@@ -475,16 +481,12 @@ SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int
                        out.fy.data(),
                        out.torque.data(),
                        out.torque.data() + P,
-                       out.overlap.data(),
                        out.fx.data() + P,
                        out.fy.data() + P,
                        out.listed.data()};
-  const long sliding = !advance     ? slotsEvaluate(law, kb, ke, a)
-                       : stuckFirst ? slotsAdvance(law, kb, ke, a)
-                                    : slotsAdvanceFull(law, kb, ke, a);
-  SlotSummary s = summarizeSlots(out.overlap.data(), kb, ke);
-  s.sliding = static_cast<int>(sliding);
-  return s;
+  return !advance     ? slotsEvaluate(law, kb, ke, a)
+         : stuckFirst ? slotsAdvance(law, kb, ke, a)
+                      : slotsAdvanceFull(law, kb, ke, a);
 }
 
 }  // namespace forcechain

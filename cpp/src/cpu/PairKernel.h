@@ -24,7 +24,7 @@ namespace forcechain {
 struct SlotResults {
   Column<Real> fx, fy;    ///< force [m d / tau_c^2], shape (2P + W + 1,)
   Column<Real> torque;    ///< [m d^2 / tau_c^2], shape (2P + W + 1,)
-  Column<Real> overlap;   ///< overlap where touching, else 0 [d], shape (P,)
+  Column<Real> overlap;   ///< the dilute path's listed overlaps [d], shape (P,)
   Column<Real> woverlap;  ///< the wall slots' overlap [d], shape (W,)
   Column<std::uint8_t> active;  ///< screenSlots' verdict per slot, shape (P,)
   Column<int> listed;           ///< the dilute path's screened slots, increasing, shape (P,)

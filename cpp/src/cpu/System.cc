@@ -94,36 +94,44 @@ void System::computeForces(bool advance) {
   pairForces(advance);
 }
 
-void System::pairForces(bool advance) {
+Real System::pairForces(bool advance, Joined joined) {
   // one thread (the threaded step has its own phases, same bits)
   Real maxOverlap = 0;
-  m_p.bridge.enabled ? forcesSerial<true>(advance, maxOverlap)
-                     : forcesSerial<false>(advance, maxOverlap);
+  const Real d2 = m_p.bridge.enabled ? forcesSerial<true>(advance, maxOverlap, joined)
+                                     : forcesSerial<false>(advance, maxOverlap, joined);
   m_maxOverlapSeen = std::max(m_maxOverlapSeen, maxOverlap);
+  return d2;
 }
 
 template <bool Wet>
-void System::forcesSerial(bool advance, Real& maxOverlap) {
+Real System::forcesSerial(bool advance, Real& maxOverlap, Joined joined) {
   // Dry and dense (at least 1 in 4 listed pairs touched at the last step): the SIMD
   // kernel writes every slot's result, then each disk gathers its sum in the fixed order
   // (the threaded step's two phases, on one thread). Otherwise (wet, or dilute) the
   // scalar loop. Same law, same order, same bits.
   const int N = size();
   const WallView walls = m_walls.view();
-  if (!Wet && m_serialDense && m_pairPath != PairPath::Scalar) {
+  if (!Wet && blockedPath()) {
     // in blocks of rows, each block's sums right after its slots: a disk's terms all
     // come from rows up to its own, so its results are summed while still in cache
-    // (the slot results of N = 18000, ~4 MB, no longer pass through L3)
+    // (the slot results of N = 18000, ~4 MB, no longer pass through L3); then the
+    // integrator's part joined to this pass, if any (Joined)
     std::uint8_t anyDense = 0;
+    Real d2 = 0;
+    const Real* refX = m_list.refX();
+    const Real* refY = m_list.refY();
     for (int r0 = 0; r0 < N; r0 += kSerialBlock) {
       const int r1 = std::min(N, r0 + kSerialBlock);
       std::uint8_t dense = 1;
       pairSlots<false>(r0, r1, advance, maxOverlap, dense, m_serialStuckFirst);
       gatherRows<false>(law(), advance, r0, r1, m_disks, walls, m_list, m_slots, maxOverlap);
       anyDense |= dense;
+      if (joined == Joined::Kick) m_integrator.correct(m_disks, r0, r1);
+      if (joined == Joined::KickDrift)
+        d2 = std::max(d2, m_integrator.correctAndPredict(m_disks, r0, r1, refX, refY));
     }
     m_serialDense = anyDense;
-    return;
+    return d2;
   }
   std::fill(m_disks.fx.begin(), m_disks.fx.end(), Real(0));
   std::fill(m_disks.fy.begin(), m_disks.fy.end(), Real(0));
@@ -131,6 +139,10 @@ void System::forcesSerial(bool advance, Real& maxOverlap) {
   const int acting =
       scalarRows<Wet>(law(), advance, 0, N, m_disks, walls, m_list, m_slots, maxOverlap);
   if (!Wet) m_serialDense = isDense(acting, static_cast<int>(m_list.nbr.size()));
+  if (joined == Joined::Kick) m_integrator.correct(m_disks, 0, N);
+  if (joined == Joined::KickDrift)
+    return m_integrator.correctAndPredict(m_disks, 0, N, m_list.refX(), m_list.refY());
+  return 0;
 }
 
 template <bool Wet>
@@ -182,26 +194,27 @@ std::string System::step(std::int64_t n) {
   if (omp_get_max_threads() > 1 && size() >= kMinDisksThreaded) return stepThreaded(n);
 #endif
   const Real dt = m_p.dt;
-  bool corrected = true;  // the last step's correct() is done (else it joins this predict)
+  // Verlet: the second half kick, and unless a whole step must be seen next the next
+  // step's kick-drift, run in the pair pass as each block of disks is summed (Joined);
+  // the health check and the caller read whole steps. Gear: predict, forces, correct.
+  const bool verlet = !m_integrator.usesGear();
+  bool predicted = false;  // this step's predict already ran (in the last pair pass)
+  Real d2 = 0;  // its largest squared displacement [d^2]
   for (std::int64_t s = 0; s < n; ++s) {
     const Real tNext = (m_step + 1) * dt;
-    const Real* refX = m_list.refX();
-    const Real* refY = m_list.refY();
-    const Real d2 = corrected ? m_integrator.predict(m_disks, 0, size(), refX, refY)
-                              : m_integrator.correctAndPredict(m_disks, 0, size(), refX, refY);
+    if (!predicted) d2 = m_integrator.predict(m_disks, 0, size(), m_list.refX(), m_list.refY());
     m_walls.placeAt(tNext);
     if (!m_list.valid())
       rebuildList(m_step, false);
     else if (needsRebuild(std::sqrt(d2)))
       rebuildList(m_step, true);
-    pairForces(true);
+    const bool whole = ((m_step + 1) % kHealthEvery) == 0 || s + 1 == n;
+    const Joined joined = !verlet ? Joined::None : whole ? Joined::Kick : Joined::KickDrift;
+    d2 = pairForces(true, joined);
+    predicted = joined == Joined::KickDrift;
+    if (!verlet) m_integrator.correct(m_disks, 0, size());
     ++m_step;
-    // the health check and the caller read whole steps; other steps' corrections join
-    // the next step's predict (one pass over the disks fewer)
-    const bool whole = (m_step % kHealthEvery) == 0 || s + 1 == n;
-    corrected = whole;
     if (whole) {
-      m_integrator.correct(m_disks, 0, size());
       std::string err = health();
       if (!err.empty()) {
         m_disks.evaluateAtState();

@@ -134,10 +134,22 @@ class System {
   /// (then an adaptive skin adapts to how long it lasted).
   void rebuildList(std::int64_t step, bool ranOut);
   void computeForces(bool advance);  // rebuild if needed, then pairForces
-  void pairForces(bool advance);
+  /// What a one-thread step's pair pass also does to each block of disks once their sums
+  /// are in (blockedPath only): nothing, Verlet's second half kick, or that and the next
+  /// step's kick-drift. A disk's position and velocity are read only by the rows up to
+  /// its own, so they may move as soon as its block is summed: the same operations, the
+  /// disks' columns still in cache.
+  enum class Joined { None, Kick, KickDrift };
+  /// The forces, and @p joined for the blocks; returns the largest squared displacement
+  /// of KickDrift [d^2] (else 0).
+  Real pairForces(bool advance, Joined joined = Joined::None);
+  /// The one-thread pass runs in blocks of rows (dry, dense, the SIMD kernel).
+  bool blockedPath() const {
+    return !m_p.bridge.enabled && m_serialDense && m_pairPath != PairPath::Scalar;
+  }
   // Wet: capillary bridges on. A compile-time switch, so dry runs keep the plain law.
   template <bool Wet>
-  void forcesSerial(bool advance, Real& maxOverlap);
+  Real forcesSerial(bool advance, Real& maxOverlap, Joined joined);
   // the threaded step's first phase over rows [b, e): per-slot results
   template <bool Wet>
   void pairSlots(int b, int e, bool advance, Real& maxOverlap, std::uint8_t& dense,
