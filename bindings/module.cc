@@ -201,6 +201,8 @@ NB_MODULE(_core, m) {
       .def_prop_ro("time", &System::time)
       .def_prop_ro("side", &System::side)
       .def_prop_ro("rebuild_count", &System::rebuildCount)
+      .def_prop_ro("result_ring", &System::resultRing,
+                   "buffers of the one-thread pass's result ring (0: the global layout)")
       .def_prop_ro("skin", &System::skin, "the current Verlet list's skin [d]")
       .def("resume_skin", &System::resumeSkin, "skin"_a,
            "An adaptive skin continues from this one [d] (a checkpoint's).")

@@ -209,6 +209,9 @@ class System:
     @property
     def rebuild_count(self) -> int: ...
     @property
+    def result_ring(self) -> int:
+        """buffers of the one-thread pass's result ring (0: the global layout)"""
+    @property
     def skin(self) -> float:
         """the current Verlet list's skin [d]"""
     def resume_skin(self, skin: float) -> None:

@@ -215,3 +215,40 @@ def test_every_pair_path_gives_the_same_bits(mu: float) -> None:
         runs[path] = state_bytes(sim)
     assert sliding > 100  # the stuck-first form's second pass has work
     assert len(set(runs.values())) == 1, [p for p in runs if runs[p] != runs["auto"]]
+
+
+@pytest.mark.parametrize("order", ["lattice", "shuffled"])
+def test_result_ring_gives_the_threaded_bits(order: str) -> None:
+    """The one-thread dense pass keeps its slot results in a ring of block buffers
+    (NeighborList::ringBuffers) where every disk's terms come from its block or the few
+    before it, as in the lattice order; a shuffled order has partners blocks apart, and
+    the pass then uses the global layout. Either way the bits are the threaded step's
+    (whose layout is always global). 4200 disks (five blocks of 1024 rows), compressed
+    to rho ~ 0.8 so that the SIMD path runs."""
+    from forcechain import _core
+
+    cfg = fc.Config().replace(
+        N=4200, v_c=0.05, integrator="verlet", rho_start=0.62, wall_motion="rigid"
+    )
+    start = fc.Simulation(cfg, 11)
+    args = [start.positions, start.diameters, start.velocities, start.angular_velocities]
+    if order == "shuffled":
+        perm = np.random.default_rng(1).permutation(cfg.N)
+        args = [a[perm] for a in args]
+    ends, rings = [], []
+    before = _core.threads()
+    try:
+        for threads in (1, 2):
+            _core.set_threads(threads)
+            sim = fc.Simulation.from_state(cfg, *args, walls=True)
+            sim.step(5000)
+            rings.append(sim._sys.result_ring)
+            ends.append(state_bytes(sim))
+    finally:
+        _core.set_threads(before)
+    assert sim.sample().Z > 2.5  # dense: the blocked SIMD pass ran
+    assert ends[0] == ends[1]
+    if order == "lattice":
+        assert 1 <= rings[0] <= 4
+    else:
+        assert rings[0] == 0

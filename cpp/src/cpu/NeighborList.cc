@@ -144,12 +144,41 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
     for (int k = wRowStart[i]; k < wRowStart[i + 1]; ++k)
       lane[kGroup * t++] = static_cast<int>(2 * P) + k;
   }
+  buildRing();
   m_refX = std::move(px);
   m_refY = std::move(py);
   m_wRefX.assign(walls.x().begin(), walls.x().end());
   m_wRefY.assign(walls.y().begin(), walls.y().end());
   m_valid = true;
   ++m_rebuilds;
+}
+
+void NeighborList::buildRing() {
+  const int N = rows(), B = kBlockRows;
+  const long P = static_cast<long>(nbr.size());
+  const int blocks = (N + B - 1) / B;
+  int S = 0, reach = 0;  // slots of the largest block; blocks back to a disk's oldest term
+  for (int b = 0; b < blocks; ++b)
+    S = std::max(S, rowStart[std::min(N, (b + 1) * B)] - rowStart[b * B]);
+  for (int i = 0; i < N; ++i)
+    for (int t = termStart[i]; t < termStart[i + 1]; ++t)
+      if (term[t] >= P) reach = std::max(reach, i / B - pairI[term[t] - P] / B);
+  ringBuffers = reach < kMaxRingBuffers ? reach + 1 : 0;
+  ringSlots = S;
+  ringTerm.clear();
+  ringGroupTerm.clear();
+  if (!ringBuffers) return;
+  const long RS = long(ringBuffers) * S;
+  auto toRing = [&](int q) {
+    if (q >= 2 * P) return static_cast<int>(2 * RS + (q - 2 * P));  // walls, the zero
+    const bool jSide = q >= P;
+    const int k = jSide ? q - static_cast<int>(P) : q, b = pairI[k] / B;
+    return static_cast<int>((jSide ? RS : 0) + ringEntry(b) + (k - rowStart[b * B]));
+  };
+  ringTerm.resize(term.size());
+  for (size_t t = 0; t < term.size(); ++t) ringTerm[t] = toRing(term[t]);
+  ringGroupTerm.resize(groupTerm.size());
+  for (size_t t = 0; t < groupTerm.size(); ++t) ringGroupTerm[t] = toRing(groupTerm[t]);
 }
 
 FC_MULTIVERSION(Real, maxSquaredDisplacement,

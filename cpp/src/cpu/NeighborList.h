@@ -118,6 +118,21 @@ class NeighborList {
   /// starts at +0 changes no bit).
   static constexpr int kGroup = 8;
   Column<int> groupStart, groupTerm;
+  /// The one-thread pass runs in blocks of kBlockRows rows, each block's sums right after
+  /// its slots (a multiple of kGroup). Its results go to a ring of ringBuffers buffers
+  /// of ringSlots slots (block b into buffer b % ringBuffers; the j-side values
+  /// ringBuffers * ringSlots entries on, then the wall slots, then the zero), small
+  /// enough to stay in cache, where the whole list's results would pass through memory
+  /// every step. Possible when every disk's terms come from its own block or the
+  /// ringBuffers - 1 before it (row i's partners are near i in a spatially ordered
+  /// packing); else ringBuffers = 0 and that pass uses the global layout.
+  /// ringTerm, ringGroupTerm: term and groupTerm in the ring's entries.
+  static constexpr int kBlockRows = 1024;
+  static constexpr int kMaxRingBuffers = 4;
+  int ringBuffers = 0, ringSlots = 0;
+  Column<int> ringTerm, ringGroupTerm;
+  /// The ring entry of block @p block's first slot.
+  long ringEntry(int block) const { return long(block % ringBuffers) * ringSlots; }
   Column<Real> pairMbar;             ///< reduced mass [m] per slot
   /// the radii [d] of slot k's disks, copies of theirs: the SIMD kernel loads them as
   /// vectors instead of gathering them (two gathers fewer of its twelve)
@@ -129,6 +144,7 @@ class NeighborList {
   HistoryColumns wHist;
 
  private:
+  void buildRing();  // ringBuffers, ringSlots, ringTerm, ringGroupTerm from the list
   Column<Real> m_refX, m_refY, m_wRefX, m_wRefY;  // positions at the build
   bool m_valid = false;
   std::int64_t m_rebuilds = 0;

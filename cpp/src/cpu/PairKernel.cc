@@ -21,8 +21,8 @@ struct SlotPointers {
   const Real* mbar;
   const Real *radI, *radJ;  // the slots' radii (NeighborList::pairRadI, pairRadJ)
   Real *xiX, *xiY;  // springs (HistoryColumns)
-  Real *fx, *fy, *ti, *tj;
-  Real *jfx, *jfy;  // the force on j (SlotResults' second half)
+  Real *fx, *fy, *ti, *tj;  // slot kb's entries (SlotResults::Layout): index k - kb
+  Real *jfx, *jfy;  // the force on j (the layout's j-side entries)
   int* sliders;     // scratch, shape (P,): the sliding slots of [kb, ke) from sliders[kb]
 };
 
@@ -111,12 +111,13 @@ FC_INLINE SlotSummary slotsBody(const PairLaw& law, int kb, int ke, const SlotPo
         xiX[cb + k] = keep ? before.x : h.xi.x;
         xiY[cb + k] = keep ? before.y : h.xi.y;
       }
-      fx[cb + k] = c.forceI.x;
-      fy[cb + k] = c.forceI.y;
-      jfx[cb + k] = -c.forceI.x;
-      jfy[cb + k] = -c.forceI.y;
-      ti[cb + k] = c.torqueI;
-      tj[cb + k] = c.torqueJ;
+      const int r = cb - kb + k;  // the result's index
+      fx[r] = c.forceI.x;
+      fy[r] = c.forceI.y;
+      jfx[r] = -c.forceI.x;
+      jfy[r] = -c.forceI.y;
+      ti[r] = c.torqueI;
+      tj[r] = c.torqueJ;
       overlap[k] = c.overlap;
       sliding[k] = c.sliding;  // not a select to a double: that one blocks the vectoriser
     }
@@ -157,12 +158,13 @@ FC_INLINE SlotSummary slotsBody(const PairLaw& law, int kb, int ke, const SlotPo
       xiX[k] = h.xi.x;
       xiY[k] = h.xi.y;
     }
-    fx[k] = r.forceI.x;
-    fy[k] = r.forceI.y;
-    jfx[k] = -r.forceI.x;
-    jfy[k] = -r.forceI.y;
-    ti[k] = r.torqueI;
-    tj[k] = r.torqueJ;
+    const int q = k - kb;  // the result's index
+    fx[q] = r.forceI.x;
+    fy[q] = r.forceI.y;
+    jfx[q] = -r.forceI.x;
+    jfy[q] = -r.forceI.y;
+    ti[q] = r.torqueI;
+    tj[q] = r.torqueJ;
   }
   summary.sliding = static_cast<int>(slid);
   return summary;
@@ -405,26 +407,50 @@ __attribute__((target("avx512f"))) void gatherGroupsAvx512(
 
 }  // namespace
 
-void SlotResults::resize(size_t P, size_t W) {
+void SlotResults::resize(const NeighborList& list) {
+  const size_t P = list.nbr.size(), W = list.wNbr.size();
+  const size_t ring = 2 * size_t(list.ringBuffers) * size_t(list.ringSlots) + W + 1;
   woverlap.assign(W, 0);
   slots = P;
   fx.assign(2 * P + W + 1, 0);
   fy.assign(2 * P + W + 1, 0);
   torque.assign(2 * P + W + 1, 0);
+  ringFx.assign(list.ringBuffers ? ring : 0, 0);
+  ringFy.assign(list.ringBuffers ? ring : 0, 0);
+  ringTorque.assign(list.ringBuffers ? ring : 0, 0);
   overlap.assign(P, 0);
   active.assign(P, 0);
   listed.assign(P, 0);
+  useGlobal(list);
+}
+
+void SlotResults::useGlobal(const NeighborList& list) {
+  const long P = static_cast<long>(slots);
+  layout = Layout{fx.data(), fy.data(), torque.data(), P, 2 * P, list.term.data(),
+                  list.groupTerm.data()};
+}
+
+bool SlotResults::useRing(const NeighborList& list) {
+  if (!list.ringBuffers) {
+    useGlobal(list);
+    return false;
+  }
+  const long RS = long(list.ringBuffers) * list.ringSlots;
+  layout = Layout{ringFx.data(), ringFy.data(), ringTorque.data(), RS, 2 * RS,
+                  list.ringTerm.data(), list.ringGroupTerm.data()};
+  return true;
 }
 
 void gatherGroups(int g0, int g1, const NeighborList& list, const SlotResults& s, Disks& D) {
   // the AVX-512 copy by hand (gatherGroupsAvx512); every other copy the portable loop
+  const SlotResults::Layout& L = s.layout;
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
   if (activeInstructionSet() == InstructionSet::Avx512)
-    return gatherGroupsAvx512(g0, g1, list.groupStart.data(), list.groupTerm.data(), s.fx.data(),
-                              s.fy.data(), s.torque.data(), D.fx.data(), D.fy.data(), D.tq.data());
+    return gatherGroupsAvx512(g0, g1, list.groupStart.data(), L.groupTerm, L.fx, L.fy, L.torque,
+                              D.fx.data(), D.fy.data(), D.tq.data());
 #endif
-  gatherGroupsPortable(g0, g1, list.groupStart.data(), list.groupTerm.data(), s.fx.data(),
-                       s.fy.data(), s.torque.data(), D.fx.data(), D.fy.data(), D.tq.data());
+  gatherGroupsPortable(g0, g1, list.groupStart.data(), L.groupTerm, L.fx, L.fy, L.torque,
+                       D.fx.data(), D.fy.data(), D.tq.data());
 }
 
 void screenSlots(int kb, int ke, const KinView& kin, const NeighborList& list,
@@ -458,17 +484,17 @@ Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const K
                            list.wMbar.data(),
                            list.wHist.xiX.data(),
                            list.wHist.xiY.data(),
-                           out.fx.data() + 2 * out.slots,
-                           out.fy.data() + 2 * out.slots,
-                           out.torque.data() + 2 * out.slots,
+                           out.layout.fx + out.layout.walls,
+                           out.layout.fy + out.layout.walls,
+                           out.layout.torque + out.layout.walls,
                            out.woverlap.data()};
   advance ? wallSlotsAdvance(law, kb, ke, a) : wallSlotsEvaluate(law, kb, ke, a);
   return summarizeSlots(out.woverlap.data(), kb, ke).maxOverlap;
 }
 
 SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int kb, int ke,
-                          const KinView& kin, NeighborList& list, SlotResults& out) {
-  const size_t P = out.slots;
+                          const KinView& kin, NeighborList& list, SlotResults& out, long entry) {
+  const SlotResults::Layout& L = out.layout;
   const SlotPointers a{kin,
                        list.pairI.data(),
                        list.nbr.data(),
@@ -477,12 +503,12 @@ SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int
                        list.pairRadJ.data(),
                        list.hist.xiX.data(),
                        list.hist.xiY.data(),
-                       out.fx.data(),
-                       out.fy.data(),
-                       out.torque.data(),
-                       out.torque.data() + P,
-                       out.fx.data() + P,
-                       out.fy.data() + P,
+                       L.fx + entry,
+                       L.fy + entry,
+                       L.torque + entry,
+                       L.torque + entry + L.half,
+                       L.fx + entry + L.half,
+                       L.fy + entry + L.half,
                        out.listed.data()};
   return !advance     ? slotsEvaluate(law, kb, ke, a)
          : stuckFirst ? slotsAdvance(law, kb, ke, a)

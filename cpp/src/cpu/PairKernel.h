@@ -18,26 +18,40 @@ namespace forcechain {
 
 /// Per-slot results of the half list (slot k is the pair pairI[k] < nbr[k]) and of the
 /// W wall slots, laid out so that each disk's sum reads one index per term
-/// (NeighborList::term, groupTerm): entry k is what slot k adds to i, entry P + k what
-/// it adds to j, entry 2P + k what wall slot k adds to its disk (dry SIMD path), and
-/// entry 2P + W is a zero (the groups' padding).
+/// (NeighborList::term, groupTerm). The global layout: entry k is what slot k adds to
+/// i, entry P + k what it adds to j, entry 2P + k what wall slot k adds to its disk
+/// (dry SIMD path), and entry 2P + W is a zero (the groups' padding). The ring
+/// (NeighborList::ringBuffers): the same with each block's slots in its buffer.
 struct SlotResults {
-  Column<Real> fx, fy;    ///< force [m d / tau_c^2], shape (2P + W + 1,)
-  Column<Real> torque;    ///< [m d^2 / tau_c^2], shape (2P + W + 1,)
+  Column<Real> fx, fy;    ///< force [m d / tau_c^2], global layout, shape (2P + W + 1,)
+  Column<Real> torque;    ///< [m d^2 / tau_c^2], global layout, shape (2P + W + 1,)
+  Column<Real> ringFx, ringFy, ringTorque;  ///< the ring, shape (2 R S + W + 1,)
   Column<Real> overlap;   ///< the dilute path's listed overlaps [d], shape (P,)
   Column<Real> woverlap;  ///< the wall slots' overlap [d], shape (W,)
   Column<std::uint8_t> active;  ///< screenSlots' verdict per slot, shape (P,)
   Column<int> listed;           ///< the dilute path's screened slots, increasing, shape (P,)
   size_t slots = 0;            ///< P
-  void resize(size_t P, size_t W);
-  /// Slot k's result as the one-pair loops produce it.
-  void put(size_t k, Real forceX, Real forceY, Real torqueI, Real torqueJ) {
-    fx[k] = forceX;
-    fy[k] = forceY;
-    fx[slots + k] = -forceX;  // negation is exact: adding it is subtracting
-    fy[slots + k] = -forceY;
-    torque[k] = torqueI;
-    torque[slots + k] = torqueJ;
+  /// The arrays and sum indices the passes write and read now (useGlobal, useRing).
+  struct Layout {
+    Real *fx = nullptr, *fy = nullptr, *torque = nullptr;
+    long half = 0;   ///< a slot's j-side entry less its i-side entry
+    long walls = 0;  ///< entry of wall slot 0
+    const int* term = nullptr;       ///< NeighborList::term or ringTerm
+    const int* groupTerm = nullptr;  ///< NeighborList::groupTerm or ringGroupTerm
+  };
+  Layout layout;
+  void resize(const NeighborList& list);
+  void useGlobal(const NeighborList& list);
+  /// The ring, if the list has one (else the global layout); returns whether.
+  bool useRing(const NeighborList& list);
+  /// A slot's result as the one-pair loops produce it, at its i-side @p entry.
+  void put(long entry, Real forceX, Real forceY, Real torqueI, Real torqueJ) {
+    layout.fx[entry] = forceX;
+    layout.fy[entry] = forceY;
+    layout.fx[entry + layout.half] = -forceX;  // negation is exact: adding it is subtracting
+    layout.fy[entry + layout.half] = -forceY;
+    layout.torque[entry] = torqueI;
+    layout.torque[entry + layout.half] = torqueJ;
   }
 };
 
@@ -64,9 +78,11 @@ inline bool stuckFirstPays(const SlotSummary& s) { return 16 * s.sliding <= s.to
 /// (vectorised). Returns the largest overlap [d].
 Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const KinView& kin,
                        const WallView& walls, NeighborList& list, SlotResults& out);
-/// The dry law for slots [kb, ke) into @p out; @p stuckFirst: see stuckFirstPays.
+/// The dry law for slots [kb, ke) into @p out's layout in use, slot kb at @p entry (the
+/// global layout: kb; the ring: NeighborList::ringEntry of its block); @p stuckFirst: see
+/// stuckFirstPays.
 SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int kb, int ke,
-                          const KinView& kin, NeighborList& list, SlotResults& out);
+                          const KinView& kin, NeighborList& list, SlotResults& out, long entry);
 
 /// The one-pair loops' screen, vectorised: act[k] = 1 where slot k, kb <= k < ke, may
 /// touch (its squared distance below kScreenMargin times the squared radius sum) or
@@ -88,7 +104,7 @@ inline constexpr Real kScreenMargin = Real(1) + Real(1e-9);
 /// Returns the number of pairs that act.
 template <bool Wet>
 int scalarSlots(const PairLaw& law, bool advance, int b, int e, const KinView& kin,
-                NeighborList& list, SlotResults& out, Real& maxOverlap);
+                NeighborList& list, SlotResults& out, long entry, Real& maxOverlap);
 
 /// Rows [b, e) one pair at a time, scattering into the disks' force arrays (Newton's
 /// third law; they must start at zero), walls included; @p scratch: its `active` holds

@@ -107,21 +107,22 @@ FC_INLINE void forEachActive(const std::uint8_t* __restrict act, int kb, int ke,
 
 template <bool Wet>
 FC_INLINE int scalarSlotsImpl(const PairLaw& law, bool advance, int b, int e, const KinView& kin,
-                              NeighborList& list, SlotResults& out, Real& maxOverlap) {
+                              NeighborList& list, SlotResults& out, long entry,
+                              Real& maxOverlap) {
   const int kb = list.rowStart[b], ke = list.rowStart[e];
-  const size_t P = out.slots;
+  const SlotResults::Layout& L = out.layout;
   // pairs that do not act give zeros (+0 where the one-pair loop wrote -0 for the force
   // on j: no disk's sum, which starts at +0, tells them apart)
-  for (Real* v : {out.fx.data(), out.fy.data(), out.torque.data()}) {
-    std::fill(v + kb, v + ke, Real(0));
-    std::fill(v + P + kb, v + P + ke, Real(0));
+  for (Real* v : {L.fx, L.fy, L.torque}) {
+    std::fill(v + entry, v + entry + (ke - kb), Real(0));
+    std::fill(v + entry + L.half, v + entry + L.half + (ke - kb), Real(0));
   }
   screenSlots(kb, ke, kin, list, out.active.data());
   const SlotColumns S(list);
   int acting = 0;
   forEachActive(out.active.data(), kb, ke, [&](int k) FC_LAMBDA_INLINE {
     acting += scalarSlot<Wet>(law, advance, k, kin, S, [&](int, int, const ContactResult& c) FC_LAMBDA_INLINE {
-      out.put(k, c.forceI.x, c.forceI.y, c.torqueI, c.torqueJ);
+      out.put(entry + (k - kb), c.forceI.x, c.forceI.y, c.torqueI, c.torqueJ);
       maxOverlap = std::max(maxOverlap, c.overlap);
     });
   });
@@ -204,14 +205,15 @@ FC_INLINE void gatherRowsImpl(const PairLaw& law, bool advance, int b, int e, Di
   // serial scatter, so the same bits. Raw pointers, loaded once: the wall pairs' call
   // would otherwise reload every vector.
   const int* __restrict termStart = list.termStart.data();
-  const int* __restrict term = list.term.data();
+  const SlotResults::Layout& L = s.layout;  // the global layout or the ring
+  const int* __restrict term = L.term;
   const int* __restrict wRowStart = list.wRowStart.data();
-  const Real* __restrict sfx = s.fx.data();
-  const Real* __restrict sfy = s.fy.data();
-  const Real* __restrict st = s.torque.data();
-  const Real* __restrict wfx = s.fx.data() + 2 * s.slots;  // the wall slots' results
-  const Real* __restrict wfy = s.fy.data() + 2 * s.slots;
-  const Real* __restrict wtq = s.torque.data() + 2 * s.slots;
+  const Real* __restrict sfx = L.fx;
+  const Real* __restrict sfy = L.fy;
+  const Real* __restrict st = L.torque;
+  const Real* __restrict wfx = L.fx + L.walls;  // the wall slots' results
+  const Real* __restrict wfy = L.fy + L.walls;
+  const Real* __restrict wtq = L.torque + L.walls;
   Real* __restrict Fx = D.fx.data();
   Real* __restrict Fy = D.fy.data();
   Real* __restrict Tq = D.tq.data();
@@ -258,8 +260,8 @@ FC_INLINE void gatherRowsImpl(const PairLaw& law, bool advance, int b, int e, Di
 
 #define FC_SLOTS_PARAMS                                                                      \
   (const PairLaw& law, bool advance, int b, int e, const KinView& kin, NeighborList& list, \
-   SlotResults& out, Real& maxOverlap)
-#define FC_SLOTS_ARGS (law, advance, b, e, kin, list, out, maxOverlap)
+   SlotResults& out, long entry, Real& maxOverlap)
+#define FC_SLOTS_ARGS (law, advance, b, e, kin, list, out, entry, maxOverlap)
 FC_LOOP_COPIES(scalarSlots, Dry, false, int, FC_SLOTS_PARAMS, FC_SLOTS_ARGS)
 FC_LOOP_COPIES(scalarSlots, Wet, true, int, FC_SLOTS_PARAMS, FC_SLOTS_ARGS)
 

@@ -19,7 +19,6 @@ SystemParams withParams(SystemParams p) {
   return p;
 }
 constexpr std::int64_t kHealthEvery = 1024;  // steps between numerical-health checks
-constexpr int kSerialBlock = 1024;  // rows per block of the one-thread dense path (multiple of 8)
 constexpr int kMinDisksThreaded = 1000;  // fewer disks: one thread (barriers would dominate)
 }  // namespace
 
@@ -48,7 +47,7 @@ void System::rebuildList(std::int64_t step, bool ranOut) {
                          isDense(static_cast<int>(m_list.touchingAtBuild()),
                                  static_cast<int>(m_list.nbr.size())));
   m_list.rebuild(m_disks.view(), m_walls, m_skin);
-  m_slots.resize(m_list.nbr.size(), m_list.wNbr.size());
+  m_slots.resize(m_list);
   m_listBuiltAt = step;
 }
 
@@ -116,14 +115,18 @@ Real System::forcesSerial(bool advance, Real& maxOverlap, Joined joined) {
     // come from rows up to its own, so its results are summed while still in cache
     // (the slot results of N = 18000, ~4 MB, no longer pass through L3); then the
     // integrator's part joined to this pass, if any (Joined)
+    // (the blocks' results in the list's ring, which stays in cache, where it has one)
     std::uint8_t anyDense = 0;
     Real d2 = 0;
     const Real* refX = m_list.refX();
     const Real* refY = m_list.refY();
-    for (int r0 = 0; r0 < N; r0 += kSerialBlock) {
-      const int r1 = std::min(N, r0 + kSerialBlock);
+    const bool ring = m_slots.useRing(m_list);
+    constexpr int B = NeighborList::kBlockRows;
+    for (int r0 = 0; r0 < N; r0 += B) {
+      const int r1 = std::min(N, r0 + B);
+      const long entry = ring ? m_list.ringEntry(r0 / B) : m_list.rowStart[r0];
       std::uint8_t dense = 1;
-      pairSlots<false>(r0, r1, advance, maxOverlap, dense, m_serialStuckFirst);
+      pairSlots<false>(r0, r1, advance, entry, maxOverlap, dense, m_serialStuckFirst);
       gatherRows<false>(law(), advance, r0, r1, m_disks, walls, m_list, m_slots, maxOverlap);
       anyDense |= dense;
       if (joined == Joined::Kick) m_integrator.correct(m_disks, r0, r1);
@@ -131,6 +134,7 @@ Real System::forcesSerial(bool advance, Real& maxOverlap, Joined joined) {
         d2 = std::max(d2, m_integrator.correctAndPredict(m_disks, r0, r1, refX, refY));
     }
     m_serialDense = anyDense;
+    m_slots.useGlobal(m_list);
     return d2;
   }
   std::fill(m_disks.fx.begin(), m_disks.fx.end(), Real(0));
@@ -146,11 +150,12 @@ Real System::forcesSerial(bool advance, Real& maxOverlap, Joined joined) {
 }
 
 template <bool Wet>
-void System::pairSlots(int b, int e, bool advance, Real& maxOverlap, std::uint8_t& dense,
-                       std::uint8_t& stuckFirst) {
-  // The slots of rows [b, e), each written by exactly one thread. Dry and dense: the SIMD
-  // kernel; else one pair at a time (same law, same bits). @p dense, @p stuckFirst: this
-  // thread's choices, updated from the shares of touching and of sliding pairs.
+void System::pairSlots(int b, int e, bool advance, long entry, Real& maxOverlap,
+                       std::uint8_t& dense, std::uint8_t& stuckFirst) {
+  // The slots of rows [b, e), each written by exactly one thread, into the results'
+  // layout in use, the first at @p entry. Dry and dense: the SIMD kernel; else one pair
+  // at a time (same law, same bits). @p dense, @p stuckFirst: this thread's choices,
+  // updated from the shares of touching and of sliding pairs.
   const int kb = m_list.rowStart[b], ke = m_list.rowStart[e];
   if constexpr (!Wet) {  // the wall slots of these rows, for gatherRows (dry)
     maxOverlap = std::max(maxOverlap, evaluateWallSlots(law(), advance, m_list.wRowStart[b],
@@ -160,7 +165,7 @@ void System::pairSlots(int b, int e, bool advance, Real& maxOverlap, std::uint8_
       const bool form = m_pairPath == PairPath::Auto ? stuckFirst != 0
                                                      : m_pairPath == PairPath::SimdStuckFirst;
       const SlotSummary s =
-          evaluateSlots(law(), advance, form, kb, ke, m_disks.kin(), m_list, m_slots);
+          evaluateSlots(law(), advance, form, kb, ke, m_disks.kin(), m_list, m_slots, entry);
       maxOverlap = std::max(maxOverlap, s.maxOverlap);
       dense = isDense(s.touching, ke - kb);
       if (advance) stuckFirst = stuckFirstPays(s);  // read-only evaluations count no sliding
@@ -168,7 +173,7 @@ void System::pairSlots(int b, int e, bool advance, Real& maxOverlap, std::uint8_
     }
   }
   const int acting =
-      scalarSlots<Wet>(law(), advance, b, e, m_disks.kin(), m_list, m_slots, maxOverlap);
+      scalarSlots<Wet>(law(), advance, b, e, m_disks.kin(), m_list, m_slots, entry, maxOverlap);
   if constexpr (!Wet) dense = isDense(acting, ke - kb);
 }
 
@@ -286,8 +291,9 @@ std::string System::stepThreaded(std::int64_t n) {
 #pragma omp single
         rebuildList(base + s, valid);
       }
-      wet ? pairSlots<true>(b, e, true, maxOverlap, dense, stuckFirst)
-          : pairSlots<false>(b, e, true, maxOverlap, dense, stuckFirst);
+      const long entry = m_list.rowStart[b];  // the global layout
+      wet ? pairSlots<true>(b, e, true, entry, maxOverlap, dense, stuckFirst)
+          : pairSlots<false>(b, e, true, entry, maxOverlap, dense, stuckFirst);
 #pragma omp barrier
       wet ? gatherRows<true>(pairLaw, true, b, e, m_disks, walls, m_list, m_slots, maxOverlap)
           : gatherRows<false>(pairLaw, true, b, e, m_disks, walls, m_list, m_slots, maxOverlap);

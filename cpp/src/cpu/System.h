@@ -126,6 +126,9 @@ class System {
   void neighborPairs(std::vector<int>& pi, std::vector<int>& pj, std::vector<int>& wi,
                      std::vector<int>& wj) const;
   std::int64_t rebuildCount() const { return m_list.rebuilds(); }
+  /// Buffers of the one-thread pass's result ring (NeighborList::ringBuffers; 0: the
+  /// global layout), for tests.
+  int resultRing() const { return m_list.ringBuffers; }
 
  private:
   void maybeRebuild();
@@ -152,7 +155,7 @@ class System {
   Real forcesSerial(bool advance, Real& maxOverlap, Joined joined);
   // the threaded step's first phase over rows [b, e): per-slot results
   template <bool Wet>
-  void pairSlots(int b, int e, bool advance, Real& maxOverlap, std::uint8_t& dense,
+  void pairSlots(int b, int e, bool advance, long entry, Real& maxOverlap, std::uint8_t& dense,
                  std::uint8_t& stuckFirst);
   std::string stepThreaded(std::int64_t n);
   PairLaw law() const { return PairLaw{m_p.contact, m_p.bridge, m_p.dt}; }
