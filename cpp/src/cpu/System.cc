@@ -261,13 +261,12 @@ std::string System::stepThreaded(std::int64_t n) {
     Real maxOverlap = 0;
     std::uint8_t dense = 1;  // SIMD kernel or one pair at a time, by the touching share
     std::uint8_t stuckFirst = 1;  // the kernel's form, by the sliding share
-    bool corrected = true;  // as in step(): a correction joins the next predict
+    const bool verlet = !m_integrator.usesGear();
+    bool predicted = false;  // as in step(): this step's predict ran in the last step
     for (std::int64_t s = 0; s < n; ++s) {
       const Real tNext = (base + s + 1) * dt;
-      const Real* refX = m_list.refX();
-      const Real* refY = m_list.refY();
-      disp[t] = corrected ? m_integrator.predict(m_disks, b, e, refX, refY)  // own disks
-                          : m_integrator.correctAndPredict(m_disks, b, e, refX, refY);
+      if (!predicted)  // own disks
+        disp[t] = m_integrator.predict(m_disks, b, e, m_list.refX(), m_list.refY());
       // Every thread finished last step's wall forces before the last barrier, and reads
       // this step's walls through a view taken after the next one.
       if (t == 0) {
@@ -295,13 +294,29 @@ std::string System::stepThreaded(std::int64_t n) {
       wet ? pairSlots<true>(b, e, true, entry, maxOverlap, dense, stuckFirst)
           : pairSlots<false>(b, e, true, entry, maxOverlap, dense, stuckFirst);
 #pragma omp barrier
-      wet ? gatherRows<true>(pairLaw, true, b, e, m_disks, walls, m_list, m_slots, maxOverlap)
-          : gatherRows<false>(pairLaw, true, b, e, m_disks, walls, m_list, m_slots, maxOverlap);
-      overlapSeen[t] = maxOverlap;
+      // own disks' sums, then (Verlet) as in step() the second half kick and, unless a
+      // whole step must be seen next, the next step's kick-drift, block by block while
+      // the block's columns are in cache: after the barrier no thread reads a position
+      // but its own disks' (wet wall pairs), and those only in their sums
       const bool whole = ((base + s + 1) % kHealthEvery) == 0 || s + 1 == n;
-      corrected = whole;
+      constexpr int B = NeighborList::kBlockRows;
+      Real d2 = 0;
+      const Real* refX = m_list.refX();
+      const Real* refY = m_list.refY();
+      for (int r0 = b; r0 < e; r0 += B) {
+        const int r1 = std::min(e, r0 + B);
+        wet ? gatherRows<true>(pairLaw, true, r0, r1, m_disks, walls, m_list, m_slots, maxOverlap)
+            : gatherRows<false>(pairLaw, true, r0, r1, m_disks, walls, m_list, m_slots,
+                                maxOverlap);
+        if (verlet && whole) m_integrator.correct(m_disks, r0, r1);
+        if (verlet && !whole)
+          d2 = std::max(d2, m_integrator.correctAndPredict(m_disks, r0, r1, refX, refY));
+      }
+      if (!verlet) m_integrator.correct(m_disks, b, e);
+      predicted = verlet && !whole;
+      if (predicted) disp[t] = d2;  // every thread is past this step's rebuild decision
+      overlapSeen[t] = maxOverlap;
       if (whole) {
-        m_integrator.correct(m_disks, b, e);
 #pragma omp barrier
 #pragma omp single
         {
