@@ -144,7 +144,8 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
     for (int k = wRowStart[i]; k < wRowStart[i + 1]; ++k)
       lane[kGroup * t++] = static_cast<int>(2 * P) + k;
   }
-  buildRing();
+  ringBuffers = 0;  // until ensureRing
+  m_ringBuilt = false;
   m_refX = std::move(px);
   m_refY = std::move(py);
   m_wRefX.assign(walls.x().begin(), walls.x().end());

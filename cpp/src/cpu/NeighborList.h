@@ -127,15 +127,20 @@ class NeighborList {
   /// ringBuffers - 1 before it (row i's partners are near i in a spatially ordered
   /// packing); else ringBuffers = 0 and that pass uses the global layout.
   /// ringTerm, ringGroupTerm: term and groupTerm in the ring's entries.
+  /// Built on first use after a rebuild (ensureRing: the dilute path never needs it).
   static constexpr int kBlockRows = 1024;
   static constexpr int kMaxRingBuffers = 4;
   int ringBuffers = 0, ringSlots = 0;
   Column<int> ringTerm, ringGroupTerm;
+  void ensureRing() {
+    if (!m_ringBuilt) buildRing();
+    m_ringBuilt = true;
+  }
   /// The ring entry of block @p block's first slot.
   long ringEntry(int block) const { return long(block % ringBuffers) * ringSlots; }
   Column<Real> pairMbar;             ///< reduced mass [m] per slot
-  /// the radii [d] of slot k's disks, copies of theirs: the SIMD kernel loads them as
-  /// vectors instead of gathering them (two gathers fewer of its twelve)
+  /// the radii [d] of slot k's disks, copies of theirs: the SIMD kernel and the screen
+  /// load them as vectors instead of gathering them
   Column<Real> pairRadI, pairRadJ;
   HistoryColumns hist;                    ///< per slot
   // wall pairs: slots [wRowStart[i], wRowStart[i+1]), wall disk wNbr[k]
@@ -147,6 +152,7 @@ class NeighborList {
   void buildRing();  // ringBuffers, ringSlots, ringTerm, ringGroupTerm from the list
   Column<Real> m_refX, m_refY, m_wRefX, m_wRefY;  // positions at the build
   bool m_valid = false;
+  bool m_ringBuilt = false;
   std::int64_t m_rebuilds = 0;
   long m_touchingAtBuild = 0;
   CellList m_cells, m_wallCells;

@@ -180,32 +180,33 @@ FC_INLINE SlotSummary slotsEvaluateBody(const PairLaw& law, int kb, int ke, cons
   return slotsBody<false, false>(law, kb, ke, a);
 }
 FC_INLINE void screenColumnsBody(int kb, int ke, const Real* __restrict x,
-                                 const Real* __restrict y, const Real* __restrict rad,
-                                 const int* __restrict I,
-                               const int* __restrict J, const Real* __restrict xiX,
-                               const Real* __restrict xiY, const std::uint8_t* __restrict flags,
-                               std::uint8_t* __restrict act) {
+                                 const Real* __restrict y, const Real* __restrict radI,
+                                 const Real* __restrict radJ, const int* __restrict I,
+                                 const int* __restrict J, const Real* __restrict xiX,
+                                 const Real* __restrict xiY,
+                                 const std::uint8_t* __restrict flags,
+                                 std::uint8_t* __restrict act) {
   // touching, or with a history to clear or a bridge to follow; one byte per slot, so
-  // the loop vectorises (gathers of the two disks' records)
+  // the loop vectorises (gathers of the two disks' centres; the radii are the slots')
   for (int k = kb; k < ke; ++k) {
     const int i = I[k], j = J[k];
-    const Real dx = x[i] - x[j], dy = y[i] - y[j], rsum = rad[i] + rad[j];
+    const Real dx = x[i] - x[j], dy = y[i] - y[j], rsum = radI[k] + radJ[k];
     act[k] = (dx * dx + dy * dy < kScreenMargin * (rsum * rsum)) | (flags[k] != 0) |
              (xiX[k] != 0) | (xiY[k] != 0);
   }
 }
 FC_MULTIVERSION(void, screenColumns,
-                (int kb, int ke, const Real* x, const Real* y, const Real* rad, const int* I,
-                 const int* J, const Real* xiX, const Real* xiY, const std::uint8_t* flags,
-                 std::uint8_t* act),
-                (kb, ke, x, y, rad, I, J, xiX, xiY, flags, act))
+                (int kb, int ke, const Real* x, const Real* y, const Real* radI,
+                 const Real* radJ, const int* I, const int* J, const Real* xiX,
+                 const Real* xiY, const std::uint8_t* flags, std::uint8_t* act),
+                (kb, ke, x, y, radI, radJ, I, J, xiX, xiY, flags, act))
 
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
 /// The screen with AVX-512 gathers written out (GCC emulates them with scalar loads and
 /// inserts): the same comparisons as screenColumnsBody, 8 slots per step.
 __attribute__((target("avx512f"))) void screenColumnsGathers(
-    int kb, int ke, const Real* x, const Real* y, const Real* rad, const int* __restrict I,
-    const int* __restrict J,
+    int kb, int ke, const Real* x, const Real* y, const Real* __restrict radI,
+    const Real* __restrict radJ, const int* __restrict I, const int* __restrict J,
     const Real* __restrict xiX, const Real* __restrict xiY,
     const std::uint8_t* __restrict flags, std::uint8_t* __restrict act) {
   const __m512d zero = _mm512_setzero_pd(), margin = _mm512_set1_pd(kScreenMargin);
@@ -218,7 +219,7 @@ __attribute__((target("avx512f"))) void screenColumnsGathers(
 #define FC_GATHER(o, base) _mm512_mask_i32gather_pd(zero, 0xff, o, base, 8)
     const __m512d dx = _mm512_sub_pd(FC_GATHER(oi, x), FC_GATHER(oj, x));
     const __m512d dy = _mm512_sub_pd(FC_GATHER(oi, y), FC_GATHER(oj, y));
-    const __m512d rsum = _mm512_add_pd(FC_GATHER(oi, rad), FC_GATHER(oj, rad));
+    const __m512d rsum = _mm512_add_pd(_mm512_loadu_pd(radI + k), _mm512_loadu_pd(radJ + k));
 #undef FC_GATHER
     const __m512d r2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
     __mmask8 m = _mm512_cmp_pd_mask(r2, _mm512_mul_pd(margin, _mm512_mul_pd(rsum, rsum)),
@@ -232,7 +233,7 @@ __attribute__((target("avx512f"))) void screenColumnsGathers(
     _mm_storel_epi64(reinterpret_cast<__m128i*>(act + k),
                      _mm512_maskz_cvtepi64_epi8(0xff, _mm512_maskz_mov_epi64(m, one)));
   }
-  screenColumnsBody(k, ke, x, y, rad, I, J, xiX, xiY, flags, act);
+  screenColumnsBody(k, ke, x, y, radI, radJ, I, J, xiX, xiY, flags, act);
 }
 #endif
 
@@ -409,15 +410,11 @@ __attribute__((target("avx512f"))) void gatherGroupsAvx512(
 
 void SlotResults::resize(const NeighborList& list) {
   const size_t P = list.nbr.size(), W = list.wNbr.size();
-  const size_t ring = 2 * size_t(list.ringBuffers) * size_t(list.ringSlots) + W + 1;
   woverlap.assign(W, 0);
   slots = P;
   fx.assign(2 * P + W + 1, 0);
   fy.assign(2 * P + W + 1, 0);
   torque.assign(2 * P + W + 1, 0);
-  ringFx.assign(list.ringBuffers ? ring : 0, 0);
-  ringFy.assign(list.ringBuffers ? ring : 0, 0);
-  ringTorque.assign(list.ringBuffers ? ring : 0, 0);
   overlap.assign(P, 0);
   active.assign(P, 0);
   listed.assign(P, 0);
@@ -436,6 +433,12 @@ bool SlotResults::useRing(const NeighborList& list) {
     return false;
   }
   const long RS = long(list.ringBuffers) * list.ringSlots;
+  const size_t size = 2 * RS + list.wNbr.size() + 1;
+  if (ringFx.size() != size) {  // the last entry stays 0; each other is written before read
+    ringFx.assign(size, 0);
+    ringFy.assign(size, 0);
+    ringTorque.assign(size, 0);
+  }
   layout = Layout{ringFx.data(), ringFy.data(), ringTorque.data(), RS, 2 * RS,
                   list.ringTerm.data(), list.ringGroupTerm.data()};
   return true;
@@ -458,12 +461,14 @@ void screenSlots(int kb, int ke, const KinView& kin, const NeighborList& list,
   // the AVX-512 copy by hand (screenColumnsGathers); every other copy the portable loop
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
   if (activeInstructionSet() == InstructionSet::Avx512)
-    return screenColumnsGathers(kb, ke, kin.x, kin.y, kin.rad, list.pairI.data(), list.nbr.data(),
+    return screenColumnsGathers(kb, ke, kin.x, kin.y, list.pairRadI.data(),
+                                list.pairRadJ.data(), list.pairI.data(), list.nbr.data(),
                                 list.hist.xiX.data(), list.hist.xiY.data(),
                                 list.hist.flags.data(), act);
 #endif
-  screenColumns(kb, ke, kin.x, kin.y, kin.rad, list.pairI.data(), list.nbr.data(),
-                list.hist.xiX.data(), list.hist.xiY.data(), list.hist.flags.data(), act);
+  screenColumns(kb, ke, kin.x, kin.y, list.pairRadI.data(), list.pairRadJ.data(),
+                list.pairI.data(), list.nbr.data(), list.hist.xiX.data(), list.hist.xiY.data(),
+                list.hist.flags.data(), act);
 }
 
 void evaluateListedSlots(const PairLaw& law, bool advance, const int* listed, int count,

@@ -42,7 +42,8 @@ struct SlotResults {
   Layout layout;
   void resize(const NeighborList& list);
   void useGlobal(const NeighborList& list);
-  /// The ring, if the list has one (else the global layout); returns whether.
+  /// The ring, if the list has one (else the global layout; NeighborList::ensureRing
+  /// first); returns whether.
   bool useRing(const NeighborList& list);
   /// A slot's result as the one-pair loops produce it, at its i-side @p entry.
   void put(long entry, Real forceX, Real forceY, Real torqueI, Real torqueJ) {

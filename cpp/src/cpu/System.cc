@@ -120,6 +120,7 @@ Real System::forcesSerial(bool advance, Real& maxOverlap, Joined joined) {
     Real d2 = 0;
     const Real* refX = m_list.refX();
     const Real* refY = m_list.refY();
+    m_list.ensureRing();
     const bool ring = m_slots.useRing(m_list);
     constexpr int B = NeighborList::kBlockRows;
     for (int r0 = 0; r0 < N; r0 += B) {
