@@ -22,7 +22,6 @@ struct SlotPointers {
   const Real *radI, *radJ;  // the slots' radii (NeighborList::pairRadI, pairRadJ)
   Real *xiX, *xiY;  // springs (HistoryColumns)
   Real *fx, *fy, *ti, *tj;  // slot kb's entries (SlotResults::Layout): index k - kb
-  Real *jfx, *jfy;  // the force on j (the layout's j-side entries)
   int* sliders;     // scratch, shape (P,): the sliding slots of [kb, ke) from sliders[kb]
 };
 
@@ -81,8 +80,6 @@ FC_INLINE SlotSummary slotsBody(const PairLaw& law, int kb, int ke, const SlotPo
   Real* __restrict fy = a.fy;
   Real* __restrict ti = a.ti;
   Real* __restrict tj = a.tj;
-  Real* __restrict jfx = a.jfx;
-  Real* __restrict jfy = a.jfy;
   const ContactParams cp = law.contact;
   const Real dt = law.dt;
   long sliding[kBlock];  // 1 where the slot's contact slides (64 bits, like the law's data)
@@ -114,8 +111,6 @@ FC_INLINE SlotSummary slotsBody(const PairLaw& law, int kb, int ke, const SlotPo
       const int r = cb - kb + k;  // the result's index
       fx[r] = c.forceI.x;
       fy[r] = c.forceI.y;
-      jfx[r] = -c.forceI.x;
-      jfy[r] = -c.forceI.y;
       ti[r] = c.torqueI;
       tj[r] = c.torqueJ;
       overlap[k] = c.overlap;
@@ -161,8 +156,6 @@ FC_INLINE SlotSummary slotsBody(const PairLaw& law, int kb, int ke, const SlotPo
     const int q = k - kb;  // the result's index
     fx[q] = r.forceI.x;
     fy[q] = r.forceI.y;
-    jfx[q] = -r.forceI.x;
-    jfy[q] = -r.forceI.y;
     ti[q] = r.torqueI;
     tj[q] = r.torqueJ;
   }
@@ -360,7 +353,7 @@ FC_MULTIVERSION(SlotSummary, summarizeSlots, (const Real* overlap, int kb, int k
 /// Each lane adds its disk's terms in their order, so the bits are the per-disk loop's.
 void gatherGroupsPortable(int g0, int g1, const int* __restrict groupStart,
                           const int* __restrict groupTerm, const Real* __restrict sfx,
-                          const Real* __restrict sfy, const Real* __restrict st,
+                          const Real* __restrict sfy, const Real* __restrict st, int half,
                           Real* __restrict Fx, Real* __restrict Fy, Real* __restrict Tq) {
   constexpr int G = NeighborList::kGroup;
   for (int g = g0; g < g1; ++g) {
@@ -368,8 +361,9 @@ void gatherGroupsPortable(int g0, int g1, const int* __restrict groupStart,
     for (int o = groupStart[g]; o < groupStart[g + 1]; o += G)
       for (int l = 0; l < G; ++l) {
         const int q = groupTerm[o + l];
-        ax[l] += sfx[q];
-        ay[l] += sfy[q];
+        const SlotResults::Term f = SlotResults::forceTerm(q, half);
+        ax[l] += f.negate ? -sfx[f.entry] : sfx[f.entry];
+        ay[l] += f.negate ? -sfy[f.entry] : sfy[f.entry];
         at[l] += st[q];
       }
     for (int l = 0; l < G; ++l) {
@@ -385,8 +379,13 @@ void gatherGroupsPortable(int g0, int g1, const int* __restrict groupStart,
 /// gathers (it emulates them with scalar loads). Same additions in the same order.
 __attribute__((target("avx512f"))) void gatherGroupsAvx512(
     int g0, int g1, const int* __restrict groupStart, const int* __restrict groupTerm,
-    const Real* __restrict sfx, const Real* __restrict sfy, const Real* __restrict st,
+    const Real* __restrict sfx, const Real* __restrict sfy, const Real* __restrict st, int half,
     Real* __restrict Fx, Real* __restrict Fy, Real* __restrict Tq) {
+  // 256-bit integer ops for the indices (the 512-bit casts' undefined halves make GCC 12
+  // warn); half <= q < 2 half as two signed compares (indices are below 2^31)
+  const __m256i vHalf = _mm256_set1_epi32(half), halfLess1 = _mm256_set1_epi32(half - 1),
+                twoHalf = _mm256_set1_epi32(2 * half);
+  const __m512i sign = _mm512_set1_epi64(static_cast<long long>(0x8000000000000000ULL));
   static_assert(NeighborList::kGroup == 8, "one 512-bit vector of doubles per group");
   for (int g = g0; g < g1; ++g) {
     __m512d ax = _mm512_setzero_pd(), ay = _mm512_setzero_pd(), at = _mm512_setzero_pd();
@@ -395,8 +394,21 @@ __attribute__((target("avx512f"))) void gatherGroupsAvx512(
     const __m512d none = _mm512_setzero_pd();
     for (int o = groupStart[g]; o < groupStart[g + 1]; o += 8) {
       const __m256i q = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(groupTerm + o));
-      ax = _mm512_add_pd(ax, _mm512_mask_i32gather_pd(none, 0xff, q, sfx, 8));
-      ay = _mm512_add_pd(ay, _mm512_mask_i32gather_pd(none, 0xff, q, sfy, 8));
+      // a j-side force (half <= q < 2 half) is slot q - half's, negated (forceTerm)
+      const __m256i jSide = _mm256_and_si256(_mm256_cmpgt_epi32(q, halfLess1),
+                                             _mm256_cmpgt_epi32(twoHalf, q));
+      const __m256i qf = _mm256_sub_epi32(q, _mm256_and_si256(jSide, vHalf));
+      const __mmask8 j =
+          static_cast<__mmask8>(_mm256_movemask_ps(_mm256_castsi256_ps(jSide)));
+      // (a macro: a lambda would not inherit this function's target)
+#define FC_NEGATED(v)                                                              \
+  _mm512_castsi512_pd(_mm512_mask_xor_epi64(_mm512_castpd_si512(v), j, _mm512_castpd_si512(v), \
+                                            sign))
+      const __m512d gx = _mm512_mask_i32gather_pd(none, 0xff, qf, sfx, 8);
+      const __m512d gy = _mm512_mask_i32gather_pd(none, 0xff, qf, sfy, 8);
+      ax = _mm512_add_pd(ax, FC_NEGATED(gx));
+      ay = _mm512_add_pd(ay, FC_NEGATED(gy));
+#undef FC_NEGATED
       at = _mm512_add_pd(at, _mm512_mask_i32gather_pd(none, 0xff, q, st, 8));
     }
     _mm512_storeu_pd(Fx + 8 * g, ax);
@@ -450,10 +462,10 @@ void gatherGroups(int g0, int g1, const NeighborList& list, const SlotResults& s
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
   if (activeInstructionSet() == InstructionSet::Avx512)
     return gatherGroupsAvx512(g0, g1, list.groupStart.data(), L.groupTerm, L.fx, L.fy, L.torque,
-                              D.fx.data(), D.fy.data(), D.tq.data());
+                              static_cast<int>(L.half), D.fx.data(), D.fy.data(), D.tq.data());
 #endif
   gatherGroupsPortable(g0, g1, list.groupStart.data(), L.groupTerm, L.fx, L.fy, L.torque,
-                       D.fx.data(), D.fy.data(), D.tq.data());
+                       static_cast<int>(L.half), D.fx.data(), D.fy.data(), D.tq.data());
 }
 
 void screenSlots(int kb, int ke, const KinView& kin, const NeighborList& list,
@@ -512,8 +524,6 @@ SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int
                        L.fy + entry,
                        L.torque + entry,
                        L.torque + entry + L.half,
-                       L.fx + entry + L.half,
-                       L.fy + entry + L.half,
                        out.listed.data()};
   return !advance     ? slotsEvaluate(law, kb, ke, a)
          : stuckFirst ? slotsAdvance(law, kb, ke, a)

@@ -19,7 +19,8 @@ namespace forcechain {
 /// Per-slot results of the half list (slot k is the pair pairI[k] < nbr[k]) and of the
 /// W wall slots, laid out so that each disk's sum reads one index per term
 /// (NeighborList::term, groupTerm). The global layout: entry k is what slot k adds to
-/// i, entry P + k what it adds to j, entry 2P + k what wall slot k adds to its disk
+/// i, entry P + k what it adds to j (its torque; its force is entry k's negated, see
+/// forceTerm), entry 2P + k what wall slot k adds to its disk
 /// (dry SIMD path), and entry 2P + W is a zero (the groups' padding). The ring
 /// (NeighborList::ringBuffers): the same with each block's slots in its buffer.
 struct SlotResults {
@@ -49,10 +50,21 @@ struct SlotResults {
   void put(long entry, Real forceX, Real forceY, Real torqueI, Real torqueJ) {
     layout.fx[entry] = forceX;
     layout.fy[entry] = forceY;
-    layout.fx[entry + layout.half] = -forceX;  // negation is exact: adding it is subtracting
-    layout.fy[entry + layout.half] = -forceY;
     layout.torque[entry] = torqueI;
     layout.torque[entry + layout.half] = torqueJ;
+  }
+  /// Where a sum's term @p q (a layout index) reads its force: the force on j of a
+  /// slot (half <= q < 2 half) is the force on i negated, stored once (negation is exact:
+  /// adding it is subtracting); every other term reads entry q itself. Torques always
+  /// read entry q (the torque on j is a value of its own).
+  struct Term {
+    int entry;
+    bool negate;
+  };
+  static Term forceTerm(int q, int half) {
+    const unsigned d = static_cast<unsigned>(q) - static_cast<unsigned>(half);
+    const bool j = d < static_cast<unsigned>(half);
+    return {j ? static_cast<int>(d) : q, j};
   }
 };
 

@@ -113,10 +113,8 @@ FC_INLINE int scalarSlotsImpl(const PairLaw& law, bool advance, int b, int e, co
   const SlotResults::Layout& L = out.layout;
   // pairs that do not act give zeros (+0 where the one-pair loop wrote -0 for the force
   // on j: no disk's sum, which starts at +0, tells them apart)
-  for (Real* v : {L.fx, L.fy, L.torque}) {
-    std::fill(v + entry, v + entry + (ke - kb), Real(0));
-    std::fill(v + entry + L.half, v + entry + L.half + (ke - kb), Real(0));
-  }
+  for (Real* v : {L.fx, L.fy, L.torque}) std::fill(v + entry, v + entry + (ke - kb), Real(0));
+  std::fill(L.torque + entry + L.half, L.torque + entry + L.half + (ke - kb), Real(0));
   screenSlots(kb, ke, kin, list, out.active.data());
   const SlotColumns S(list);
   int acting = 0;
@@ -211,6 +209,7 @@ FC_INLINE void gatherRowsImpl(const PairLaw& law, bool advance, int b, int e, Di
   const Real* __restrict sfx = L.fx;
   const Real* __restrict sfy = L.fy;
   const Real* __restrict st = L.torque;
+  const int half = static_cast<int>(L.half);
   const Real* __restrict wfx = L.fx + L.walls;  // the wall slots' results
   const Real* __restrict wfy = L.fy + L.walls;
   const Real* __restrict wtq = L.torque + L.walls;
@@ -222,8 +221,9 @@ FC_INLINE void gatherRowsImpl(const PairLaw& law, bool advance, int b, int e, Di
       Real fx = 0, fy = 0, tq = 0;
       for (int t = termStart[i]; t < termStart[i + 1]; ++t) {
         const int m = term[t];
-        fx += sfx[m];
-        fy += sfy[m];
+        const SlotResults::Term f = SlotResults::forceTerm(m, half);
+        fx += f.negate ? -sfx[f.entry] : sfx[f.entry];
+        fy += f.negate ? -sfy[f.entry] : sfy[f.entry];
         tq += st[m];
       }
       if constexpr (Wet) {
