@@ -163,13 +163,16 @@ FC_INLINE SlotSummary slotsBody(const PairLaw& law, int kb, int ke, const SlotPo
   return summary;
 }
 
-FC_INLINE SlotSummary slotsAdvanceBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
+FC_INLINE SlotSummary slotsAdvanceBody(const PairLaw& law, int kb, int ke,
+                                   const SlotPointers& a) {
   return slotsBody<true, true>(law, kb, ke, a);
 }
-FC_INLINE SlotSummary slotsAdvanceFullBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
+FC_INLINE SlotSummary slotsAdvanceFullBody(const PairLaw& law, int kb, int ke,
+                                   const SlotPointers& a) {
   return slotsBody<true, false>(law, kb, ke, a);
 }
-FC_INLINE SlotSummary slotsEvaluateBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
+FC_INLINE SlotSummary slotsEvaluateBody(const PairLaw& law, int kb, int ke,
+                                   const SlotPointers& a) {
   return slotsBody<false, false>(law, kb, ke, a);
 }
 FC_INLINE void screenColumnsBody(int kb, int ke, const Real* __restrict x,
@@ -338,11 +341,13 @@ FC_MULTIVERSION(void, wallSlotsAdvance,
 FC_MULTIVERSION(void, wallSlotsEvaluate,
                 (const PairLaw& law, int kb, int ke, const WallSlotPointers& a), (law, kb, ke, a))
 
-FC_MULTIVERSION(SlotSummary, slotsAdvance, (const PairLaw& law, int kb, int ke, const SlotPointers& a),
+FC_MULTIVERSION(SlotSummary, slotsAdvance,
+                (const PairLaw& law, int kb, int ke, const SlotPointers& a),
                 (law, kb, ke, a))
 FC_MULTIVERSION(SlotSummary, slotsAdvanceFull,
                 (const PairLaw& law, int kb, int ke, const SlotPointers& a), (law, kb, ke, a))
-FC_MULTIVERSION(SlotSummary, slotsEvaluate, (const PairLaw& law, int kb, int ke, const SlotPointers& a),
+FC_MULTIVERSION(SlotSummary, slotsEvaluate,
+                (const PairLaw& law, int kb, int ke, const SlotPointers& a),
                 (law, kb, ke, a))
 FC_MULTIVERSION(SlotSummary, summarizeSlots, (const Real* overlap, int kb, int ke),
                 (overlap, kb, ke))

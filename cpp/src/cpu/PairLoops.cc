@@ -37,9 +37,7 @@ FC_INLINE void wallSlot(const PairLaw& law, bool advance, int k, const Body& bi,
   if (advance) list.wHist.set(k, h);
   if (acts) onPair(c);
 }
-}  // namespace
 
-namespace {
 template <bool Wet>
 FC_INLINE void wallPairsImpl(const PairLaw& law, bool advance, int i, const KinView& kin,
                              const WallView& walls, NeighborList& list, Real& fx, Real& fy,
@@ -119,10 +117,11 @@ FC_INLINE int scalarSlotsImpl(const PairLaw& law, bool advance, int b, int e, co
   const SlotColumns S(list);
   int acting = 0;
   forEachActive(out.active.data(), kb, ke, [&](int k) FC_LAMBDA_INLINE {
-    acting += scalarSlot<Wet>(law, advance, k, kin, S, [&](int, int, const ContactResult& c) FC_LAMBDA_INLINE {
+    auto put = [&](int, int, const ContactResult& c) FC_LAMBDA_INLINE {
       out.put(entry + (k - kb), c.forceI.x, c.forceI.y, c.torqueI, c.torqueJ);
       maxOverlap = std::max(maxOverlap, c.overlap);
-    });
+    };
+    acting += scalarSlot<Wet>(law, advance, k, kin, S, put);
   });
   return acting;
 }
@@ -155,7 +154,8 @@ FC_INLINE int scalarRowsImpl(const PairLaw& law, bool advance, int b, int e, Dis
     // and, as releaseSlot does, no flags)
     int* __restrict listed = scratch.listed.data();
     int count = 0;
-    forEachActive(scratch.active.data(), kb, ke, [&](int k) FC_LAMBDA_INLINE { listed[count++] = k; });
+    forEachActive(scratch.active.data(), kb, ke,
+                  [&](int k) FC_LAMBDA_INLINE { listed[count++] = k; });
     evaluateListedSlots(law, advance, listed, count, kin, list, scratch);
     const Real* __restrict rfx = scratch.fx.data();
     const Real* __restrict rfy = scratch.fy.data();
@@ -175,21 +175,23 @@ FC_INLINE int scalarRowsImpl(const PairLaw& law, bool advance, int b, int e, Dis
     }
   } else {
     forEachActive(scratch.active.data(), kb, ke, [&](int k) FC_LAMBDA_INLINE {
-      acting += scalarSlot<Wet>(law, advance, k, kin, S, [&](int i, int j, const ContactResult& c) FC_LAMBDA_INLINE {
+      auto add = [&](int i, int j, const ContactResult& c) FC_LAMBDA_INLINE {
         scatter(i, j, c.forceI.x, c.forceI.y, c.torqueI, c.torqueJ);
         maxOverlap = std::max(maxOverlap, c.overlap);
-      });
+      };
+      acting += scalarSlot<Wet>(law, advance, k, kin, S, add);
     });
   }
   // the wall slots, one loop over all of them too (wallPairs' order)
   for (int k = list.wRowStart[b]; k < list.wRowStart[e]; ++k) {
     const int i = list.wPairI[k];
-    wallSlot<Wet>(law, advance, k, kin.body(i), walls, list, [&](const ContactResult& c) FC_LAMBDA_INLINE {
+    auto add = [&](const ContactResult& c) FC_LAMBDA_INLINE {
       Fx[i] += c.forceI.x;
       Fy[i] += c.forceI.y;
       Tq[i] += c.torqueI;
       maxOverlap = std::max(maxOverlap, c.overlap);
-    });
+    };
+    wallSlot<Wet>(law, advance, k, kin.body(i), walls, list, add);
   }
   return acting;
 }

@@ -102,6 +102,12 @@ Real System::pairForces(bool advance, Joined joined) {
   return d2;
 }
 
+Real System::integrateJoined(Joined joined, int b, int e) {
+  if (joined == Joined::Kick) m_integrator.correct(m_disks, b, e);
+  if (joined != Joined::KickDrift) return 0;
+  return m_integrator.correctAndPredict(m_disks, b, e, m_list.refX(), m_list.refY());
+}
+
 template <bool Wet>
 Real System::forcesSerial(bool advance, Real& maxOverlap, Joined joined) {
   // Dry and dense (at least 1 in 4 listed pairs touched at the last step): the SIMD
@@ -114,12 +120,10 @@ Real System::forcesSerial(bool advance, Real& maxOverlap, Joined joined) {
     // in blocks of rows, each block's sums right after its slots: a disk's terms all
     // come from rows up to its own, so its results are summed while still in cache
     // (the slot results of N = 18000, ~4 MB, no longer pass through L3); then the
-    // integrator's part joined to this pass, if any (Joined)
-    // (the blocks' results in the list's ring, which stays in cache, where it has one)
+    // integrator's part joined to this pass, if any (Joined); the blocks' results in the
+    // list's ring, which stays in cache, where it has one
     std::uint8_t anyDense = 0;
     Real d2 = 0;
-    const Real* refX = m_list.refX();
-    const Real* refY = m_list.refY();
     m_list.ensureRing();
     const bool ring = m_slots.useRing(m_list);
     constexpr int B = NeighborList::kBlockRows;
@@ -130,9 +134,7 @@ Real System::forcesSerial(bool advance, Real& maxOverlap, Joined joined) {
       pairSlots<false>(r0, r1, advance, entry, maxOverlap, dense, m_serialStuckFirst);
       gatherRows<false>(law(), advance, r0, r1, m_disks, walls, m_list, m_slots, maxOverlap);
       anyDense |= dense;
-      if (joined == Joined::Kick) m_integrator.correct(m_disks, r0, r1);
-      if (joined == Joined::KickDrift)
-        d2 = std::max(d2, m_integrator.correctAndPredict(m_disks, r0, r1, refX, refY));
+      d2 = std::max(d2, integrateJoined(joined, r0, r1));
     }
     m_serialDense = anyDense;
     m_slots.useGlobal(m_list);
@@ -144,10 +146,7 @@ Real System::forcesSerial(bool advance, Real& maxOverlap, Joined joined) {
   const int acting =
       scalarRows<Wet>(law(), advance, 0, N, m_disks, walls, m_list, m_slots, maxOverlap);
   if (!Wet) m_serialDense = isDense(acting, static_cast<int>(m_list.nbr.size()));
-  if (joined == Joined::Kick) m_integrator.correct(m_disks, 0, N);
-  if (joined == Joined::KickDrift)
-    return m_integrator.correctAndPredict(m_disks, 0, N, m_list.refX(), m_list.refY());
-  return 0;
+  return integrateJoined(joined, 0, N);
 }
 
 template <bool Wet>
@@ -203,7 +202,6 @@ std::string System::step(std::int64_t n) {
   // Verlet: the second half kick, and unless a whole step must be seen next the next
   // step's kick-drift, run in the pair pass as each block of disks is summed (Joined);
   // the health check and the caller read whole steps. Gear: predict, forces, correct.
-  const bool verlet = !m_integrator.usesGear();
   bool predicted = false;  // this step's predict already ran (in the last pair pass)
   Real d2 = 0;  // its largest squared displacement [d^2]
   for (std::int64_t s = 0; s < n; ++s) {
@@ -215,10 +213,10 @@ std::string System::step(std::int64_t n) {
     else if (needsRebuild(std::sqrt(d2)))
       rebuildList(m_step, true);
     const bool whole = ((m_step + 1) % kHealthEvery) == 0 || s + 1 == n;
-    const Joined joined = !verlet ? Joined::None : whole ? Joined::Kick : Joined::KickDrift;
+    const Joined joined = joinedFor(whole);
     d2 = pairForces(true, joined);
     predicted = joined == Joined::KickDrift;
-    if (!verlet) m_integrator.correct(m_disks, 0, size());
+    if (joined == Joined::None) m_integrator.correct(m_disks, 0, size());
     ++m_step;
     if (whole) {
       std::string err = health();
@@ -262,7 +260,6 @@ std::string System::stepThreaded(std::int64_t n) {
     Real maxOverlap = 0;
     std::uint8_t dense = 1;  // SIMD kernel or one pair at a time, by the touching share
     std::uint8_t stuckFirst = 1;  // the kernel's form, by the sliding share
-    const bool verlet = !m_integrator.usesGear();
     bool predicted = false;  // as in step(): this step's predict ran in the last step
     for (std::int64_t s = 0; s < n; ++s) {
       const Real tNext = (base + s + 1) * dt;
@@ -300,21 +297,18 @@ std::string System::stepThreaded(std::int64_t n) {
       // the block's columns are in cache: after the barrier no thread reads a position
       // but its own disks' (wet wall pairs), and those only in their sums
       const bool whole = ((base + s + 1) % kHealthEvery) == 0 || s + 1 == n;
+      const Joined joined = joinedFor(whole);
       constexpr int B = NeighborList::kBlockRows;
       Real d2 = 0;
-      const Real* refX = m_list.refX();
-      const Real* refY = m_list.refY();
       for (int r0 = b; r0 < e; r0 += B) {
         const int r1 = std::min(e, r0 + B);
         wet ? gatherRows<true>(pairLaw, true, r0, r1, m_disks, walls, m_list, m_slots, maxOverlap)
             : gatherRows<false>(pairLaw, true, r0, r1, m_disks, walls, m_list, m_slots,
                                 maxOverlap);
-        if (verlet && whole) m_integrator.correct(m_disks, r0, r1);
-        if (verlet && !whole)
-          d2 = std::max(d2, m_integrator.correctAndPredict(m_disks, r0, r1, refX, refY));
+        d2 = std::max(d2, integrateJoined(joined, r0, r1));
       }
-      if (!verlet) m_integrator.correct(m_disks, b, e);
-      predicted = verlet && !whole;
+      if (joined == Joined::None) m_integrator.correct(m_disks, b, e);
+      predicted = joined == Joined::KickDrift;
       if (predicted) disp[t] = d2;  // every thread is past this step's rebuild decision
       overlapSeen[t] = maxOverlap;
       if (whole) {

@@ -143,6 +143,14 @@ class System {
   /// its own, so they may move as soon as its block is summed: the same operations, the
   /// disks' columns still in cache.
   enum class Joined { None, Kick, KickDrift };
+  /// What a step joins: Verlet's kick, and its next kick-drift unless the caller or the
+  /// health check must see this whole step; Gear nothing (it corrects after the pass).
+  Joined joinedFor(bool whole) const {
+    return m_integrator.usesGear() ? Joined::None : whole ? Joined::Kick : Joined::KickDrift;
+  }
+  /// @p joined's part for disks [b, e) once their sums are in; returns KickDrift's largest
+  /// squared displacement from the list's build [d^2] (else 0).
+  Real integrateJoined(Joined joined, int b, int e);
   /// The forces, and @p joined for the blocks; returns the largest squared displacement
   /// of KickDrift [d^2] (else 0).
   Real pairForces(bool advance, Joined joined = Joined::None);
