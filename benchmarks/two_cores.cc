@@ -10,7 +10,10 @@
 //  3. a phase of private work (a gather and an update over each thread's own arrays, no
 //     line shared, L2-resident like the step at N = 2000) between barriers, as the
 //     threaded step runs its phases: its time when the other thread idles at the
-//     barrier against its time when both work, per phase [us].
+//     barrier against its time when both work, per phase [us];
+//  4. the same work on the two halves of shared arrays, as the engine splits its columns
+//     between threads (no line shared: the halves start on cache lines), first adjacent,
+//     then @p gap doubles apart.
 #include <omp.h>
 
 #include <algorithm>
@@ -74,17 +77,40 @@ double bulk(int lines) {
   return median(per);
 }
 
-// 3. private phases between barriers: mode 0 thread 0 alone, 1 thread 1 alone, 2 both
-void phases(int n, double out[3][2]) {
+// 3. and 4. phases between barriers: mode 0 thread 0 alone, 1 thread 1 alone, 2 both.
+// gap < 0: each thread's own arrays (3); else halves of shared arrays, gap doubles apart
+void phases(int n, long gap, double out[3][2]) {
   const int steps = 5000;
+  const long span = gap < 0 ? n : n + gap;  // a half's first element to the next's
+  double *sharedA = nullptr, *sharedO = nullptr;
+  int* sharedI = nullptr;
+  if (gap >= 0) {
+    sharedA = static_cast<double*>(std::aligned_alloc(64, sizeof(double) * 2 * span));
+    sharedO = static_cast<double*>(std::aligned_alloc(64, sizeof(double) * 2 * span));
+    sharedI = static_cast<int*>(std::aligned_alloc(64, sizeof(int) * 2 * span));
+  }
   for (int mode = 0; mode < 3; ++mode) {
     std::vector<double> busy[2];
 #pragma omp parallel num_threads(2)
     {
       const int t = omp_get_thread_num();
-      // each thread's own arrays, allocated and first written by itself
-      std::vector<double> a(n), o(n);
-      std::vector<int> idx(n);
+      std::vector<double> ownA, ownO;
+      std::vector<int> ownI;
+      double* __restrict a;
+      double* __restrict o;
+      int* __restrict idx;
+      if (gap < 0) {  // allocated and first written by this thread
+        ownA.resize(n);
+        ownO.resize(n);
+        ownI.resize(n);
+        a = ownA.data();
+        o = ownO.data();
+        idx = ownI.data();
+      } else {
+        a = sharedA + t * span;
+        o = sharedO + t * span;
+        idx = sharedI + t * span;
+      }
       for (int i = 0; i < n; ++i) {
         a[i] = 1 + i * 1e-9;
         o[i] = 0;
@@ -104,6 +130,9 @@ void phases(int n, double out[3][2]) {
     }
     for (int t = 0; t < 2; ++t) out[mode][t] = median(busy[t]) * 1e6;
   }
+  std::free(sharedA);
+  std::free(sharedO);
+  std::free(sharedI);
 }
 
 }  // namespace
@@ -119,10 +148,18 @@ int main() {
               median(b));
   for (int n : {2000, 20000}) {
     double out[3][2];
-    phases(n, out);
+    phases(n, -1, out);
     std::printf(
         "3. private phase of %d elements: thread 0 alone %.2f us, thread 1 alone %.2f us; "
         "both working: %.2f and %.2f us\n",
         n, out[0][0], out[1][1], out[2][0], out[2][1]);
+  }
+  for (long gap : {0L, 512L, 1024L}) {
+    double out[3][2];
+    phases(2000, gap, out);
+    std::printf(
+        "4. halves of shared arrays, %ld doubles apart, 2000 elements each: thread 0 alone "
+        "%.2f us, thread 1 alone %.2f us; both working: %.2f and %.2f us\n",
+        gap, out[0][0], out[1][1], out[2][0], out[2][1]);
   }
 }
