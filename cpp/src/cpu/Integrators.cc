@@ -102,6 +102,22 @@ FC_MULTIVERSION(void, verletKickRange,
                  const Real* __restrict invMass, Real* __restrict v),
                 (b, e, dt, force, invMass, v))
 
+/// The columns a step reads and writes, per coordinate (x, y, angle), each shape (N,):
+/// positions [d] (angle [rad]), velocities [d / tau_c] ([1 / tau_c]), forces
+/// [m d / tau_c^2] (torque [m d^2 / tau_c^2]), inverse masses [1 / m] (inverse moment of
+/// inertia [1 / (m d^2)]).
+struct StepColumns {
+  Real* q[3];
+  Real* v[3];
+  const Real* a[3];
+  const Real* inv[3];
+  explicit StepColumns(Disks& D)
+      : q{D.x.data(), D.y.data(), D.th.data()},
+        v{D.vx.data(), D.vy.data(), D.w.data()},
+        a{D.fx.data(), D.fy.data(), D.tq.data()},
+        inv{D.invM.data(), D.invM.data(), D.invI.data()} {}
+};
+
 }  // namespace
 
 Real dampingBound(Integrator integrator) {
@@ -145,10 +161,7 @@ void TimeIntegrator::velocitiesChanged(const Disks& D) {
 
 Real TimeIntegrator::predict(Disks& D, int b, int e, const Real* refX, const Real* refY) {
   const Real dt = m_dt;
-  Real* q[3] = {D.x.data(), D.y.data(), D.th.data()};
-  Real* v[3] = {D.vx.data(), D.vy.data(), D.w.data()};
-  const Real* a[3] = {D.fx.data(), D.fy.data(), D.tq.data()};
-  const Real* inv[3] = {D.invM.data(), D.invM.data(), D.invI.data()};
+  const StepColumns C(D);
   if (usesGear()) {
     // one coordinate at a time over contiguous arrays: these loops vectorise; the forces
     // see the predicted positions (r0 is the state's) and velocities r1 / dt
@@ -157,13 +170,14 @@ Real TimeIntegrator::predict(Disks& D, int b, int e, const Real* refX, const Rea
     Real* ev[3] = {D.evx.data(), D.evy.data(), D.ew.data()};
     for (int c = 0; c < 3; ++c) {
       Real* g = G + 4 * c * N;
-      gearPredictRange(b, e, q[c], g, g + N, g + 2 * N, g + 3 * N);
+      gearPredictRange(b, e, C.q[c], g, g + N, g + 2 * N, g + 3 * N);
       scaleRange(b, e, 1 / dt, g, ev[c]);
     }
   } else {  // the forces see the state itself
-    for (int c = 0; c < 3; ++c) verletKickDriftRange(b, e, dt, a[c], inv[c], q[c], v[c]);
+    for (int c = 0; c < 3; ++c)
+      verletKickDriftRange(b, e, dt, C.a[c], C.inv[c], C.q[c], C.v[c]);
   }
-  return refX ? maxSquaredDisplacement(b, e, q[0], q[1], refX, refY) : 0;
+  return refX ? maxSquaredDisplacement(b, e, C.q[0], C.q[1], refX, refY) : 0;
 }
 
 Real TimeIntegrator::correctAndPredict(Disks& D, int b, int e, const Real* refX,
@@ -172,25 +186,19 @@ Real TimeIntegrator::correctAndPredict(Disks& D, int b, int e, const Real* refX,
     correct(D, b, e);
     return predict(D, b, e, refX, refY);
   }
-  Real* q[3] = {D.x.data(), D.y.data(), D.th.data()};
-  Real* v[3] = {D.vx.data(), D.vy.data(), D.w.data()};
-  const Real* a[3] = {D.fx.data(), D.fy.data(), D.tq.data()};
-  const Real* inv[3] = {D.invM.data(), D.invM.data(), D.invI.data()};
-  return verletKickKickDriftRange(b, e, m_dt, a, inv, q, v, refX, refY);
+  const StepColumns C(D);
+  return verletKickKickDriftRange(b, e, m_dt, C.a, C.inv, C.q, C.v, refX, refY);
 }
 
 void TimeIntegrator::correct(Disks& D, int b, int e) {
   const Real dt = m_dt, invDt = 1 / dt, h2 = Real(0.5) * dt * dt;
-  Real* q[3] = {D.x.data(), D.y.data(), D.th.data()};
-  Real* v[3] = {D.vx.data(), D.vy.data(), D.w.data()};
-  const Real* a[3] = {D.fx.data(), D.fy.data(), D.tq.data()};
-  const Real* inv[3] = {D.invM.data(), D.invM.data(), D.invI.data()};
+  const StepColumns C(D);
   if (usesGear()) {
     for (int c = 0; c < 3; ++c)
-      gearCorrectRange(b, e, m_gc, h2, invDt, a[c], inv[c], q[c], gear(c, 1), gear(c, 2),
-                       gear(c, 3), gear(c, 4), v[c]);
+      gearCorrectRange(b, e, m_gc, h2, invDt, C.a[c], C.inv[c], C.q[c], gear(c, 1),
+                       gear(c, 2), gear(c, 3), gear(c, 4), C.v[c]);
   } else {
-    for (int c = 0; c < 3; ++c) verletKickRange(b, e, dt, a[c], inv[c], v[c]);
+    for (int c = 0; c < 3; ++c) verletKickRange(b, e, dt, C.a[c], C.inv[c], C.v[c]);
   }
 }
 
