@@ -45,4 +45,18 @@ void Disks::evaluateAtState() {
   }
 }
 
+void Disks::spreadInto(Disks& out, const Blocks& B) const {
+  for (auto c : {&Disks::x, &Disks::y, &Disks::th, &Disks::vx, &Disks::vy, &Disks::w,
+                 &Disks::d, &Disks::rad, &Disks::m, &Disks::invM, &Disks::invI, &Disks::fx,
+                 &Disks::fy, &Disks::tq})
+    B.spread(this->*c, out.*c);
+  out.separate = false;
+}
+
+void Disks::collectState(const Disks& spread, const Blocks& B) {
+  for (auto c : {&Disks::x, &Disks::y, &Disks::th, &Disks::vx, &Disks::vy, &Disks::w,
+                 &Disks::fx, &Disks::fy, &Disks::tq})
+    B.collect(spread.*c, this->*c);
+}
+
 }  // namespace forcechain

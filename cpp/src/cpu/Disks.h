@@ -48,6 +48,12 @@ struct Disks {
   /// point, shape (N,) each; empty otherwise
   Column<Real> evx, evy, ew;
   bool separate = false;  ///< whether kin() reads ev* (Gear)
+
+  /// These disks in @p blocks (ThreadBlocks.h), every column but Gear's ev* (the
+  /// threaded step's Verlet storage).
+  void spreadInto(Disks& out, const Blocks& blocks) const;
+  /// The state (positions, angles, velocities, forces) of @p spread back into these.
+  void collectState(const Disks& spread, const Blocks& blocks);
 };
 
 }  // namespace forcechain

@@ -181,6 +181,81 @@ void NeighborList::buildRing() {
   for (size_t t = 0; t < groupTerm.size(); ++t) ringGroupTerm[t] = toRing(groupTerm[t]);
 }
 
+NeighborList::SlotBlocks NeighborList::spreadInto(NeighborList& out, const Blocks& disks) const {
+  out.m_valid = m_valid;
+  out.m_rebuilds = m_rebuilds;
+  out.m_touchingAtBuild = m_touchingAtBuild;
+  out.ringBuffers = 0;
+  out.m_ringBuilt = true;  // the threaded step sums in the global layout
+  if (!m_valid) return {};
+  const Blocks slots = disks.ranges(rowStart, Blocks::kGap, kGroup);
+  const Blocks walls = disks.ranges(wRowStart, Blocks::kGap, kGroup);
+  const long P = static_cast<long>(nbr.size()), Ps = slots.storage;
+  // groups of kGroup disks: blocks of disks start on multiples of kGroup, in storage too
+  Blocks groups;
+  for (long i : disks.first) groups.first.push_back((i + kGroup - 1) / kGroup);
+  for (long s : disks.at) groups.at.push_back(s / kGroup);
+  groups.storage = disks.storage / kGroup;
+  const Blocks terms = disks.ranges(termStart, Blocks::kGap, kGroup);
+  const Blocks groupTerms = groups.ranges(groupStart, Blocks::kGap, kGroup);
+
+  disks.spreadStarts(rowStart, slots, out.rowStart);
+  disks.spreadStarts(termStart, terms, out.termStart);
+  groups.spreadStarts(groupStart, groupTerms, out.groupStart);
+  disks.spreadStarts(wRowStart, walls, out.wRowStart);
+  auto toDisk = [&](const Column<int>& in, const Blocks& b, Column<int>& o) {
+    b.spread(in, o);
+    for (int t = 0; t < b.count(); ++t)
+      for (long k = b.at[t]; k < b.end(t); ++k) o[k] = static_cast<int>(disks(o[k]));
+  };
+  toDisk(nbr, slots, out.nbr);
+  toDisk(pairI, slots, out.pairI);
+  toDisk(wPairI, walls, out.wPairI);
+  slots.spread(pairMbar, out.pairMbar);
+  slots.spread(pairRadI, out.pairRadI);
+  slots.spread(pairRadJ, out.pairRadJ);
+  slots.spread(hist.xiX, out.hist.xiX);
+  slots.spread(hist.xiY, out.hist.xiY);
+  slots.spread(hist.flags, out.hist.flags);
+  walls.spread(wNbr, out.wNbr);
+  walls.spread(wMbar, out.wMbar);
+  walls.spread(wHist.xiX, out.wHist.xiX);
+  walls.spread(wHist.xiY, out.wHist.xiY);
+  walls.spread(wHist.flags, out.wHist.flags);
+  // a sum's term: slot k's result on i (k), on j (P + k), wall slot k's (2P + k), or the
+  // zero (2P + W), in the spread results (the zero after the spread wall slots)
+  const long W = static_cast<long>(wNbr.size());
+  auto toResult = [&](const Column<int>& in, const Blocks& b, Column<int>& o) {
+    o.resize(b.storage);
+    for (int t = 0; t < b.count(); ++t)
+      for (long u = b.first[t]; u < b.first[t + 1]; ++u) {
+        const long q = in[u];
+        o[u - b.first[t] + b.at[t]] = static_cast<int>(
+            q < P       ? slots(q)
+            : q < 2 * P ? Ps + slots(q - P)
+            : q < 2 * P + W ? 2 * Ps + walls(q - 2 * P)
+                            : 2 * Ps + walls.storage);
+      }
+  };
+  toResult(term, terms, out.term);
+  toResult(groupTerm, groupTerms, out.groupTerm);
+  disks.spread(m_refX, out.m_refX);
+  disks.spread(m_refY, out.m_refY);
+  out.m_wRefX = m_wRefX;
+  out.m_wRefY = m_wRefY;
+  return {slots, walls};
+}
+
+void NeighborList::collectHistory(const NeighborList& spread, const SlotBlocks& blocks) {
+  if (!m_valid) return;
+  blocks.slots.collect(spread.hist.xiX, hist.xiX);
+  blocks.slots.collect(spread.hist.xiY, hist.xiY);
+  blocks.slots.collect(spread.hist.flags, hist.flags);
+  blocks.walls.collect(spread.wHist.xiX, wHist.xiX);
+  blocks.walls.collect(spread.wHist.xiY, wHist.xiY);
+  blocks.walls.collect(spread.wHist.flags, wHist.flags);
+}
+
 FC_MULTIVERSION(Real, maxSquaredDisplacement,
                 (int b, int e, const Real* x, const Real* y, const Real* refX, const Real* refY),
                 (b, e, x, y, refX, refY))

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "Column.h"
+#include "ThreadBlocks.h"
 #include "Walls.h"
 #include "forcechain/contact/Contact.h"
 #include "forcechain/host/CellList.h"
@@ -104,6 +105,20 @@ class NeighborList {
   long slotOf(int i, int j, bool wall) const;
 
   int rows() const { return static_cast<int>(rowStart.empty() ? 0 : rowStart.size() - 1); }
+
+  /// Where spreadInto put the slots of each block's rows, and their wall slots.
+  struct SlotBlocks {
+    Blocks slots, walls;
+  };
+  /// This list in the threaded step's storage (ThreadBlocks.h): its rows, per-disk arrays
+  /// and reference positions in @p disks' blocks, partners and rows as storage indices;
+  /// its slots, wall slots, terms and group terms in blocks of their own, the sums'
+  /// indices into the slot results following the slots. The copy never rebuilds (no
+  /// cells) and has no ring.
+  SlotBlocks spreadInto(NeighborList& out, const Blocks& disks) const;
+  /// The springs and flags of @p spread (spreadInto's copy, @p blocks its slot blocks)
+  /// back into this list.
+  void collectHistory(const NeighborList& spread, const SlotBlocks& blocks);
 
   // interior pairs: slots [rowStart[i], rowStart[i+1]) of row i, partner nbr[k]
   Column<int> rowStart, nbr, pairI;  ///< pairI[k]: row of slot k

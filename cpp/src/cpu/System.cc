@@ -102,10 +102,10 @@ Real System::pairForces(bool advance, Joined joined) {
   return d2;
 }
 
-Real System::integrateJoined(Joined joined, int b, int e) {
-  if (joined == Joined::Kick) m_integrator.correct(m_disks, b, e);
+Real System::integrateJoined(const StepArrays& a, Joined joined, int b, int e) {
+  if (joined == Joined::Kick) m_integrator.correct(a.disks, b, e);
   if (joined != Joined::KickDrift) return 0;
-  return m_integrator.correctAndPredict(m_disks, b, e, m_list.refX(), m_list.refY());
+  return m_integrator.correctAndPredict(a.disks, b, e, a.list.refX(), a.list.refY());
 }
 
 template <bool Wet>
@@ -131,10 +131,11 @@ Real System::forcesSerial(bool advance, Real& maxOverlap, Joined joined) {
       const int r1 = std::min(N, r0 + B);
       const long entry = ring ? m_list.ringEntry(r0 / B) : m_list.rowStart[r0];
       std::uint8_t dense = 1;
-      pairSlots<false>(r0, r1, advance, entry, maxOverlap, dense, m_serialStuckFirst);
+      pairSlots<false>(members(), walls, r0, r1, advance, entry, maxOverlap, dense,
+                       m_serialStuckFirst);
       gatherRows<false>(law(), advance, r0, r1, m_disks, walls, m_list, m_slots, maxOverlap);
       anyDense |= dense;
-      d2 = std::max(d2, integrateJoined(joined, r0, r1));
+      d2 = std::max(d2, integrateJoined(members(), joined, r0, r1));
     }
     m_serialDense = anyDense;
     m_slots.useGlobal(m_list);
@@ -146,26 +147,27 @@ Real System::forcesSerial(bool advance, Real& maxOverlap, Joined joined) {
   const int acting =
       scalarRows<Wet>(law(), advance, 0, N, m_disks, walls, m_list, m_slots, maxOverlap);
   if (!Wet) m_serialDense = isDense(acting, static_cast<int>(m_list.nbr.size()));
-  return integrateJoined(joined, 0, N);
+  return integrateJoined(members(), joined, 0, N);
 }
 
 template <bool Wet>
-void System::pairSlots(int b, int e, bool advance, long entry, Real& maxOverlap,
-                       std::uint8_t& dense, std::uint8_t& stuckFirst) {
+void System::pairSlots(const StepArrays& a, const WallView& walls, int b, int e, bool advance,
+                       long entry, Real& maxOverlap, std::uint8_t& dense,
+                       std::uint8_t& stuckFirst) {
   // The slots of rows [b, e), each written by exactly one thread, into the results'
   // layout in use, the first at @p entry. Dry and dense: the SIMD kernel; else one pair
   // at a time (same law, same bits). @p dense, @p stuckFirst: this thread's choices,
   // updated from the shares of touching and of sliding pairs.
-  const int kb = m_list.rowStart[b], ke = m_list.rowStart[e];
+  const int kb = a.list.rowStart[b], ke = a.list.rowStart[e];
   if constexpr (!Wet) {  // the wall slots of these rows, for gatherRows (dry)
-    maxOverlap = std::max(maxOverlap, evaluateWallSlots(law(), advance, m_list.wRowStart[b],
-                                                        m_list.wRowStart[e], m_disks.kin(),
-                                                        m_walls.view(), m_list, m_slots));
+    maxOverlap = std::max(maxOverlap, evaluateWallSlots(law(), advance, a.list.wRowStart[b],
+                                                        a.list.wRowStart[e], a.disks.kin(),
+                                                        walls, a.list, a.slots));
     if (dense && m_pairPath != PairPath::Scalar) {
       const bool form = m_pairPath == PairPath::Auto ? stuckFirst != 0
                                                      : m_pairPath == PairPath::SimdStuckFirst;
       const SlotSummary s =
-          evaluateSlots(law(), advance, form, kb, ke, m_disks.kin(), m_list, m_slots, entry);
+          evaluateSlots(law(), advance, form, kb, ke, a.disks.kin(), a.list, a.slots, entry);
       maxOverlap = std::max(maxOverlap, s.maxOverlap);
       dense = isDense(s.touching, ke - kb);
       if (advance) stuckFirst = stuckFirstPays(s);  // read-only evaluations count no sliding
@@ -173,7 +175,7 @@ void System::pairSlots(int b, int e, bool advance, long entry, Real& maxOverlap,
     }
   }
   const int acting =
-      scalarSlots<Wet>(law(), advance, b, e, m_disks.kin(), m_list, m_slots, entry, maxOverlap);
+      scalarSlots<Wet>(law(), advance, b, e, a.disks.kin(), a.list, a.slots, entry, maxOverlap);
   if constexpr (!Wet) dense = isDense(acting, ke - kb);
 }
 
@@ -231,14 +233,60 @@ std::string System::step(std::int64_t n) {
   return {};
 }
 
+void System::Spread::from(const Disks& d, const NeighborList& l, int threads) {
+  disks = diskBlocks(d.size(), threads);
+  d.spreadInto(D, disks);
+  listFrom(l);
+}
+
+void System::Spread::listFrom(const NeighborList& l) {
+  slots = l.spreadInto(list, disks);
+  const int T = disks.count();
+  reach.assign(T, 0);
+  crossSlot.assign(T, 0);
+  if (!list.valid()) return;
+  results.resize(list);
+  for (int t = 1; t < T; ++t) {
+    reach[t] = disks.at[t];
+    crossSlot[t] = slots.slots.end(t - 1);
+    for (long k = slots.slots.at[t - 1]; k < slots.slots.end(t - 1); ++k)
+      if (list.nbr[k] >= disks.at[t]) {
+        reach[t] = std::max(reach[t], long(list.nbr[k]) + 1);
+        crossSlot[t] = std::min(crossSlot[t], k);
+      }
+    reach[t] = std::min(reach[t], disks.end(t));
+  }
+}
+
+namespace {
+// every cache line of p[b, e), fetched for reading (write = 0) or writing (1)
+template <int Write, class T>
+void prefetchLines(const T* p, long b, long e) {
+  constexpr long kPer = kCacheLine / sizeof(T);
+  for (long i = b / kPer * kPer; i < e; i += kPer) __builtin_prefetch(p + i, Write, 3);
+}
+}  // namespace
+
 std::string System::stepThreaded(std::int64_t n) {
 #if defined(_OPENMP)
   // One parallel region for all n steps; each thread owns a fixed block of disks (and
   // so of list rows and wall pairs). Per step: predict own disks | barrier |
   // (walls, thread 0) | barrier | (rebuild, one thread) | pair slots of own rows | barrier |
   // sums of own disks (the serial order, so the bits of one thread), correct own disks.
+  // Verlet steps the spread copies (m_spread: the threads' blocks a page and more apart,
+  // see ThreadBlocks.h); Gear, whose integrator keeps arrays of its own, the members.
   const int nt = omp_get_max_threads();
   const int N = size();
+  const bool spread = !m_integrator.usesGear();
+  const StepArrays a =
+      spread ? StepArrays{m_spread.D, m_spread.list, m_spread.results} : members();
+  const Blocks& blocks = m_spread.disks;  // placed by the region's first thread
+  // what rebuilds and the health check read: the members' disks and list, up to date
+  auto collect = [&](bool history) {
+    if (!spread) return;
+    m_disks.collectState(m_spread.D, blocks);
+    if (history) m_list.collectHistory(m_spread.list, m_spread.slots);
+  };
   std::vector<Real> disp(nt, 0), overlapSeen(nt, 0);
   Real wallDisp = 0;  // the walls' largest displacement since the build [d] (thread 0's)
   std::string err;
@@ -247,37 +295,46 @@ std::string System::stepThreaded(std::int64_t n) {
   const Real dt = m_p.dt;
   const bool wet = m_p.bridge.enabled;
   const PairLaw pairLaw = law();
+  NeighborList& list = a.list;
 #pragma omp parallel num_threads(nt)
   {
     const int t = omp_get_thread_num(), T = omp_get_num_threads();
-    // blocks start on a cache line of the disks' columns (Column.h): no line is
-    // written by both threads
-    constexpr long kLine = kCacheLine / sizeof(Real);
-    auto start = [&](int u) {
-      return u == T ? N : static_cast<int>(N * long(u) / T / kLine * kLine);
-    };
-    const int b = start(t), e = start(t + 1);
+#pragma omp single
+    {
+      if (spread)
+        m_spread.from(m_disks, m_list, T);
+      else
+        m_spread.disks = diskBlocks(N, T);
+    }
+    // a block per thread (diskBlocks: blocks start on a cache line of the disks' columns,
+    // so no line is written by two threads), in the storage of a
+    const int b = static_cast<int>(spread ? blocks.at[t] : blocks.first[t]);
+    const int e = static_cast<int>(spread ? blocks.end(t) : blocks.first[t + 1]);
     Real maxOverlap = 0;
     std::uint8_t dense = 1;  // SIMD kernel or one pair at a time, by the touching share
     std::uint8_t stuckFirst = 1;  // the kernel's form, by the sliding share
     bool predicted = false;  // as in step(): this step's predict ran in the last step
+    Walls ownWalls;  // threads but the first: the walls, placed by this thread
+    if (t > 0) ownWalls = m_walls;
     for (std::int64_t s = 0; s < n; ++s) {
       const Real tNext = (base + s + 1) * dt;
       if (!predicted)  // own disks
-        disp[t] = m_integrator.predict(m_disks, b, e, m_list.refX(), m_list.refY());
+        disp[t] = m_integrator.predict(a.disks, b, e, list.refX(), list.refY());
       // Every thread finished last step's wall forces before the last barrier, and reads
       // this step's walls through a view taken after the next one.
       if (t == 0) {
         m_walls.placeAt(tNext);
-        wallDisp = m_list.valid() ? m_list.maxWallDisplacement(m_walls) : 0;
+        wallDisp = list.valid() ? list.maxWallDisplacement(m_walls) : 0;
+      } else {  // the same function of time in a copy of its own: no line of them shared
+        ownWalls.placeAt(tNext);
       }
       // What the rebuild decision reads of the list, before the barrier: after it, one
       // thread may already be rebuilding (new skin, new reference positions) while
       // another still decides, and every thread must reach the same decision.
-      const bool valid = m_list.valid();
+      const bool valid = list.valid();
       const Real skin = m_skin;
 #pragma omp barrier
-      const WallView walls = m_walls.view();
+      const WallView walls = t == 0 ? m_walls.view() : ownWalls.view();
       bool rebuild = !valid;
       if (!rebuild) {
         Real maxI = 0;
@@ -286,11 +343,21 @@ std::string System::stepThreaded(std::int64_t n) {
       }
       if (rebuild) {
 #pragma omp single
-        rebuildList(base + s, valid);
+        {  // on the members' list (its histories carried over by pair), then spread again
+          collect(true);
+          rebuildList(base + s, valid);
+          if (spread) m_spread.listFrom(m_list);
+        }
       }
-      const long entry = m_list.rowStart[b];  // the global layout
-      wet ? pairSlots<true>(b, e, true, entry, maxOverlap, dense, stuckFirst)
-          : pairSlots<false>(b, e, true, entry, maxOverlap, dense, stuckFirst);
+      if (spread && t + 1 < T) {  // the next block's disks this block's rows read
+        const Disks& D = a.disks;
+        const long c0 = blocks.at[t + 1], c1 = m_spread.reach[t + 1];
+        for (const Column<Real>* c : {&D.x, &D.y, &D.vx, &D.vy, &D.w})
+          prefetchLines<0>(c->data(), c0, c1);
+      }
+      const long entry = list.rowStart[b];  // the global layout
+      wet ? pairSlots<true>(a, walls, b, e, true, entry, maxOverlap, dense, stuckFirst)
+          : pairSlots<false>(a, walls, b, e, true, entry, maxOverlap, dense, stuckFirst);
 #pragma omp barrier
       // own disks' sums, then (Verlet) as in step() the second half kick and, unless a
       // whole step must be seen next, the next step's kick-drift, block by block while
@@ -300,14 +367,28 @@ std::string System::stepThreaded(std::int64_t n) {
       const Joined joined = joinedFor(whole);
       constexpr int B = NeighborList::kBlockRows;
       Real d2 = 0;
-      for (int r0 = b; r0 < e; r0 += B) {
-        const int r1 = std::min(e, r0 + B);
-        wet ? gatherRows<true>(pairLaw, true, r0, r1, m_disks, walls, m_list, m_slots, maxOverlap)
-            : gatherRows<false>(pairLaw, true, r0, r1, m_disks, walls, m_list, m_slots,
+      auto sums = [&](int r0, int r1) {
+        wet ? gatherRows<true>(pairLaw, true, r0, r1, a.disks, walls, list, a.slots, maxOverlap)
+            : gatherRows<false>(pairLaw, true, r0, r1, a.disks, walls, list, a.slots,
                                 maxOverlap);
-        d2 = std::max(d2, integrateJoined(joined, r0, r1));
+        d2 = std::max(d2, integrateJoined(a, joined, r0, r1));
+      };
+      // the disks the last block's rows reach last (their lines and the results they sum
+      // come from the other core, fetched at once first); any order, the same bits
+      const int cut = spread && t > 0 ? static_cast<int>(m_spread.reach[t] + 7) / 8 * 8 : b;
+      if (cut > b) {
+        const Disks& D = a.disks;
+        for (const Column<Real>* c : {&D.x, &D.y, &D.th, &D.vx, &D.vy, &D.w})
+          prefetchLines<1>(c->data(), b, cut);
+        const SlotResults::Layout& L = a.slots.layout;
+        const long k0 = m_spread.crossSlot[t], k1 = m_spread.slots.slots.end(t - 1);
+        prefetchLines<0>(L.fx, k0, k1);
+        prefetchLines<0>(L.fy, k0, k1);
+        prefetchLines<0>(L.torque + L.half, k0, k1);
       }
-      if (joined == Joined::None) m_integrator.correct(m_disks, b, e);
+      for (int r0 = std::min(cut, e); r0 < e; r0 += B) sums(r0, std::min(e, r0 + B));
+      for (int r0 = b; r0 < std::min(cut, e); r0 += B) sums(r0, std::min({cut, e, r0 + B}));
+      if (joined == Joined::None) m_integrator.correct(a.disks, b, e);
       predicted = joined == Joined::KickDrift;
       if (predicted) disp[t] = d2;  // every thread is past this step's rebuild decision
       overlapSeen[t] = maxOverlap;
@@ -318,6 +399,7 @@ std::string System::stepThreaded(std::int64_t n) {
           m_step = base + s + 1;
           done = s + 1;
           for (int u = 0; u < T; ++u) m_maxOverlapSeen = std::max(m_maxOverlapSeen, overlapSeen[u]);
+          collect(false);
           err = health();
         }
         if (!err.empty()) break;
@@ -325,6 +407,7 @@ std::string System::stepThreaded(std::int64_t n) {
     }
   }
   m_step = base + done;
+  collect(true);
   m_disks.evaluateAtState();
   return err;
 #else

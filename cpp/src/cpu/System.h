@@ -143,6 +143,13 @@ class System {
   /// its own, so they may move as soon as its block is summed: the same operations, the
   /// disks' columns still in cache.
   enum class Joined { None, Kick, KickDrift };
+  /// The arrays a step works on: the members, or the threaded step's spread copies.
+  struct StepArrays {
+    Disks& disks;
+    NeighborList& list;
+    SlotResults& slots;
+  };
+  StepArrays members() { return {m_disks, m_list, m_slots}; }
   /// What a step joins: Verlet's kick, and its next kick-drift unless the caller or the
   /// health check must see this whole step; Gear nothing (it corrects after the pass).
   Joined joinedFor(bool whole) const {
@@ -150,7 +157,7 @@ class System {
   }
   /// @p joined's part for disks [b, e) once their sums are in; returns KickDrift's largest
   /// squared displacement from the list's build [d^2] (else 0).
-  Real integrateJoined(Joined joined, int b, int e);
+  Real integrateJoined(const StepArrays& a, Joined joined, int b, int e);
   /// The forces, and @p joined for the blocks; returns the largest squared displacement
   /// of KickDrift [d^2] (else 0).
   Real pairForces(bool advance, Joined joined = Joined::None);
@@ -163,7 +170,8 @@ class System {
   Real forcesSerial(bool advance, Real& maxOverlap, Joined joined);
   // the threaded step's first phase over rows [b, e): per-slot results
   template <bool Wet>
-  void pairSlots(int b, int e, bool advance, long entry, Real& maxOverlap, std::uint8_t& dense,
+  void pairSlots(const StepArrays& a, const WallView& walls, int b, int e, bool advance,
+                 long entry, Real& maxOverlap, std::uint8_t& dense,
                  std::uint8_t& stuckFirst);
   std::string stepThreaded(std::int64_t n);
   PairLaw law() const { return PairLaw{m_p.contact, m_p.bridge, m_p.dt}; }
@@ -182,6 +190,23 @@ class System {
   Real m_maxOverlapSeen = 0;
   Real m_skin = 0;                 // the current list's skin [d]
   std::int64_t m_listBuiltAt = 0;  // the step it was built at
+  // The threaded step's storage (Verlet): each thread's disks, slots and sum terms in
+  // blocks a page and more apart (ThreadBlocks.h), copied in on entry, back on exit.
+  struct Spread {
+    Blocks disks;  // where each thread's disks are
+    NeighborList::SlotBlocks slots;  // and the slots and wall slots of its rows
+    Disks D;
+    NeighborList list;
+    SlotResults results;
+    // where the blocks meet (storage indices, per block t > 0): the disks [at[t],
+    // reach[t]) of block t that rows of lower blocks reach, and the first slot of block
+    // t - 1 whose partner lies in block t or beyond (crossSlot[t]); what each step
+    // passes between the cores, fetched at once (crossingPrefetch)
+    std::vector<long> reach, crossSlot;
+    void from(const Disks& d, const NeighborList& l, int threads);
+    void listFrom(const NeighborList& l);  // after a rebuild of the members' list
+  };
+  Spread m_spread;
 };
 
 }  // namespace forcechain
