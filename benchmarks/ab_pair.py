@@ -11,7 +11,12 @@ the chunks (on a noisy host the minimum and the quartile are the stable numbers)
 
 States: ``dense`` (``bench.dense_state(N)``, the reference dense state) or ``dilute``
 (the reference preset's initial state, compressed as the chunks go on; every build
-steps the same trajectory, the builds giving the same bits).
+steps the same trajectory, the builds giving the same bits), or ``--restore PATH``, a
+checkpoint (``Simulation.checkpoint``; preparing the dense state of N = 18000 takes
+each worker minutes):
+
+    python -c "from forcechain import bench; bench.dense_state(18000).checkpoint('/tmp/d18.h5')"
+    python benchmarks/ab_pair.py /tmp/before /tmp/after --restore /tmp/d18.h5 --steps 1000
 """
 
 from __future__ import annotations
@@ -24,12 +29,15 @@ import sys
 import time
 
 
-def worker(state: str, n: int) -> None:
+def worker(state: str, n: int, restore: str | None) -> None:
     """Prepare the state, then step it by the chunk sizes read from stdin."""
     import forcechain as fc
     from forcechain import bench
 
-    if state == "dense":
+    if restore:
+        sim = fc.Simulation.restore(restore)
+        n = sim.config.N
+    elif state == "dense":
         sim = bench.dense_state(n)
     else:
         cfg = fc.Config.preset("reference").replace(N=n)
@@ -50,16 +58,18 @@ def main() -> None:
     ap.add_argument("--state", choices=("dense", "dilute"), default="dense")
     ap.add_argument("-N", type=int, default=2000, help="disks")
     ap.add_argument("--threads", type=int, default=1, help="engine threads per worker")
+    ap.add_argument("--restore", metavar="PATH", help="a checkpoint to step (else --state)")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.worker:
-        return worker(args.state, args.N)
+        return worker(args.state, args.N, args.restore)
     if len(args.builds) < 2:
         ap.error("name at least two build directories")
     procs = []
     for build in args.builds:
         env = dict(os.environ, PYTHONPATH=build, OMP_NUM_THREADS=str(args.threads))
         cmd = [sys.executable, __file__, "--worker", "--state", args.state, "-N", str(args.N)]
+        cmd += ["--restore", args.restore] if args.restore else []
         p = subprocess.Popen(cmd, env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
         procs.append(p)
     for build, p in zip(args.builds, procs, strict=True):
@@ -77,7 +87,7 @@ def main() -> None:
         p.stdin.close()
         p.wait()
     print(
-        f"{args.state}, N = {args.N}, {args.threads} thread(s), "
+        f"{args.restore or f'{args.state}, N = {args.N}'}, {args.threads} thread(s), "
         f"{args.rounds} chunks of {args.steps} steps each"
     )
     print("ns per particle-step:")

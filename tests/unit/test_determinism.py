@@ -76,6 +76,30 @@ def test_thread_count_does_not_change_bits(integrator: str, n: int, wet: str) ->
     assert digests[0] == digests[1] == digests[2]
 
 
+def test_threaded_calls_of_any_length_give_the_same_bits() -> None:
+    """With Verlet the threaded step works on copies whose threads' blocks lie a page and
+    more apart (ThreadBlocks.h), copied in on entry and back on exit, for every rebuild and
+    every health check: many short calls, with samples read between them, give the bits
+    of one long call and of one thread."""
+    from forcechain import _core
+
+    cfg = small("verlet").replace(N=1200)
+    before = _core.threads()
+    ends = []
+    try:
+        for threads, calls in ((1, [1500]), (2, [1500]), (2, [1, 7, 300, 1023, 2, 167])):
+            _core.set_threads(threads)
+            sim = fc.Simulation(cfg, 4)
+            for n in calls:
+                sim.step(n)
+                sim.sample()
+            ends.append(state_bytes(sim))
+    finally:
+        _core.set_threads(before)
+    assert sim._sys.rebuild_count > 5  # rebuilds inside the threaded calls
+    assert ends[0] == ends[1] == ends[2]
+
+
 def test_neighbor_skin_does_not_change_bits(integrator: str) -> None:
     """Forces of non-touching pairs are exact zeros and rows are sorted, so the list's
     extent and rebuild times never change a result, only the cost."""

@@ -45,18 +45,27 @@ void Disks::evaluateAtState() {
   }
 }
 
-void Disks::spreadInto(Disks& out, const Blocks& B) const {
-  for (auto c : {&Disks::x, &Disks::y, &Disks::th, &Disks::vx, &Disks::vy, &Disks::w,
-                 &Disks::d, &Disks::rad, &Disks::m, &Disks::invM, &Disks::invI, &Disks::fx,
-                 &Disks::fy, &Disks::tq})
-    B.spread(this->*c, out.*c);
+namespace {
+constexpr Column<Real> Disks::*kSpread[] = {&Disks::x,  &Disks::y,   &Disks::th,   &Disks::vx,
+                                           &Disks::vy, &Disks::w,   &Disks::d,    &Disks::rad,
+                                           &Disks::m,  &Disks::invM, &Disks::invI, &Disks::fx,
+                                           &Disks::fy, &Disks::tq};
+constexpr Column<Real> Disks::*kState[] = {&Disks::x,  &Disks::y, &Disks::th,
+                                          &Disks::vx, &Disks::vy, &Disks::w,
+                                          &Disks::fx, &Disks::fy, &Disks::tq};
+}  // namespace
+
+void Disks::prepareSpread(Disks& out, const Blocks& B) const {
+  for (auto c : kSpread) (out.*c).resize(B.storage);
   out.separate = false;
 }
 
-void Disks::collectState(const Disks& spread, const Blocks& B) {
-  for (auto c : {&Disks::x, &Disks::y, &Disks::th, &Disks::vx, &Disks::vy, &Disks::w,
-                 &Disks::fx, &Disks::fy, &Disks::tq})
-    B.collect(spread.*c, this->*c);
+void Disks::spreadBlock(Disks& out, const Blocks& B, int t) const {
+  for (auto c : kSpread) B.spreadBlock(t, this->*c, out.*c);
+}
+
+void Disks::collectStateBlock(const Disks& spread, const Blocks& B, int t) {
+  for (auto c : kState) B.collectBlock(t, spread.*c, this->*c);
 }
 
 }  // namespace forcechain

@@ -50,10 +50,13 @@ struct Disks {
   bool separate = false;  ///< whether kin() reads ev* (Gear)
 
   /// These disks in @p blocks (ThreadBlocks.h), every column but Gear's ev* (the
-  /// threaded step's Verlet storage).
-  void spreadInto(Disks& out, const Blocks& blocks) const;
-  /// The state (positions, angles, velocities, forces) of @p spread back into these.
-  void collectState(const Disks& spread, const Blocks& blocks);
+  /// threaded step's Verlet storage): prepareSpread sizes @p out's columns (one thread),
+  /// spreadBlock copies block @p t (any thread each, at once).
+  void prepareSpread(Disks& out, const Blocks& blocks) const;
+  void spreadBlock(Disks& out, const Blocks& blocks, int t) const;
+  /// The state (positions, angles, velocities, forces) of block @p t of @p spread back
+  /// into these.
+  void collectStateBlock(const Disks& spread, const Blocks& blocks, int t);
 };
 
 }  // namespace forcechain

@@ -31,7 +31,16 @@ void NeighborList::clear() {
 }
 
 void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
+  beginRebuild(D, walls, skin, 1);
+  rebuildRows(0);
+  endRebuild();
+}
+
+void NeighborList::beginRebuild(const DiskView& D, const Walls& walls, Real skin, int chunks) {
+  Build& B = m_build;
   const int N = D.n;
+  B.n = N;
+  if (N == 0) return;
   Real dmax = 0;
   for (int i = 0; i < N; ++i) dmax = std::max(dmax, 2 * D.radius[i]);
   Real xmin = std::numeric_limits<Real>::max(), ymin = xmin;
@@ -42,37 +51,56 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
     ymin = std::min(ymin, py);
     ymax = std::max(ymax, py);
   };
-  Column<Real> px(D.x, D.x + N), py(D.y, D.y + N);
-  for (int i = 0; i < N; ++i) extend(px[i], py[i]);
+  B.px.assign(D.x, D.x + N);
+  B.py.assign(D.y, D.y + N);
+  for (int i = 0; i < N; ++i) extend(B.px[i], B.py[i]);
   const int nw = walls.count();
   const Real* wx = walls.x().data();
   const Real* wy = walls.y().data();
   for (int k = 0; k < nw; ++k) extend(wx[k], wy[k]);
-  if (N == 0) return;
   const Real cell = std::max(dmax, 2 * kWallRadius) + skin;
-  m_cells.build(px.data(), py.data(), N, xmin, ymin, xmax, ymax, cell);
+  m_cells.build(B.px.data(), B.py.data(), N, xmin, ymin, xmax, ymax, cell);
   if (nw) m_wallCells.build(wx, wy, nw, xmin, ymin, xmax, ymax, cell);
+  B.disks = D;
+  B.walls = &walls;
+  B.skin = skin;
+  // the old history, looked up by (i, j) while the new rows are filled
+  B.oldStart = std::move(rowStart);
+  B.oldNbr = std::move(nbr);
+  B.oldHist = std::move(hist);
+  B.oldWStart = std::move(wRowStart);
+  B.oldWNbr = std::move(wNbr);
+  B.oldWHist = std::move(wHist);
+  B.chunks.resize(chunks);
+}
 
-  // The old history, looked up by (i, j) while the new rows are filled.
-  const Column<int> oldStart = std::move(rowStart), oldNbr = std::move(nbr);
-  const HistoryColumns oldHist = std::move(hist);
-  const Column<int> oldWStart = std::move(wRowStart), oldWNbr = std::move(wNbr);
-  const HistoryColumns oldWHist = std::move(wHist);
-
-  rowStart.assign(N + 1, 0);
-  wRowStart.assign(N + 1, 0);
-  nbr.clear();
-  wNbr.clear();
-  hist.clear();
-  wHist.clear();
-  pairMbar.clear();
-  pairRadI.clear();
-  pairRadJ.clear();
-  wMbar.clear();
-  wPairI.clear();
+void NeighborList::rebuildRows(int c) {
+  Build& B = m_build;
+  const int N = B.n, C = static_cast<int>(B.chunks.size());
+  if (N == 0) return;
+  Chunk& K = B.chunks[c];
+  const int b = static_cast<int>(long(N) * c / C), e = static_cast<int>(long(N) * (c + 1) / C);
+  const DiskView& D = B.disks;
+  const Walls& walls = *B.walls;
+  const Real skin = B.skin;
+  const Real* px = B.px.data();
+  const Real* py = B.py.data();
+  const int nw = walls.count();
+  const Real* wx = walls.x().data();
+  const Real* wy = walls.y().data();
+  K.rows.clear();
+  K.wRows.clear();
+  K.nbr.clear();
+  K.wNbr.clear();
+  K.hist.clear();
+  K.wHist.clear();
+  K.mbar.clear();
+  K.radI.clear();
+  K.radJ.clear();
+  K.wMbar.clear();
+  K.touching = 0;
   std::vector<int> row;
-  m_touchingAtBuild = 0;
-  for (int i = 0; i < N; ++i) {
+  for (int i = b; i < e; ++i) {
     row.clear();
     const Real xi = px[i], yi = py[i], ri = D.radius[i];
     m_cells.forEachNear(xi, yi, [&](int j) {
@@ -80,17 +108,18 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
       const Real dx = xi - px[j], dy = yi - py[j], rs = ri + D.radius[j], rc = rs + skin;
       const Real r2 = dx * dx + dy * dy;
       if (r2 < rc * rc) row.push_back(j);
-      m_touchingAtBuild += r2 < rs * rs;
+      K.touching += r2 < rs * rs;
     });
     std::sort(row.begin(), row.end());
     for (int j : row) {
-      nbr.push_back(j);
-      pairMbar.push_back(D.mass[i] * D.mass[j] / (D.mass[i] + D.mass[j]));
-      pairRadI.push_back(ri);
-      pairRadJ.push_back(D.radius[j]);
-      hist.push_back(carried(oldStart, oldNbr, oldHist, i, j));
+      K.nbr.push_back(j);
+      K.mbar.push_back(D.mass[i] * D.mass[j] / (D.mass[i] + D.mass[j]));
+      K.radI.push_back(ri);
+      K.radJ.push_back(D.radius[j]);
+      K.hist.push_back(carried(B.oldStart, B.oldNbr, B.oldHist, i, j));
     }
-    rowStart[i + 1] = static_cast<int>(nbr.size());
+    K.rows.push_back(static_cast<int>(row.size()));
+    int walled = 0;
     if (nw) {
       row.clear();
       const Real rc = ri + kWallRadius + skin;
@@ -100,13 +129,50 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
       });
       std::sort(row.begin(), row.end());
       for (int k : row) {
-        wNbr.push_back(k);
-        wPairI.push_back(i);
-        wMbar.push_back(1 / (D.inverseMass[i] + walls.inverseMass()));
-        wHist.push_back(carried(oldWStart, oldWNbr, oldWHist, i, k));
+        K.wNbr.push_back(k);
+        K.wMbar.push_back(1 / (D.inverseMass[i] + walls.inverseMass()));
+        K.wHist.push_back(carried(B.oldWStart, B.oldWNbr, B.oldWHist, i, k));
       }
+      walled = static_cast<int>(row.size());
     }
-    wRowStart[i + 1] = static_cast<int>(wNbr.size());
+    K.wRows.push_back(walled);
+  }
+}
+
+void NeighborList::endRebuild() {
+  Build& B = m_build;
+  const int N = B.n;
+  if (N == 0) return;
+  const Walls& walls = *B.walls;
+  // the chunks' rows, in row order
+  rowStart.assign(N + 1, 0);
+  wRowStart.assign(N + 1, 0);
+  for (Column<int>* c : {&nbr, &wNbr, &wPairI}) c->clear();
+  for (Column<Real>* c : {&pairMbar, &pairRadI, &pairRadJ, &wMbar}) c->clear();
+  hist.clear();
+  wHist.clear();
+  m_touchingAtBuild = 0;
+  int row = 0;
+  auto append = [](auto& to, const auto& from) { to.insert(to.end(), from.begin(), from.end()); };
+  for (const Chunk& K : B.chunks) {
+    for (size_t r = 0; r < K.rows.size(); ++r, ++row) {
+      rowStart[row + 1] = rowStart[row] + K.rows[r];
+      wRowStart[row + 1] = wRowStart[row] + K.wRows[r];
+      wPairI.insert(wPairI.end(), K.wRows[r], row);
+    }
+    append(nbr, K.nbr);
+    append(pairMbar, K.mbar);
+    append(pairRadI, K.radI);
+    append(pairRadJ, K.radJ);
+    append(hist.xiX, K.hist.xiX);
+    append(hist.xiY, K.hist.xiY);
+    append(hist.flags, K.hist.flags);
+    append(wNbr, K.wNbr);
+    append(wMbar, K.wMbar);
+    append(wHist.xiX, K.wHist.xiX);
+    append(wHist.xiY, K.wHist.xiY);
+    append(wHist.flags, K.wHist.flags);
+    m_touchingAtBuild += K.touching;
   }
   // each disk's terms (its force sum's order): the slots (i, j), i < j, that end on it
   // as j, in increasing slot order (index P + k: the force on j), then its own row
@@ -145,8 +211,8 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
   }
   ringBuffers = 0;  // until ensureRing
   m_ringBuilt = false;
-  m_refX = std::move(px);
-  m_refY = std::move(py);
+  std::swap(m_refX, B.px);  // the positions of this build; the last ones' arrays reused
+  std::swap(m_refY, B.py);
   m_wRefX.assign(walls.x().begin(), walls.x().end());
   m_wRefY.assign(walls.y().begin(), walls.y().end());
   m_valid = true;
@@ -181,79 +247,98 @@ void NeighborList::buildRing() {
   for (size_t t = 0; t < groupTerm.size(); ++t) ringGroupTerm[t] = toRing(groupTerm[t]);
 }
 
-NeighborList::SlotBlocks NeighborList::spreadInto(NeighborList& out, const Blocks& disks) const {
+NeighborList::SlotBlocks NeighborList::prepareSpread(NeighborList& out,
+                                                     const Blocks& disks) const {
   out.m_valid = m_valid;
   out.m_rebuilds = m_rebuilds;
   out.m_touchingAtBuild = m_touchingAtBuild;
   out.ringBuffers = 0;
   out.m_ringBuilt = true;  // the threaded step sums in the global layout
   if (!m_valid) return {};
-  const Blocks slots = disks.ranges(rowStart, Blocks::kGap, kGroup);
-  const Blocks walls = disks.ranges(wRowStart, Blocks::kGap, kGroup);
-  const long P = static_cast<long>(nbr.size()), Ps = slots.storage;
+  SlotBlocks B;
+  B.slots = disks.ranges(rowStart, Blocks::kGap, kGroup);
+  B.walls = disks.ranges(wRowStart, Blocks::kGap, kGroup);
+  B.terms = disks.ranges(termStart, Blocks::kGap, kGroup);
   // groups of kGroup disks: blocks of disks start on multiples of kGroup, in storage too
-  Blocks groups;
-  for (long i : disks.first) groups.first.push_back((i + kGroup - 1) / kGroup);
-  for (long s : disks.at) groups.at.push_back(s / kGroup);
-  groups.storage = disks.storage / kGroup;
-  const Blocks terms = disks.ranges(termStart, Blocks::kGap, kGroup);
-  const Blocks groupTerms = groups.ranges(groupStart, Blocks::kGap, kGroup);
+  for (long i : disks.first) B.groups.first.push_back((i + kGroup - 1) / kGroup);
+  for (long s : disks.at) B.groups.at.push_back(s / kGroup);
+  B.groups.storage = disks.storage / kGroup;
+  B.groupTerms = B.groups.ranges(groupStart, Blocks::kGap, kGroup);
+  const long S = disks.storage, Ps = B.slots.storage, Ws = B.walls.storage;
+  for (Column<int>* c : {&out.rowStart, &out.termStart, &out.wRowStart}) c->resize(S + 1);
+  out.groupStart.resize(B.groups.storage + 1);
+  for (Column<int>* c : {&out.nbr, &out.pairI}) c->resize(Ps);
+  for (Column<Real>* c : {&out.pairMbar, &out.pairRadI, &out.pairRadJ, &out.hist.xiX,
+                          &out.hist.xiY})
+    c->resize(Ps);
+  out.hist.flags.resize(Ps);
+  for (Column<int>* c : {&out.wNbr, &out.wPairI}) c->resize(Ws);
+  for (Column<Real>* c : {&out.wMbar, &out.wHist.xiX, &out.wHist.xiY}) c->resize(Ws);
+  out.wHist.flags.resize(Ws);
+  out.term.resize(B.terms.storage);
+  out.groupTerm.resize(B.groupTerms.storage);
+  out.m_refX.resize(S);
+  out.m_refY.resize(S);
+  out.m_wRefX = m_wRefX;
+  out.m_wRefY = m_wRefY;
+  return B;
+}
 
-  disks.spreadStarts(rowStart, slots, out.rowStart);
-  disks.spreadStarts(termStart, terms, out.termStart);
-  groups.spreadStarts(groupStart, groupTerms, out.groupStart);
-  disks.spreadStarts(wRowStart, walls, out.wRowStart);
+void NeighborList::spreadBlock(NeighborList& out, const Blocks& disks, const SlotBlocks& B,
+                               int t) const {
+  if (!m_valid) return;
+  const Blocks &slots = B.slots, &walls = B.walls;
+  disks.spreadStartsBlock(t, rowStart, slots, out.rowStart);
+  disks.spreadStartsBlock(t, termStart, B.terms, out.termStart);
+  B.groups.spreadStartsBlock(t, groupStart, B.groupTerms, out.groupStart);
+  disks.spreadStartsBlock(t, wRowStart, walls, out.wRowStart);
   auto toDisk = [&](const Column<int>& in, const Blocks& b, Column<int>& o) {
-    b.spread(in, o);
-    for (int t = 0; t < b.count(); ++t)
-      for (long k = b.at[t]; k < b.end(t); ++k) o[k] = static_cast<int>(disks(o[k]));
+    for (long k = b.first[t]; k < b.first[t + 1]; ++k)
+      o[k - b.first[t] + b.at[t]] = static_cast<int>(disks(in[k]));
   };
   toDisk(nbr, slots, out.nbr);
   toDisk(pairI, slots, out.pairI);
   toDisk(wPairI, walls, out.wPairI);
-  slots.spread(pairMbar, out.pairMbar);
-  slots.spread(pairRadI, out.pairRadI);
-  slots.spread(pairRadJ, out.pairRadJ);
-  slots.spread(hist.xiX, out.hist.xiX);
-  slots.spread(hist.xiY, out.hist.xiY);
-  slots.spread(hist.flags, out.hist.flags);
-  walls.spread(wNbr, out.wNbr);
-  walls.spread(wMbar, out.wMbar);
-  walls.spread(wHist.xiX, out.wHist.xiX);
-  walls.spread(wHist.xiY, out.wHist.xiY);
-  walls.spread(wHist.flags, out.wHist.flags);
+  slots.spreadBlock(t, pairMbar, out.pairMbar);
+  slots.spreadBlock(t, pairRadI, out.pairRadI);
+  slots.spreadBlock(t, pairRadJ, out.pairRadJ);
+  slots.spreadBlock(t, hist.xiX, out.hist.xiX);
+  slots.spreadBlock(t, hist.xiY, out.hist.xiY);
+  slots.spreadBlock(t, hist.flags, out.hist.flags);
+  walls.spreadBlock(t, wNbr, out.wNbr);
+  walls.spreadBlock(t, wMbar, out.wMbar);
+  walls.spreadBlock(t, wHist.xiX, out.wHist.xiX);
+  walls.spreadBlock(t, wHist.xiY, out.wHist.xiY);
+  walls.spreadBlock(t, wHist.flags, out.wHist.flags);
   // a sum's term: slot k's result on i (k), on j (P + k), wall slot k's (2P + k), or the
   // zero (2P + W), in the spread results (the zero after the spread wall slots)
-  const long W = static_cast<long>(wNbr.size());
+  const long P = static_cast<long>(nbr.size()), W = static_cast<long>(wNbr.size());
+  const long Ps = slots.storage;
   auto toResult = [&](const Column<int>& in, const Blocks& b, Column<int>& o) {
-    o.resize(b.storage);
-    for (int t = 0; t < b.count(); ++t)
-      for (long u = b.first[t]; u < b.first[t + 1]; ++u) {
-        const long q = in[u];
-        o[u - b.first[t] + b.at[t]] = static_cast<int>(
-            q < P       ? slots(q)
-            : q < 2 * P ? Ps + slots(q - P)
-            : q < 2 * P + W ? 2 * Ps + walls(q - 2 * P)
-                            : 2 * Ps + walls.storage);
-      }
+    for (long u = b.first[t]; u < b.first[t + 1]; ++u) {
+      const long q = in[u];
+      o[u - b.first[t] + b.at[t]] = static_cast<int>(
+          q < P       ? slots(q)
+          : q < 2 * P ? Ps + slots(q - P)
+          : q < 2 * P + W ? 2 * Ps + walls(q - 2 * P)
+                          : 2 * Ps + walls.storage);
+    }
   };
-  toResult(term, terms, out.term);
-  toResult(groupTerm, groupTerms, out.groupTerm);
-  disks.spread(m_refX, out.m_refX);
-  disks.spread(m_refY, out.m_refY);
-  out.m_wRefX = m_wRefX;
-  out.m_wRefY = m_wRefY;
-  return {slots, walls};
+  toResult(term, B.terms, out.term);
+  toResult(groupTerm, B.groupTerms, out.groupTerm);
+  disks.spreadBlock(t, m_refX, out.m_refX);
+  disks.spreadBlock(t, m_refY, out.m_refY);
 }
 
-void NeighborList::collectHistory(const NeighborList& spread, const SlotBlocks& blocks) {
+void NeighborList::collectHistoryBlock(const NeighborList& spread, const SlotBlocks& B,
+                                       int t) {
   if (!m_valid) return;
-  blocks.slots.collect(spread.hist.xiX, hist.xiX);
-  blocks.slots.collect(spread.hist.xiY, hist.xiY);
-  blocks.slots.collect(spread.hist.flags, hist.flags);
-  blocks.walls.collect(spread.wHist.xiX, wHist.xiX);
-  blocks.walls.collect(spread.wHist.xiY, wHist.xiY);
-  blocks.walls.collect(spread.wHist.flags, wHist.flags);
+  B.slots.collectBlock(t, spread.hist.xiX, hist.xiX);
+  B.slots.collectBlock(t, spread.hist.xiY, hist.xiY);
+  B.slots.collectBlock(t, spread.hist.flags, hist.flags);
+  B.walls.collectBlock(t, spread.wHist.xiX, wHist.xiX);
+  B.walls.collectBlock(t, spread.wHist.xiY, wHist.xiY);
+  B.walls.collectBlock(t, spread.wHist.flags, wHist.flags);
 }
 
 FC_MULTIVERSION(Real, maxSquaredDisplacement,

@@ -86,6 +86,13 @@ class NeighborList {
  public:
   /// Build from the current positions; histories of pairs that stay listed carry over.
   void rebuild(const DiskView& disks, const Walls& walls, Real skin);
+  /// rebuild() in parts, for threads: beginRebuild on one thread; then rebuildRows of
+  /// each of the @p chunks chunks of rows, on any threads at once; endRebuild on one
+  /// thread once every chunk is done. The same list as rebuild(). @p disks and @p walls
+  /// stay untouched until endRebuild returns.
+  void beginRebuild(const DiskView& disks, const Walls& walls, Real skin, int chunks);
+  void rebuildRows(int chunk);
+  void endRebuild();
   /// Forget the list and its history (the next rebuild starts from zero springs).
   void clear();
   bool valid() const { return m_valid; }
@@ -106,19 +113,22 @@ class NeighborList {
 
   int rows() const { return static_cast<int>(rowStart.empty() ? 0 : rowStart.size() - 1); }
 
-  /// Where spreadInto put the slots of each block's rows, and their wall slots.
+  /// Where a spread copy's slots, wall slots, terms, groups and group terms lie.
   struct SlotBlocks {
-    Blocks slots, walls;
+    Blocks slots, walls, terms, groups, groupTerms;
   };
   /// This list in the threaded step's storage (ThreadBlocks.h): its rows, per-disk arrays
   /// and reference positions in @p disks' blocks, partners and rows as storage indices;
   /// its slots, wall slots, terms and group terms in blocks of their own, the sums'
   /// indices into the slot results following the slots. The copy never rebuilds (no
-  /// cells) and has no ring.
-  SlotBlocks spreadInto(NeighborList& out, const Blocks& disks) const;
-  /// The springs and flags of @p spread (spreadInto's copy, @p blocks its slot blocks)
-  /// back into this list.
-  void collectHistory(const NeighborList& spread, const SlotBlocks& blocks);
+  /// cells) and has no ring. In two parts: prepareSpread (one thread: the blocks, the
+  /// arrays' sizes), then spreadBlock for each block (any thread each, at once).
+  SlotBlocks prepareSpread(NeighborList& out, const Blocks& disks) const;
+  void spreadBlock(NeighborList& out, const Blocks& disks, const SlotBlocks& blocks,
+                   int t) const;
+  /// The springs and flags of block @p t's slots of @p spread (the spread copy, @p blocks
+  /// its blocks) back into this list.
+  void collectHistoryBlock(const NeighborList& spread, const SlotBlocks& blocks, int t);
 
   // interior pairs: slots [rowStart[i], rowStart[i+1]) of row i, partner nbr[k]
   Column<int> rowStart, nbr, pairI;  ///< pairI[k]: row of slot k
@@ -165,6 +175,25 @@ class NeighborList {
 
  private:
   void buildRing();  // ringBuffers, ringSlots, ringTerm, ringGroupTerm from the list
+  // a rebuild in progress: its inputs, the old list (for the histories), and each
+  // chunk's rows (how many slots and wall slots per row, then theirs in row order)
+  struct Chunk {
+    Column<int> rows, wRows, nbr, wNbr;
+    Column<Real> mbar, radI, radJ, wMbar;
+    HistoryColumns hist, wHist;
+    long touching = 0;
+  };
+  struct Build {
+    int n = 0;
+    DiskView disks{};
+    const Walls* walls = nullptr;
+    Real skin = 0;
+    Column<Real> px, py;  // the positions of this build
+    Column<int> oldStart, oldNbr, oldWStart, oldWNbr;
+    HistoryColumns oldHist, oldWHist;
+    std::vector<Chunk> chunks;
+  };
+  Build m_build;
   Column<Real> m_refX, m_refY, m_wRefX, m_wRefY;  // positions at the build
   bool m_valid = false;
   bool m_ringBuilt = false;

@@ -42,11 +42,21 @@ void System::setWallSpeed(Real vc) { m_walls.setSpeed(vc, time()); }
 // ---------------------------------------------------------------- neighbour list
 
 void System::rebuildList(std::int64_t step, bool ranOut) {
+  startRebuild(step, ranOut, 1);
+  m_list.rebuildRows(0);
+  finishRebuild(step);
+}
+
+void System::startRebuild(std::int64_t step, bool ranOut, int chunks) {
   if (m_p.adaptiveSkin && ranOut)  // the touching share the path choice uses (isDense)
     m_skin = adaptedSkin(m_skin, m_p.bridgeRange, step - m_listBuiltAt,
                          isDense(static_cast<int>(m_list.touchingAtBuild()),
                                  static_cast<int>(m_list.nbr.size())));
-  m_list.rebuild(m_disks.view(), m_walls, m_skin);
+  m_list.beginRebuild(m_disks.view(), m_walls, m_skin, chunks);
+}
+
+void System::finishRebuild(std::int64_t step) {
+  m_list.endRebuild();
   m_slots.resize(m_list);
   m_listBuiltAt = step;
 }
@@ -233,29 +243,37 @@ std::string System::step(std::int64_t n) {
   return {};
 }
 
-void System::Spread::from(const Disks& d, const NeighborList& l, int threads) {
+void System::Spread::prepare(const Disks& d, const NeighborList& l, int threads) {
   disks = diskBlocks(d.size(), threads);
-  d.spreadInto(D, disks);
-  listFrom(l);
+  d.prepareSpread(D, disks);
+  prepareList(l);
 }
 
-void System::Spread::listFrom(const NeighborList& l) {
-  slots = l.spreadInto(list, disks);
+void System::Spread::fill(const Disks& d, const NeighborList& l, int t) {
+  d.spreadBlock(D, disks, t);
+  fillList(l, t);
+}
+
+void System::Spread::prepareList(const NeighborList& l) {
+  slots = l.prepareSpread(list, disks);
   const int T = disks.count();
   reach.assign(T, 0);
   crossSlot.assign(T, 0);
-  if (!list.valid()) return;
-  results.resize(list);
-  for (int t = 1; t < T; ++t) {
-    reach[t] = disks.at[t];
-    crossSlot[t] = slots.slots.end(t - 1);
-    for (long k = slots.slots.at[t - 1]; k < slots.slots.end(t - 1); ++k)
-      if (list.nbr[k] >= disks.at[t]) {
-        reach[t] = std::max(reach[t], long(list.nbr[k]) + 1);
-        crossSlot[t] = std::min(crossSlot[t], k);
-      }
-    reach[t] = std::min(reach[t], disks.end(t));
-  }
+  if (list.valid()) results.resize(list);
+}
+
+void System::Spread::fillList(const NeighborList& l, int t) {
+  l.spreadBlock(list, disks, slots, t);
+  if (!list.valid() || t + 1 == disks.count()) return;
+  // what of the next block this block's rows reach
+  long r = disks.at[t + 1], k0 = slots.slots.end(t);
+  for (long k = slots.slots.at[t]; k < slots.slots.end(t); ++k)
+    if (list.nbr[k] >= disks.at[t + 1]) {
+      r = std::max(r, long(list.nbr[k]) + 1);
+      k0 = std::min(k0, k);
+    }
+  reach[t + 1] = std::min(r, disks.end(t + 1));
+  crossSlot[t + 1] = k0;
 }
 
 namespace {
@@ -281,12 +299,6 @@ std::string System::stepThreaded(std::int64_t n) {
   const StepArrays a =
       spread ? StepArrays{m_spread.D, m_spread.list, m_spread.results} : members();
   const Blocks& blocks = m_spread.disks;  // placed by the region's first thread
-  // what rebuilds and the health check read: the members' disks and list, up to date
-  auto collect = [&](bool history) {
-    if (!spread) return;
-    m_disks.collectState(m_spread.D, blocks);
-    if (history) m_list.collectHistory(m_spread.list, m_spread.slots);
-  };
   std::vector<Real> disp(nt, 0), overlapSeen(nt, 0);
   Real wallDisp = 0;  // the walls' largest displacement since the build [d] (thread 0's)
   std::string err;
@@ -302,10 +314,19 @@ std::string System::stepThreaded(std::int64_t n) {
 #pragma omp single
     {
       if (spread)
-        m_spread.from(m_disks, m_list, T);
+        m_spread.prepare(m_disks, m_list, T);
       else
         m_spread.disks = diskBlocks(N, T);
     }
+    if (spread) m_spread.fill(m_disks, m_list, t);
+    // what rebuilds and the health check read: the members' disks (and list), this
+    // thread's block of them up to date
+    auto collect = [&](bool history) {
+      if (!spread) return;
+      m_disks.collectStateBlock(m_spread.D, blocks, t);
+      if (history) m_list.collectHistoryBlock(m_spread.list, m_spread.slots, t);
+    };
+#pragma omp barrier
     // a block per thread (diskBlocks: blocks start on a cache line of the disks' columns,
     // so no line is written by two threads), in the storage of a
     const int b = static_cast<int>(spread ? blocks.at[t] : blocks.first[t]);
@@ -341,13 +362,20 @@ std::string System::stepThreaded(std::int64_t n) {
         for (int u = 0; u < T; ++u) maxI = std::max(maxI, disp[u]);
         rebuild = listNeedsRebuild(std::sqrt(maxI), wallDisp, skin, m_p.bridgeRange);
       }
-      if (rebuild) {
+      if (rebuild) {  // the members' list (histories carried over by pair), then spread
+        collect(true);
+#pragma omp barrier
 #pragma omp single
-        {  // on the members' list (its histories carried over by pair), then spread again
-          collect(true);
-          rebuildList(base + s, valid);
-          if (spread) m_spread.listFrom(m_list);
+        startRebuild(base + s, valid, T);
+        m_list.rebuildRows(t);  // a chunk of rows per thread
+#pragma omp barrier
+#pragma omp single
+        {
+          finishRebuild(base + s);
+          if (spread) m_spread.prepareList(m_list);
         }
+        if (spread) m_spread.fillList(m_list, t);
+#pragma omp barrier
       }
       if (spread && t + 1 < T) {  // the next block's disks this block's rows read
         const Disks& D = a.disks;
@@ -394,20 +422,21 @@ std::string System::stepThreaded(std::int64_t n) {
       overlapSeen[t] = maxOverlap;
       if (whole) {
 #pragma omp barrier
+        collect(false);
+#pragma omp barrier
 #pragma omp single
         {
           m_step = base + s + 1;
           done = s + 1;
           for (int u = 0; u < T; ++u) m_maxOverlapSeen = std::max(m_maxOverlapSeen, overlapSeen[u]);
-          collect(false);
           err = health();
         }
         if (!err.empty()) break;
       }
     }
+    collect(true);
   }
   m_step = base + done;
-  collect(true);
   m_disks.evaluateAtState();
   return err;
 #else

@@ -136,6 +136,10 @@ class System {
   /// Build the list at step @p step; @p ranOut: the last list met the rebuild criterion
   /// (then an adaptive skin adapts to how long it lasted).
   void rebuildList(std::int64_t step, bool ranOut);
+  /// rebuildList in parts (NeighborList::beginRebuild): the skin and the list's start,
+  /// then every chunk's rows (m_list.rebuildRows), then the rest.
+  void startRebuild(std::int64_t step, bool ranOut, int chunks);
+  void finishRebuild(std::int64_t step);
   void computeForces(bool advance);  // rebuild if needed, then pairForces
   /// What a one-thread step's pair pass also does to each block of disks once their sums
   /// are in (blockedPath only): nothing, Verlet's second half kick, or that and the next
@@ -203,8 +207,12 @@ class System {
     // t - 1 whose partner lies in block t or beyond (crossSlot[t]); what each step
     // passes between the cores, fetched at once (crossingPrefetch)
     std::vector<long> reach, crossSlot;
-    void from(const Disks& d, const NeighborList& l, int threads);
-    void listFrom(const NeighborList& l);  // after a rebuild of the members' list
+    // the copies in two parts: the blocks and the arrays' sizes (one thread), then each
+    // thread its own block (NeighborList::prepareSpread); the list alone after a rebuild
+    void prepare(const Disks& d, const NeighborList& l, int threads);
+    void fill(const Disks& d, const NeighborList& l, int t);
+    void prepareList(const NeighborList& l);
+    void fillList(const NeighborList& l, int t);
   };
   Spread m_spread;
 };

@@ -53,19 +53,22 @@ struct Blocks {
     return i - first[t] + at[t];
   }
 
-  /// @p out (shape (storage,)) holds @p in's blocks; its gaps hold nothing read (a
-  /// resize, not a fresh array: a step's copies reuse their pages).
+  /// @p out (shape (storage,)) holds @p in's block @p t (after out.resize(storage); its
+  /// gaps hold nothing read). One call per block, any thread each: the thread that steps
+  /// a block writes it, so the block starts in that core's cache.
+  template <class C>
+  void spreadBlock(int t, const C& in, C& out) const {
+    std::copy(in.begin() + first[t], in.begin() + first[t + 1], out.begin() + at[t]);
+  }
   template <class C>
   void spread(const C& in, C& out) const {
-    out.resize(storage);
-    for (int t = 0; t < count(); ++t)
-      std::copy(in.begin() + first[t], in.begin() + first[t + 1], out.begin() + at[t]);
+    out.resize(storage);  // not a fresh array: a step's copies reuse their pages
+    for (int t = 0; t < count(); ++t) spreadBlock(t, in, out);
   }
-  /// The reverse: @p out (shape (first[T],)) from the blocks of @p in.
+  /// The reverse: block @p t of @p out (shape (first[T],)) from @p in.
   template <class C>
-  void collect(const C& in, C& out) const {
-    for (int t = 0; t < count(); ++t)
-      std::copy(in.begin() + at[t], in.begin() + end(t), out.begin() + first[t]);
+  void collectBlock(int t, const C& in, C& out) const {
+    std::copy(in.begin() + at[t], in.begin() + end(t), out.begin() + first[t]);
   }
   /// The entry blocks of ranges indexed by this space's entries: entry i owns
   /// [start[i], start[i+1]) (start shape (first[T] + 1,)); block t's entries are those of
@@ -75,19 +78,19 @@ struct Blocks {
     for (long i : first) f.push_back(start[i]);
     return place(std::move(f), gap, align);
   }
-  /// @p start's ranges in storage (@p out shape (storage + 1,)): index i's range moves
-  /// with its block of @p entries; an index in a gap owns nothing, except the one before
-  /// each block, which owns the entry gap before it (nothing reads an owner of a gap).
-  void spreadStarts(const Column<int>& start, const Blocks& entries, Column<int>& out) const {
-    out.resize(storage + 1);
-    long s = 0, value = 0;  // storage index, the entry it starts at
-    for (int t = 0; t < count(); ++t) {
-      for (; s < at[t]; ++s) out[s] = static_cast<int>(value);
-      const long shift = entries.at[t] - entries.first[t];
-      for (long i = first[t]; i < first[t + 1]; ++i) out[s++] = static_cast<int>(start[i] + shift);
-      value = entries.end(t);
-    }
-    for (; s <= storage; ++s) out[s] = static_cast<int>(value);
+  /// @p start's ranges in storage (@p out, resized to storage + 1), block @p t's part
+  /// (the gap before it, and after the last block the rest): index i's range moves with
+  /// its block of @p entries; an index in a gap owns nothing, except the one before each
+  /// block, which owns the entry gap before it (nothing reads an owner of a gap).
+  void spreadStartsBlock(int t, const Column<int>& start, const Blocks& entries,
+                         Column<int>& out) const {
+    const int value = static_cast<int>(t == 0 ? 0 : entries.end(t - 1));  // the gap's
+    for (long s = t == 0 ? 0 : end(t - 1); s < at[t]; ++s) out[s] = value;
+    const long shift = entries.at[t] - entries.first[t];
+    for (long i = first[t]; i < first[t + 1]; ++i)
+      out[i - first[t] + at[t]] = static_cast<int>(start[i] + shift);
+    if (t + 1 == count())
+      for (long s = end(t); s <= storage; ++s) out[s] = static_cast<int>(entries.end(t));
   }
 };
 
