@@ -13,7 +13,8 @@
 //     barrier against its time when both work, per phase [us];
 //  4. the same work on the two halves of shared arrays, as the engine splits its columns
 //     between threads (no line shared: the halves start on cache lines), first adjacent,
-//     then @p gap doubles apart.
+//     then @p gap doubles apart: the cost falls with the gap and is gone from about 640
+//     doubles (5 KiB) on, which ThreadBlocks.h's gaps (4096 entries) give every column.
 #include <omp.h>
 
 #include <algorithm>
@@ -154,7 +155,7 @@ int main() {
         "both working: %.2f and %.2f us\n",
         n, out[0][0], out[1][1], out[2][0], out[2][1]);
   }
-  for (long gap : {0L, 512L, 1024L}) {
+  for (long gap : {0L, 64L, 256L, 512L, 640L, 1024L, 4096L}) {
     double out[3][2];
     phases(2000, gap, out);
     std::printf(

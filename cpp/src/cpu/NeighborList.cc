@@ -36,6 +36,12 @@ void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
   endRebuild();
 }
 
+void NeighborList::endRebuild() {
+  placeChunks();
+  for (int c = 0; c < static_cast<int>(m_build.chunks.size()); ++c) copyChunk(c);
+  finishRebuild();
+}
+
 void NeighborList::beginRebuild(const DiskView& D, const Walls& walls, Real skin, int chunks) {
   Build& B = m_build;
   const int N = D.n;
@@ -51,26 +57,27 @@ void NeighborList::beginRebuild(const DiskView& D, const Walls& walls, Real skin
     ymin = std::min(ymin, py);
     ymax = std::max(ymax, py);
   };
-  B.px.assign(D.x, D.x + N);
-  B.py.assign(D.y, D.y + N);
-  for (int i = 0; i < N; ++i) extend(B.px[i], B.py[i]);
+  for (int i = 0; i < N; ++i) extend(D.x[i], D.y[i]);
+  B.px.resize(N);  // each chunk copies its rows' positions (rebuildRows)
+  B.py.resize(N);
   const int nw = walls.count();
   const Real* wx = walls.x().data();
   const Real* wy = walls.y().data();
   for (int k = 0; k < nw; ++k) extend(wx[k], wy[k]);
   const Real cell = std::max(dmax, 2 * kWallRadius) + skin;
-  m_cells.build(B.px.data(), B.py.data(), N, xmin, ymin, xmax, ymax, cell);
+  m_cells.build(D.x, D.y, N, xmin, ymin, xmax, ymax, cell);
   if (nw) m_wallCells.build(wx, wy, nw, xmin, ymin, xmax, ymax, cell);
   B.disks = D;
   B.walls = &walls;
   B.skin = skin;
   // the old history, looked up by (i, j) while the new rows are filled
-  B.oldStart = std::move(rowStart);
-  B.oldNbr = std::move(nbr);
-  B.oldHist = std::move(hist);
-  B.oldWStart = std::move(wRowStart);
-  B.oldWNbr = std::move(wNbr);
-  B.oldWHist = std::move(wHist);
+  // (swapped: the list's arrays then reuse the ones of the build before)
+  std::swap(B.oldStart, rowStart);
+  std::swap(B.oldNbr, nbr);
+  std::swap(B.oldHist, hist);
+  std::swap(B.oldWStart, wRowStart);
+  std::swap(B.oldWNbr, wNbr);
+  std::swap(B.oldWHist, wHist);
   B.chunks.resize(chunks);
 }
 
@@ -83,8 +90,10 @@ void NeighborList::rebuildRows(int c) {
   const DiskView& D = B.disks;
   const Walls& walls = *B.walls;
   const Real skin = B.skin;
-  const Real* px = B.px.data();
-  const Real* py = B.py.data();
+  const Real* px = D.x;  // unchanged until endRebuild
+  const Real* py = D.y;
+  std::copy(px + b, px + e, B.px.begin() + b);
+  std::copy(py + b, py + e, B.py.begin() + b);
   const int nw = walls.count();
   const Real* wx = walls.x().data();
   const Real* wy = walls.y().data();
@@ -139,41 +148,66 @@ void NeighborList::rebuildRows(int c) {
   }
 }
 
-void NeighborList::endRebuild() {
+void NeighborList::placeChunks() {
+  Build& B = m_build;
+  const int N = B.n;
+  if (N == 0) return;
+  long slots = 0, wallSlots = 0;
+  m_touchingAtBuild = 0;
+  for (Chunk& K : B.chunks) {
+    K.slotAt = slots;
+    K.wallAt = wallSlots;
+    slots += static_cast<long>(K.nbr.size());
+    wallSlots += static_cast<long>(K.wNbr.size());
+    m_touchingAtBuild += K.touching;
+  }
+  rowStart.resize(N + 1);
+  wRowStart.resize(N + 1);
+  rowStart[0] = wRowStart[0] = 0;
+  for (Column<int>* c : {&nbr, &pairI}) c->resize(slots);
+  for (Column<Real>* c : {&pairMbar, &pairRadI, &pairRadJ, &hist.xiX, &hist.xiY}) c->resize(slots);
+  hist.flags.resize(slots);
+  for (Column<int>* c : {&wNbr, &wPairI}) c->resize(wallSlots);
+  for (Column<Real>* c : {&wMbar, &wHist.xiX, &wHist.xiY}) c->resize(wallSlots);
+  wHist.flags.resize(wallSlots);
+}
+
+void NeighborList::copyChunk(int c) {
+  Build& B = m_build;
+  const int N = B.n, C = static_cast<int>(B.chunks.size());
+  if (N == 0) return;
+  const Chunk& K = B.chunks[c];
+  const int b = static_cast<int>(long(N) * c / C);
+  auto put = [](const auto& from, auto& to, long at) {
+    std::copy(from.begin(), from.end(), to.begin() + at);
+  };
+  put(K.nbr, nbr, K.slotAt);
+  put(K.mbar, pairMbar, K.slotAt);
+  put(K.radI, pairRadI, K.slotAt);
+  put(K.radJ, pairRadJ, K.slotAt);
+  put(K.hist.xiX, hist.xiX, K.slotAt);
+  put(K.hist.xiY, hist.xiY, K.slotAt);
+  put(K.hist.flags, hist.flags, K.slotAt);
+  put(K.wNbr, wNbr, K.wallAt);
+  put(K.wMbar, wMbar, K.wallAt);
+  put(K.wHist.xiX, wHist.xiX, K.wallAt);
+  put(K.wHist.xiY, wHist.xiY, K.wallAt);
+  put(K.wHist.flags, wHist.flags, K.wallAt);
+  long k = K.slotAt, w = K.wallAt;
+  for (size_t r = 0; r < K.rows.size(); ++r) {
+    const int i = b + static_cast<int>(r);
+    for (int u = 0; u < K.rows[r]; ++u) pairI[k++] = i;
+    for (int u = 0; u < K.wRows[r]; ++u) wPairI[w++] = i;
+    rowStart[i + 1] = static_cast<int>(k);
+    wRowStart[i + 1] = static_cast<int>(w);
+  }
+}
+
+void NeighborList::finishRebuild() {
   Build& B = m_build;
   const int N = B.n;
   if (N == 0) return;
   const Walls& walls = *B.walls;
-  // the chunks' rows, in row order
-  rowStart.assign(N + 1, 0);
-  wRowStart.assign(N + 1, 0);
-  for (Column<int>* c : {&nbr, &wNbr, &wPairI}) c->clear();
-  for (Column<Real>* c : {&pairMbar, &pairRadI, &pairRadJ, &wMbar}) c->clear();
-  hist.clear();
-  wHist.clear();
-  m_touchingAtBuild = 0;
-  int row = 0;
-  auto append = [](auto& to, const auto& from) { to.insert(to.end(), from.begin(), from.end()); };
-  for (const Chunk& K : B.chunks) {
-    for (size_t r = 0; r < K.rows.size(); ++r, ++row) {
-      rowStart[row + 1] = rowStart[row] + K.rows[r];
-      wRowStart[row + 1] = wRowStart[row] + K.wRows[r];
-      wPairI.insert(wPairI.end(), K.wRows[r], row);
-    }
-    append(nbr, K.nbr);
-    append(pairMbar, K.mbar);
-    append(pairRadI, K.radI);
-    append(pairRadJ, K.radJ);
-    append(hist.xiX, K.hist.xiX);
-    append(hist.xiY, K.hist.xiY);
-    append(hist.flags, K.hist.flags);
-    append(wNbr, K.wNbr);
-    append(wMbar, K.wMbar);
-    append(wHist.xiX, K.wHist.xiX);
-    append(wHist.xiY, K.wHist.xiY);
-    append(wHist.flags, K.wHist.flags);
-    m_touchingAtBuild += K.touching;
-  }
   // each disk's terms (its force sum's order): the slots (i, j), i < j, that end on it
   // as j, in increasing slot order (index P + k: the force on j), then its own row
   const size_t P = nbr.size();
@@ -185,9 +219,6 @@ void NeighborList::endRebuild() {
   for (size_t k = 0; k < P; ++k) term[fill[nbr[k]]++] = static_cast<int>(P + k);
   for (int i = 0; i < N; ++i)
     for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) term[fill[i]++] = k;
-  pairI.resize(P);
-  for (int i = 0; i < N; ++i)
-    for (int k = rowStart[i]; k < rowStart[i + 1]; ++k) pairI[k] = i;
   // the grouped, transposed terms (walls at 2P + k, padding at the zero entry 2P + W)
   const int groups = (N + kGroup - 1) / kGroup;
   const int zero = static_cast<int>(2 * P + wNbr.size());

@@ -93,6 +93,13 @@ class NeighborList {
   void beginRebuild(const DiskView& disks, const Walls& walls, Real skin, int chunks);
   void rebuildRows(int chunk);
   void endRebuild();
+  /// endRebuild in parts, for threads: placeChunks on one thread (where each chunk's
+  /// slots go); copyChunk of every chunk, on any threads at once (the thread that listed
+  /// a chunk copies it, so its rows' history is in that core's cache at the next
+  /// rebuild); finishRebuild on one thread (the sums' terms and groups).
+  void placeChunks();
+  void copyChunk(int chunk);
+  void finishRebuild();
   /// Forget the list and its history (the next rebuild starts from zero springs).
   void clear();
   bool valid() const { return m_valid; }
@@ -182,13 +189,14 @@ class NeighborList {
     Column<Real> mbar, radI, radJ, wMbar;
     HistoryColumns hist, wHist;
     long touching = 0;
+    long slotAt = 0, wallAt = 0;  // where its slots and wall slots go in the list
   };
   struct Build {
     int n = 0;
     DiskView disks{};
     const Walls* walls = nullptr;
     Real skin = 0;
-    Column<Real> px, py;  // the positions of this build
+    Column<Real> px, py;  // the positions of this build (filled by the chunks)
     Column<int> oldStart, oldNbr, oldWStart, oldWNbr;
     HistoryColumns oldHist, oldWHist;
     std::vector<Chunk> chunks;

@@ -426,15 +426,18 @@ __attribute__((target("avx512f"))) void gatherGroupsAvx512(
 }  // namespace
 
 void SlotResults::resize(const NeighborList& list) {
+  // every entry is written before it is read (the SIMD kernel writes each slot's, the
+  // one-pair loops zero theirs first), except the groups' zero
   const size_t P = list.nbr.size(), W = list.wNbr.size();
-  woverlap.assign(W, 0);
+  woverlap.resize(W);
   slots = P;
-  fx.assign(2 * P + W + 1, 0);
-  fy.assign(2 * P + W + 1, 0);
-  torque.assign(2 * P + W + 1, 0);
-  overlap.assign(P, 0);
-  active.assign(P, 0);
-  listed.assign(P, 0);
+  for (Column<Real>* c : {&fx, &fy, &torque}) {
+    c->resize(2 * P + W + 1);
+    (*c)[2 * P + W] = 0;
+  }
+  overlap.resize(P);
+  active.resize(P);
+  listed.resize(P);
   useGlobal(list);
 }
 

@@ -44,7 +44,9 @@ void System::setWallSpeed(Real vc) { m_walls.setSpeed(vc, time()); }
 void System::rebuildList(std::int64_t step, bool ranOut) {
   startRebuild(step, ranOut, 1);
   m_list.rebuildRows(0);
-  finishRebuild(step);
+  m_list.placeChunks();
+  m_list.copyChunk(0);
+  endRebuild(step);
 }
 
 void System::startRebuild(std::int64_t step, bool ranOut, int chunks) {
@@ -55,8 +57,8 @@ void System::startRebuild(std::int64_t step, bool ranOut, int chunks) {
   m_list.beginRebuild(m_disks.view(), m_walls, m_skin, chunks);
 }
 
-void System::finishRebuild(std::int64_t step) {
-  m_list.endRebuild();
+void System::endRebuild(std::int64_t step) {
+  m_list.finishRebuild();
   m_slots.resize(m_list);
   m_listBuiltAt = step;
 }
@@ -256,40 +258,18 @@ void System::Spread::fill(const Disks& d, const NeighborList& l, int t) {
 
 void System::Spread::prepareList(const NeighborList& l) {
   slots = l.prepareSpread(list, disks);
-  const int T = disks.count();
-  reach.assign(T, 0);
-  crossSlot.assign(T, 0);
   if (list.valid()) results.resize(list);
 }
 
 void System::Spread::fillList(const NeighborList& l, int t) {
   l.spreadBlock(list, disks, slots, t);
-  if (!list.valid() || t + 1 == disks.count()) return;
-  // what of the next block this block's rows reach
-  long r = disks.at[t + 1], k0 = slots.slots.end(t);
-  for (long k = slots.slots.at[t]; k < slots.slots.end(t); ++k)
-    if (list.nbr[k] >= disks.at[t + 1]) {
-      r = std::max(r, long(list.nbr[k]) + 1);
-      k0 = std::min(k0, k);
-    }
-  reach[t + 1] = std::min(r, disks.end(t + 1));
-  crossSlot[t + 1] = k0;
 }
-
-namespace {
-// every cache line of p[b, e), fetched for reading (write = 0) or writing (1)
-template <int Write, class T>
-void prefetchLines(const T* p, long b, long e) {
-  constexpr long kPer = kCacheLine / sizeof(T);
-  for (long i = b / kPer * kPer; i < e; i += kPer) __builtin_prefetch(p + i, Write, 3);
-}
-}  // namespace
 
 std::string System::stepThreaded(std::int64_t n) {
 #if defined(_OPENMP)
   // One parallel region for all n steps; each thread owns a fixed block of disks (and
-  // so of list rows and wall pairs). Per step: predict own disks | barrier |
-  // (walls, thread 0) | barrier | (rebuild, one thread) | pair slots of own rows | barrier |
+  // so of list rows and wall pairs). Per step: predict own disks (walls: thread 0) |
+  // barrier | (rebuild: a chunk of rows per thread) | pair slots of own rows | barrier |
   // sums of own disks (the serial order, so the bits of one thread), correct own disks.
   // Verlet steps the spread copies (m_spread: the threads' blocks a page and more apart,
   // see ThreadBlocks.h); Gear, whose integrator keeps arrays of its own, the members.
@@ -335,8 +315,6 @@ std::string System::stepThreaded(std::int64_t n) {
     std::uint8_t dense = 1;  // SIMD kernel or one pair at a time, by the touching share
     std::uint8_t stuckFirst = 1;  // the kernel's form, by the sliding share
     bool predicted = false;  // as in step(): this step's predict ran in the last step
-    Walls ownWalls;  // threads but the first: the walls, placed by this thread
-    if (t > 0) ownWalls = m_walls;
     for (std::int64_t s = 0; s < n; ++s) {
       const Real tNext = (base + s + 1) * dt;
       if (!predicted)  // own disks
@@ -346,8 +324,6 @@ std::string System::stepThreaded(std::int64_t n) {
       if (t == 0) {
         m_walls.placeAt(tNext);
         wallDisp = list.valid() ? list.maxWallDisplacement(m_walls) : 0;
-      } else {  // the same function of time in a copy of its own: no line of them shared
-        ownWalls.placeAt(tNext);
       }
       // What the rebuild decision reads of the list, before the barrier: after it, one
       // thread may already be rebuilding (new skin, new reference positions) while
@@ -355,7 +331,7 @@ std::string System::stepThreaded(std::int64_t n) {
       const bool valid = list.valid();
       const Real skin = m_skin;
 #pragma omp barrier
-      const WallView walls = t == 0 ? m_walls.view() : ownWalls.view();
+      const WallView walls = m_walls.view();
       bool rebuild = !valid;
       if (!rebuild) {
         Real maxI = 0;
@@ -370,18 +346,16 @@ std::string System::stepThreaded(std::int64_t n) {
         m_list.rebuildRows(t);  // a chunk of rows per thread
 #pragma omp barrier
 #pragma omp single
+        m_list.placeChunks();
+        m_list.copyChunk(t);
+#pragma omp barrier
+#pragma omp single
         {
-          finishRebuild(base + s);
+          endRebuild(base + s);
           if (spread) m_spread.prepareList(m_list);
         }
         if (spread) m_spread.fillList(m_list, t);
 #pragma omp barrier
-      }
-      if (spread && t + 1 < T) {  // the next block's disks this block's rows read
-        const Disks& D = a.disks;
-        const long c0 = blocks.at[t + 1], c1 = m_spread.reach[t + 1];
-        for (const Column<Real>* c : {&D.x, &D.y, &D.vx, &D.vy, &D.w})
-          prefetchLines<0>(c->data(), c0, c1);
       }
       const long entry = list.rowStart[b];  // the global layout
       wet ? pairSlots<true>(a, walls, b, e, true, entry, maxOverlap, dense, stuckFirst)
@@ -395,27 +369,13 @@ std::string System::stepThreaded(std::int64_t n) {
       const Joined joined = joinedFor(whole);
       constexpr int B = NeighborList::kBlockRows;
       Real d2 = 0;
-      auto sums = [&](int r0, int r1) {
+      for (int r0 = b; r0 < e; r0 += B) {
+        const int r1 = std::min(e, r0 + B);
         wet ? gatherRows<true>(pairLaw, true, r0, r1, a.disks, walls, list, a.slots, maxOverlap)
             : gatherRows<false>(pairLaw, true, r0, r1, a.disks, walls, list, a.slots,
                                 maxOverlap);
         d2 = std::max(d2, integrateJoined(a, joined, r0, r1));
-      };
-      // the disks the last block's rows reach last (their lines and the results they sum
-      // come from the other core, fetched at once first); any order, the same bits
-      const int cut = spread && t > 0 ? static_cast<int>(m_spread.reach[t] + 7) / 8 * 8 : b;
-      if (cut > b) {
-        const Disks& D = a.disks;
-        for (const Column<Real>* c : {&D.x, &D.y, &D.th, &D.vx, &D.vy, &D.w})
-          prefetchLines<1>(c->data(), b, cut);
-        const SlotResults::Layout& L = a.slots.layout;
-        const long k0 = m_spread.crossSlot[t], k1 = m_spread.slots.slots.end(t - 1);
-        prefetchLines<0>(L.fx, k0, k1);
-        prefetchLines<0>(L.fy, k0, k1);
-        prefetchLines<0>(L.torque + L.half, k0, k1);
       }
-      for (int r0 = std::min(cut, e); r0 < e; r0 += B) sums(r0, std::min(e, r0 + B));
-      for (int r0 = b; r0 < std::min(cut, e); r0 += B) sums(r0, std::min({cut, e, r0 + B}));
       if (joined == Joined::None) m_integrator.correct(a.disks, b, e);
       predicted = joined == Joined::KickDrift;
       if (predicted) disp[t] = d2;  // every thread is past this step's rebuild decision

@@ -136,10 +136,11 @@ class System {
   /// Build the list at step @p step; @p ranOut: the last list met the rebuild criterion
   /// (then an adaptive skin adapts to how long it lasted).
   void rebuildList(std::int64_t step, bool ranOut);
-  /// rebuildList in parts (NeighborList::beginRebuild): the skin and the list's start,
-  /// then every chunk's rows (m_list.rebuildRows), then the rest.
+  /// rebuildList in parts (NeighborList::beginRebuild): the skin and the list's start;
+  /// then every chunk's rows and their copy into the list (m_list.rebuildRows,
+  /// placeChunks, copyChunk); then the rest.
   void startRebuild(std::int64_t step, bool ranOut, int chunks);
-  void finishRebuild(std::int64_t step);
+  void endRebuild(std::int64_t step);
   void computeForces(bool advance);  // rebuild if needed, then pairForces
   /// What a one-thread step's pair pass also does to each block of disks once their sums
   /// are in (blockedPath only): nothing, Verlet's second half kick, or that and the next
@@ -202,11 +203,6 @@ class System {
     Disks D;
     NeighborList list;
     SlotResults results;
-    // where the blocks meet (storage indices, per block t > 0): the disks [at[t],
-    // reach[t]) of block t that rows of lower blocks reach, and the first slot of block
-    // t - 1 whose partner lies in block t or beyond (crossSlot[t]); what each step
-    // passes between the cores, fetched at once (crossingPrefetch)
-    std::vector<long> reach, crossSlot;
     // the copies in two parts: the blocks and the arrays' sizes (one thread), then each
     // thread its own block (NeighborList::prepareSpread); the list alone after a rebuild
     void prepare(const Disks& d, const NeighborList& l, int threads);
