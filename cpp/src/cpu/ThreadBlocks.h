@@ -4,9 +4,9 @@
 ///
 /// Why: on the CPUs measured (benchmarks/README.md, "two_cores.cc line 4"), a thread
 /// streaming its half of an array up to the other thread's half slows the other thread
-/// down by ~25 % of a tight loop while both work, whatever the line alignment: the
+/// down by 15-25 % of a tight loop while both work, whatever the line alignment: the
 /// hardware prefetchers run past the end of a stream into the next page, which the other
-/// thread is writing. Halves at least a page and a half apart cost nothing. The one-thread
+/// thread is working on. Halves 5 KiB or more apart cost nothing. The one-thread
 /// path keeps the plain layout; the threaded step copies into this one on entry, runs,
 /// and copies back: the same operations on the same values, so the same bits.
 #include <algorithm>
@@ -53,17 +53,12 @@ struct Blocks {
     return i - first[t] + at[t];
   }
 
-  /// @p out (shape (storage,)) holds @p in's block @p t (after out.resize(storage); its
-  /// gaps hold nothing read). One call per block, any thread each: the thread that steps
-  /// a block writes it, so the block starts in that core's cache.
+  /// @p out (shape (storage,), resized, not fresh: the copies reuse their pages; its gaps
+  /// hold nothing read) holds @p in's block @p t. One call per block, any thread each:
+  /// the thread that steps a block writes it, so the block starts in that core's cache.
   template <class C>
   void spreadBlock(int t, const C& in, C& out) const {
     std::copy(in.begin() + first[t], in.begin() + first[t + 1], out.begin() + at[t]);
-  }
-  template <class C>
-  void spread(const C& in, C& out) const {
-    out.resize(storage);  // not a fresh array: a step's copies reuse their pages
-    for (int t = 0; t < count(); ++t) spreadBlock(t, in, out);
   }
   /// The reverse: block @p t of @p out (shape (first[T],)) from @p in.
   template <class C>
