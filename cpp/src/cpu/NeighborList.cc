@@ -30,18 +30,6 @@ void NeighborList::clear() {
   m_valid = false;
 }
 
-void NeighborList::rebuild(const DiskView& D, const Walls& walls, Real skin) {
-  beginRebuild(D, walls, skin, 1);
-  rebuildRows(0);
-  endRebuild();
-}
-
-void NeighborList::endRebuild() {
-  placeChunks();
-  for (int c = 0; c < static_cast<int>(m_build.chunks.size()); ++c) copyChunk(c);
-  finishRebuild();
-}
-
 void NeighborList::beginRebuild(const DiskView& D, const Walls& walls, Real skin, int chunks) {
   Build& B = m_build;
   const int N = D.n;
@@ -83,14 +71,13 @@ void NeighborList::beginRebuild(const DiskView& D, const Walls& walls, Real skin
 
 void NeighborList::rebuildRows(int c) {
   Build& B = m_build;
-  const int N = B.n, C = static_cast<int>(B.chunks.size());
-  if (N == 0) return;
+  if (B.n == 0) return;
   Chunk& K = B.chunks[c];
-  const int b = static_cast<int>(long(N) * c / C), e = static_cast<int>(long(N) * (c + 1) / C);
+  const int b = chunkFirst(c), e = chunkFirst(c + 1);
   const DiskView& D = B.disks;
   const Walls& walls = *B.walls;
   const Real skin = B.skin;
-  const Real* px = D.x;  // unchanged until endRebuild
+  const Real* px = D.x;  // unchanged until finishRebuild
   const Real* py = D.y;
   std::copy(px + b, px + e, B.px.begin() + b);
   std::copy(py + b, py + e, B.py.begin() + b);
@@ -164,6 +151,10 @@ void NeighborList::placeChunks() {
   rowStart.resize(N + 1);
   wRowStart.resize(N + 1);
   rowStart[0] = wRowStart[0] = 0;
+  resizeSlots(slots, wallSlots);
+}
+
+void NeighborList::resizeSlots(long slots, long wallSlots) {
   for (Column<int>* c : {&nbr, &pairI}) c->resize(slots);
   for (Column<Real>* c : {&pairMbar, &pairRadI, &pairRadJ, &hist.xiX, &hist.xiY}) c->resize(slots);
   hist.flags.resize(slots);
@@ -174,10 +165,9 @@ void NeighborList::placeChunks() {
 
 void NeighborList::copyChunk(int c) {
   Build& B = m_build;
-  const int N = B.n, C = static_cast<int>(B.chunks.size());
-  if (N == 0) return;
+  if (B.n == 0) return;
   const Chunk& K = B.chunks[c];
-  const int b = static_cast<int>(long(N) * c / C);
+  const int b = chunkFirst(c);
   auto put = [](const auto& from, auto& to, long at) {
     std::copy(from.begin(), from.end(), to.begin() + at);
   };
@@ -298,14 +288,7 @@ NeighborList::SlotBlocks NeighborList::prepareSpread(NeighborList& out,
   const long S = disks.storage, Ps = B.slots.storage, Ws = B.walls.storage;
   for (Column<int>* c : {&out.rowStart, &out.termStart, &out.wRowStart}) c->resize(S + 1);
   out.groupStart.resize(B.groups.storage + 1);
-  for (Column<int>* c : {&out.nbr, &out.pairI}) c->resize(Ps);
-  for (Column<Real>* c : {&out.pairMbar, &out.pairRadI, &out.pairRadJ, &out.hist.xiX,
-                          &out.hist.xiY})
-    c->resize(Ps);
-  out.hist.flags.resize(Ps);
-  for (Column<int>* c : {&out.wNbr, &out.wPairI}) c->resize(Ws);
-  for (Column<Real>* c : {&out.wMbar, &out.wHist.xiX, &out.wHist.xiY}) c->resize(Ws);
-  out.wHist.flags.resize(Ws);
+  out.resizeSlots(Ps, Ws);
   out.term.resize(B.terms.storage);
   out.groupTerm.resize(B.groupTerms.storage);
   out.m_refX.resize(S);

@@ -85,18 +85,15 @@ struct DiskView {
 class NeighborList {
  public:
   /// Build from the current positions; histories of pairs that stay listed carry over.
-  void rebuild(const DiskView& disks, const Walls& walls, Real skin);
-  /// rebuild() in parts, for threads: beginRebuild on one thread; then rebuildRows of
-  /// each of the @p chunks chunks of rows, on any threads at once; endRebuild on one
-  /// thread once every chunk is done. The same list as rebuild(). @p disks and @p walls
-  /// stay untouched until endRebuild returns.
+  /// In parts, so that threads share it (one thread runs them in turn, the same list):
+  /// beginRebuild on one thread; rebuildRows of each of the @p chunks chunks of rows, on
+  /// any threads at once; placeChunks on one thread (where each chunk's slots go);
+  /// copyChunk of every chunk, on any threads at once (the thread that listed a chunk
+  /// copies it, so its rows' history is in that core's cache at the next rebuild);
+  /// finishRebuild on one thread (the sums' terms and groups). @p disks and @p walls
+  /// stay untouched until finishRebuild returns.
   void beginRebuild(const DiskView& disks, const Walls& walls, Real skin, int chunks);
   void rebuildRows(int chunk);
-  void endRebuild();
-  /// endRebuild in parts, for threads: placeChunks on one thread (where each chunk's
-  /// slots go); copyChunk of every chunk, on any threads at once (the thread that listed
-  /// a chunk copies it, so its rows' history is in that core's cache at the next
-  /// rebuild); finishRebuild on one thread (the sums' terms and groups).
   void placeChunks();
   void copyChunk(int chunk);
   void finishRebuild();
@@ -182,6 +179,13 @@ class NeighborList {
 
  private:
   void buildRing();  // ringBuffers, ringSlots, ringTerm, ringGroupTerm from the list
+  // every per-slot column: @p slots interior and @p wallSlots wall slots (placeChunks,
+  // prepareSpread; the values are written after)
+  void resizeSlots(long slots, long wallSlots);
+  // the first row of chunk @p c of a rebuild in progress
+  int chunkFirst(int c) const {
+    return static_cast<int>(long(m_build.n) * c / static_cast<long>(m_build.chunks.size()));
+  }
   // a rebuild in progress: its inputs, the old list (for the histories), and each
   // chunk's rows (how many slots and wall slots per row, then theirs in row order)
   struct Chunk {
