@@ -148,6 +148,8 @@ NB_MODULE(_core, m) {
       .def_rw("skin", &SystemParams::skin)
       .def_rw("adaptive_skin", &SystemParams::adaptiveSkin)
       .def_rw("max_overlap", &SystemParams::maxOverlap)
+      .def_rw("reorder_every", &SystemParams::reorderEvery,
+              "steps between re-orderings of the disks into strips (0: never)")
       .def_rw("walls", &SystemParams::walls);
 
   nb::class_<SystemState> state(m, "State",
@@ -167,6 +169,8 @@ NB_MODULE(_core, m) {
   arrayProperty(state, "hist_wall", &SystemState::histWall, "1 for a wall pair, shape (H,)");
   arrayProperty(state, "hist_xi", &SystemState::histXi, "springs [d], shape (2 H,)");
   arrayProperty(state, "hist_flags", &SystemState::histFlags, "touching / bridge flags, shape (H,)");
+  arrayProperty(state, "order", &SystemState::order,
+                "the engine's order: the disk kept at each place, shape (N,); empty: none");
   arrayProperty(state, "wall_x0", &SystemState::wallX0, "wall disks at the segment start [d]");
   arrayProperty(state, "wall_y0", &SystemState::wallY0, "wall disks at the segment start [d]");
   state.def_prop_rw(
@@ -204,6 +208,8 @@ NB_MODULE(_core, m) {
       .def_prop_ro("result_ring", &System::resultRing,
                    "buffers of the one-thread pass's result ring (0: the global layout)")
       .def_prop_ro("skin", &System::skin, "the current Verlet list's skin [d]")
+      .def("order", [](const System& s) { return toNumpy(std::vector<int>(s.order())); },
+           "the engine's order: the index of the disk kept at each place, shape (N,)")
       .def("resume_skin", &System::resumeSkin, "skin"_a,
            "An adaptive skin continues from this one [d] (a checkpoint's).")
       .def("side_at", &System::sideAt, "t"_a)
@@ -225,17 +231,17 @@ NB_MODULE(_core, m) {
         const WallParams& W = s.walls().params();
         return nb::make_tuple(W.L0, W.t0, W.vc);
       })
-      .def("x", [](const System& s) { return toNumpy(s.disks().x); })
-      .def("y", [](const System& s) { return toNumpy(s.disks().y); })
-      .def("theta", [](const System& s) { return toNumpy(s.disks().th); })
-      .def("vx", [](const System& s) { return toNumpy(s.disks().vx); })
-      .def("vy", [](const System& s) { return toNumpy(s.disks().vy); })
-      .def("omega", [](const System& s) { return toNumpy(s.disks().w); })
-      .def("diameters", [](const System& s) { return toNumpy(s.disks().d); })
-      .def("masses", [](const System& s) { return toNumpy(s.disks().m); })
-      .def("force_x", [](const System& s) { return toNumpy(s.disks().fx); })
-      .def("force_y", [](const System& s) { return toNumpy(s.disks().fy); })
-      .def("torque", [](const System& s) { return toNumpy(s.disks().tq); })
+      .def("x", [](const System& s) { return toNumpy(s.userOrder(s.disks().x)); })
+      .def("y", [](const System& s) { return toNumpy(s.userOrder(s.disks().y)); })
+      .def("theta", [](const System& s) { return toNumpy(s.userOrder(s.disks().th)); })
+      .def("vx", [](const System& s) { return toNumpy(s.userOrder(s.disks().vx)); })
+      .def("vy", [](const System& s) { return toNumpy(s.userOrder(s.disks().vy)); })
+      .def("omega", [](const System& s) { return toNumpy(s.userOrder(s.disks().w)); })
+      .def("diameters", [](const System& s) { return toNumpy(s.userOrder(s.disks().d)); })
+      .def("masses", [](const System& s) { return toNumpy(s.userOrder(s.disks().m)); })
+      .def("force_x", [](const System& s) { return toNumpy(s.userOrder(s.disks().fx)); })
+      .def("force_y", [](const System& s) { return toNumpy(s.userOrder(s.disks().fy)); })
+      .def("torque", [](const System& s) { return toNumpy(s.userOrder(s.disks().tq)); })
       .def("wall_x", [](const System& s) { return toNumpy(s.walls().x()); })
       .def("wall_y", [](const System& s) { return toNumpy(s.walls().y()); })
       .def("wall_id", [](const System& s) { return toNumpy(s.walls().id()); })

@@ -133,6 +133,8 @@ def state_from_arrays(data: dict[str, Any]) -> _core.State:
     state = _core.State()
     state.step = int(data["step"])
     for name in _core.State.ARRAYS:
+        if name == "order" and name not in data:  # saved before the engine re-ordered disks
+            continue
         dtype = getattr(state, name).dtype
         setattr(state, name, np.ascontiguousarray(np.asarray(data[name], dtype=dtype)))
     return state

@@ -35,7 +35,9 @@ def test_jamming_percolation_and_pressure(run) -> None:
     Pi = np.array([s.Pi for s in samples])
     assert Z[0] == 0 and samples[0].n_rattlers == sim.N
     assert Z[-1] > 3.5  # a jammed frictional packing (isostatic bound 3 < Z < 4 ... 4.4)
-    assert Z[rho > 0.88].min() > Z[rho < 0.75].max() + 2  # Z rises through jamming
+    # Z rises through jamming. Below rho 0.75 Z is transient collisions, whose largest
+    # value is one sample's luck (1.2-1.8 over round-off-level changes): its 90th percentile
+    assert Z[rho > 0.88].min() > np.quantile(Z[rho < 0.75], 0.9) + 2
     # the contact network spans before the end and keeps spanning once jammed
     assert all(s.percolates for s in samples if s.rho >= 0.86)
     first = next(s.rho for s in samples if s.percolates)

@@ -28,6 +28,16 @@ Disks::Disks(std::vector<Real> x_, std::vector<Real> y_, std::vector<Real> d_,
   tq.assign(N, 0);
 }
 
+void Disks::permute(const std::vector<int>& from) {
+  for (Column<Real>* c : {&x, &y, &th, &vx, &vy, &w, &d, &rad, &m, &invM, &invI, &fx, &fy, &tq,
+                          &evx, &evy, &ew}) {
+    if (c->size() != from.size()) continue;  // Gear's ev* only with Gear
+    Column<Real> moved(c->size());
+    for (size_t p = 0; p < from.size(); ++p) moved[p] = (*c)[from[p]];
+    *c = std::move(moved);
+  }
+}
+
 void Disks::separateEvaluationVelocities(bool on) {
   separate = on;
   evaluateAtState();

@@ -49,6 +49,10 @@ struct Disks {
   Column<Real> evx, evy, ew;
   bool separate = false;  ///< whether kin() reads ev* (Gear)
 
+  /// Every column follows its disk to a new place: place p gets the disk at @p from[p]
+  /// (a permutation, shape (N,)).
+  void permute(const std::vector<int>& from);
+
   /// These disks in @p blocks (ThreadBlocks.h), every column but Gear's ev* (the
   /// threaded step's Verlet storage): prepareSpread sizes @p out's columns (one thread),
   /// spreadBlock copies block @p t (any thread each, at once).

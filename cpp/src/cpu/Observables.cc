@@ -75,11 +75,20 @@ void listContacts(const SystemParams& P, const Disks& D, const Walls& W, const N
 }
 }  // namespace
 
-ContactList System::contacts() {
+ContactList System::contactsHere() {
   maybeRebuild();
   ContactList c;
   m_p.bridge.enabled ? listContacts<true>(m_p, m_disks, m_walls, m_list, c)
                      : listContacts<false>(m_p, m_disks, m_walls, m_list, c);
+  return c;
+}
+
+ContactList System::contacts() {
+  ContactList c = contactsHere();
+  for (size_t k = 0; k < c.size(); ++k) {
+    c.i[k] = m_order[c.i[k]];
+    if (c.j[k] >= 0) c.j[k] = m_order[c.j[k]];
+  }
   return c;
 }
 
@@ -116,7 +125,8 @@ RelaxationState System::relaxationState() {
       ufy.unite(i, j);
       ++contacts[i];
       ++contacts[j];
-      digest(std::min(i, j), std::max(i, j));
+      const int ui = m_order[i], uj = m_order[j];  // the user's indices: a re-ordering keeps the digest
+      digest(std::min(ui, uj), std::max(ui, uj));
       out.elasticEnergy += spring(D.rad[i] + D.rad[j], r2, L.hist[k]);
     }
     for (int k = L.wRowStart[i]; k < L.wRowStart[i + 1]; ++k) {
@@ -124,7 +134,7 @@ RelaxationState System::relaxationState() {
       const Real dx = D.x[i] - wv.x[w], dy = D.y[i] - wv.y[w], r2 = dx * dx + dy * dy;
       if (!touches(r2, D.rad[i] + kWallRadius)) continue;
       ++contacts[i];
-      digest(i, N + w);
+      digest(m_order[i], N + w);
       out.elasticEnergy += spring(D.rad[i] + kWallRadius, r2, L.wHist[k]);
       switch (m_walls.id()[w]) {
         case -1: ufx.unite(i, N); break;
@@ -150,7 +160,7 @@ Real System::kineticEnergyPerDisk() const {
 SampleData System::sample() {
   // Names, units and meanings: the table in src/forcechain/observables.py (forces here in
   // m d / tau_c^2; Python converts them to m g).
-  const ContactList c = contacts();
+  const ContactList c = contactsHere();
   const Disks& D = m_disks;
   const WallParams& W = m_walls.params();
   const int N = size();
@@ -276,7 +286,7 @@ SampleData System::sample() {
   out.put("E_bridge", c.bridgeEnergy);
   out.put("max_overlap", maxOverlap);
   out.put("damping_number", m_p.dt * largestDampingRate(damping, N));
-  out.put("f", std::move(f));
+  out.put("f", userOrder(f));
   return out;
 }
 

@@ -1,18 +1,48 @@
-/// Checkpoint state of the CPU driver: export, restore, and moving disks in place.
+/// Checkpoint state of the CPU driver: export, restore, re-ordering the disks, and
+/// moving disks in place.
+#include <algorithm>
+#include <numeric>
 #include <stdexcept>
 
 #include "System.h"
+#include "forcechain/host/SpatialOrder.h"
 
 namespace forcechain {
 
+namespace {
+/// Blocks of N values (a per-disk array, or an integrator's blocks of N), from the
+/// engine's places to the user's order (@p toUser) or back; @p order as System::order().
+template <class V>
+V reordered(const V& v, const std::vector<int>& order, bool toUser) {
+  const size_t N = order.size();
+  V out(v.size());
+  for (size_t b = 0; N && b + N <= v.size(); b += N)
+    for (size_t p = 0; p < N; ++p) {
+      if (toUser)
+        out[b + order[p]] = v[b + p];
+      else
+        out[b + p] = v[b + order[p]];
+    }
+  return out;
+}
+}  // namespace
+
 SystemState System::state() const {
+  // assembled with the engine's indices, then every per-disk array and history index
+  // mapped to the user's order
   const Disks& D = m_disks;
   SystemState s;
   s.step = m_step;
-  auto copy = [](auto& to, const auto& from) { to.assign(from.begin(), from.end()); };
+  auto copy = [&](auto& to, const auto& from) {
+    to.assign(from.begin(), from.end());
+    to = reordered(to, m_order, true);
+  };
   copy(s.x, D.x); copy(s.y, D.y); copy(s.th, D.th);
   copy(s.vx, D.vx); copy(s.vy, D.vy); copy(s.w, D.w);
   m_integrator.save(D, s);
+  s.gear = reordered(s.gear, m_order, true);
+  s.force = reordered(s.force, m_order, true);
+  s.order = m_order;
   const WallParams& W = m_walls.params();
   s.wallL0 = W.L0;
   s.wallT0 = W.t0;
@@ -26,8 +56,8 @@ SystemState System::state() const {
     const bool spring = h.xi.x != 0 || h.xi.y != 0;
     const std::uint8_t flags = (h.flags & kBridge) | (spring ? kTouching : 0);
     if (!flags) return;
-    s.histI.push_back(i);
-    s.histJ.push_back(j);
+    s.histI.push_back(m_order[i]);
+    s.histJ.push_back(wall ? j : m_order[j]);
     s.histWall.push_back(wall);
     s.histXi.push_back(h.xi.x);
     s.histXi.push_back(h.xi.y);
@@ -47,9 +77,31 @@ void System::setState(const SystemState& s) {
   if (s.x.size() != N || s.y.size() != N || s.th.size() != N || s.vx.size() != N ||
       s.vy.size() != N || s.w.size() != N)
     throw std::invalid_argument("state arrays do not match the number of disks");
+  std::vector<int> order = s.order;
+  if (order.empty()) {
+    order.resize(N);
+    std::iota(order.begin(), order.end(), 0);
+  }
+  std::vector<int> place(N, -1);  // the user's index -> the engine's
+  if (order.size() != N) throw std::invalid_argument("state order does not match the number of disks");
+  for (size_t p = 0; p < N; ++p) {
+    if (order[p] < 0 || static_cast<size_t>(order[p]) >= N || place[order[p]] >= 0)
+      throw std::invalid_argument("state order is not a permutation of the disks");
+    place[order[p]] = static_cast<int>(p);
+  }
   Disks& D = m_disks;
+  if (order != m_order) {  // the disks' properties move to their new places
+    std::vector<int> from(N);
+    for (size_t p = 0; p < N; ++p) from[p] = m_place[order[p]];
+    D.permute(from);
+    m_order = std::move(order);
+    m_place = std::move(place);
+  }
   m_step = s.step;
-  auto copy = [](auto& to, const auto& from) { to.assign(from.begin(), from.end()); };
+  auto copy = [&](auto& to, const auto& from) {
+    to.assign(from.begin(), from.end());
+    to = reordered(to, m_order, false);
+  };
   copy(D.x, s.x); copy(D.y, s.y); copy(D.th, s.th);
   copy(D.vx, s.vx); copy(D.vy, s.vy); copy(D.w, s.w);
   m_walls.setSegment(s.wallL0, s.wallT0, s.wallVc, s.wallX0, s.wallY0);
@@ -59,16 +111,36 @@ void System::setState(const SystemState& s) {
   rebuildNeighbors();
   for (size_t e = 0; e < s.histI.size(); ++e) {
     const bool wall = s.histWall[e] != 0;
-    const long k = m_list.slotOf(s.histI[e], s.histJ[e], wall);
+    auto at = [&](int user) {
+      if (user < 0 || static_cast<size_t>(user) >= N)
+        throw std::invalid_argument("state history names a disk that does not exist");
+      return m_place[user];
+    };
+    int i = at(s.histI[e]), j = wall ? s.histJ[e] : at(s.histJ[e]);
+    Vec2 xi{s.histXi[2 * e], s.histXi[2 * e + 1]};
+    if (!wall && i > j) {  // the list holds i < j: the pair seen from j, whose spring is -xi
+      std::swap(i, j);
+      xi = {-xi.x, -xi.y};
+    }
+    const long k = m_list.slotOf(i, j, wall);
     if (k < 0) throw std::invalid_argument("state holds a contact that is not within the skin");
-    (wall ? m_list.wHist : m_list.hist)
-        .set(k, ContactHistory{{s.histXi[2 * e], s.histXi[2 * e + 1]}, s.histFlags[e]});
+    (wall ? m_list.wHist : m_list.hist).set(k, ContactHistory{xi, s.histFlags[e]});
   }
-  if (!m_integrator.load(s, D)) {
+  SystemState integrator;  // the integrator's blocks at the engine's places
+  integrator.gear = reordered(s.gear, m_order, false);
+  integrator.force = reordered(s.force, m_order, false);
+  if (!m_integrator.load(integrator, D)) {
     // another integrator's state (or none): start this one as at the start of a run
     computeForces(false);
     m_integrator.start(D);
   }
+}
+
+void System::reorder() {
+  SystemState s = state();
+  const Real height = size() ? *std::max_element(m_disks.d.begin(), m_disks.d.end()) : 1;
+  s.order = stripOrder(s.x.data(), s.y.data(), size(), height);
+  setState(s);
 }
 
 void System::moveDisks(const std::vector<Real>& x, const std::vector<Real>& y,

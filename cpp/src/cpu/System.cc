@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <stdexcept>
 
 #include "forcechain/core/Health.h"
@@ -31,6 +32,9 @@ System::System(const SystemParams& params, std::vector<Real> x, std::vector<Real
       m_walls(params.walls),
       m_integrator(params.integrator, params.dt, params.gearC0, m_disks.size()),
       m_skin(params.skin) {
+  m_order.resize(m_disks.size());
+  std::iota(m_order.begin(), m_order.end(), 0);  // the user's order until the first reorder
+  m_place = m_order;
   // Forces of the initial state without advancing the history (as LAMMPS's setup).
   m_disks.separateEvaluationVelocities(m_integrator.usesGear());
   computeForces(false);
@@ -88,11 +92,12 @@ void System::neighborPairs(std::vector<int>& pi, std::vector<int>& pj, std::vect
   if (L.rowStart.empty()) return;
   for (int i = 0; i < size(); ++i) {
     for (int k = L.rowStart[i]; k < L.rowStart[i + 1]; ++k) {
-      pi.push_back(i);
-      pj.push_back(L.nbr[k]);
+      const int a = m_order[i], b = m_order[L.nbr[k]];  // the user's indices, i < j
+      pi.push_back(std::min(a, b));
+      pj.push_back(std::max(a, b));
     }
     for (int k = L.wRowStart[i]; k < L.wRowStart[i + 1]; ++k) {
-      wi.push_back(i);
+      wi.push_back(m_order[i]);
       wj.push_back(L.wNbr[k]);
     }
   }
@@ -196,9 +201,9 @@ void System::currentForces(std::vector<Real>& fx, std::vector<Real>& fy, std::ve
   Column<Real> keepX = D.fx, keepY = D.fy, keepT = D.tq;
   const Real keepOverlap = m_maxOverlapSeen;
   computeForces(false);
-  fx.assign(D.fx.begin(), D.fx.end());
-  fy.assign(D.fy.begin(), D.fy.end());
-  tq.assign(D.tq.begin(), D.tq.end());
+  fx = userOrder(D.fx);
+  fy = userOrder(D.fy);
+  tq = userOrder(D.tq);
   D.fx = std::move(keepX);
   D.fy = std::move(keepY);
   D.tq = std::move(keepT);
@@ -208,6 +213,20 @@ void System::currentForces(std::vector<Real>& fx, std::vector<Real>& fy, std::ve
 // ---------------------------------------------------------------- time loop (SPEC §5)
 
 std::string System::step(std::int64_t n) {
+  // runs up to each multiple of reorderEvery, then reorder: a run ends on a whole step,
+  // as any call does, so where the runs end changes no bit
+  const std::int64_t every = m_p.reorderEvery;
+  while (n > 0) {
+    const std::int64_t run = every > 0 ? std::min(n, every - m_step % every) : n;
+    std::string err = advance(run);
+    if (!err.empty()) return err;
+    n -= run;
+    if (every > 0 && m_step % every == 0) reorder();
+  }
+  return {};
+}
+
+std::string System::advance(std::int64_t n) {
 #if defined(_OPENMP)
   // Threads pay off only with enough disks per thread (a step must outweigh ~2 barriers).
   if (omp_get_max_threads() > 1 && size() >= kMinDisksThreaded) return stepThreaded(n);
@@ -400,7 +419,7 @@ std::string System::stepThreaded(std::int64_t n) {
   m_disks.evaluateAtState();
   return err;
 #else
-  return step(n);
+  return advance(n);
 #endif
 }
 
@@ -412,7 +431,7 @@ std::string System::health() const {
   const Real half = W.enabled ? Real(0.5) * side() : 0;
   for (int i = 0; i < size(); ++i)
     if (diskHealth(D.x[i], D.y[i], D.vx[i], D.vy[i], D.w[i], false, 0, 0, 0) != DiskHealth::Ok)
-      return "non-finite position or velocity of disk " + std::to_string(i) + " at step " +
+      return "non-finite position or velocity of disk " + std::to_string(m_order[i]) + " at step " +
              std::to_string(m_step);
   if (m_maxOverlapSeen > m_p.maxOverlap)
     return "an overlap of " + std::to_string(m_maxOverlapSeen) + " d exceeds the limit of " +
@@ -421,7 +440,7 @@ std::string System::health() const {
     for (int i = 0; i < size(); ++i)
       if (diskHealth(D.x[i], D.y[i], D.vx[i], D.vy[i], D.w[i], true, W.cx, W.cy, half) ==
           DiskHealth::Escaped)
-        return "disk " + std::to_string(i) + " escaped the walls at step " +
+        return "disk " + std::to_string(m_order[i]) + " escaped the walls at step " +
                std::to_string(m_step);
   return {};
 }

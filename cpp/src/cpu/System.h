@@ -32,6 +32,9 @@ struct SystemParams {
   Real skin = 0.15;               ///< Verlet-list skin [d] (the first, if adaptive)
   bool adaptiveSkin = false;      ///< adapt the skin at each rebuild (adaptedSkin)
   Real maxOverlap = 0.5;          ///< failure threshold on any overlap [d]
+  /// Steps between the disks' re-orderings into strips (System::reorder; 0: never). The
+  /// default 16384 keeps the cost under 0.3 % of the steps between; tests set a few.
+  std::int64_t reorderEvery = 16384;
   WallParams walls{};
 };
 
@@ -76,12 +79,25 @@ class System {
          std::vector<Real> vy, std::vector<Real> w);
 
   /// Advance n steps; stops early on numerical failure. Returns "" or the failure reason.
+  /// After every step whose count is a multiple of reorderEvery the disks are put in
+  /// strip order (reorder): the same bits whatever n, thread count or skin.
   std::string step(std::int64_t n);
 
   int size() const { return m_disks.size(); }
+  /// The engine's own order of the disks: entry p is the index (the user's, as in every
+  /// array this class takes or returns) of the disk the engine keeps at place p.
+  const std::vector<int>& order() const { return m_order; }
+  /// A column of the disks (shape (N,), the engine's order) in the user's order.
+  template <class C>
+  std::vector<Real> userOrder(const C& column) const {
+    std::vector<Real> out(column.size());
+    for (size_t p = 0; p < column.size(); ++p) out[m_order[p]] = column[p];
+    return out;
+  }
   std::int64_t stepCount() const { return m_step; }
   Real time() const { return m_step * m_p.dt; }
   const SystemParams& params() const { return m_p; }
+  /// The disks in the engine's order (order(); userOrder maps a column back).
   const Disks& disks() const { return m_disks; }
 
   // walls
@@ -122,7 +138,8 @@ class System {
   /// An adaptive skin continues from @p skin [d] (a checkpoint's) at the next build,
   /// within its bounds; a fixed skin stays. Changes speed, never results.
   void resumeSkin(Real skin);
-  /// Interior pairs and wall pairs currently in the Verlet list (for tests).
+  /// Interior pairs (i < j) and wall pairs currently in the Verlet list, the user's
+  /// indices (for tests).
   void neighborPairs(std::vector<int>& pi, std::vector<int>& pj, std::vector<int>& wi,
                      std::vector<int>& wj) const;
   std::int64_t rebuildCount() const { return m_list.rebuilds(); }
@@ -131,6 +148,14 @@ class System {
   int resultRing() const { return m_list.ringBuffers; }
 
  private:
+  /// step() between re-orderings: n steps, the last one whole.
+  std::string advance(std::int64_t n);
+  /// Put the disks in strip order (host/SpatialOrder.h, strips one largest diameter
+  /// high) through state() and setState(), so with every array and the history: the
+  /// gathers of the pair loops stay in cache as the packing rearranges (issue 13).
+  void reorder();
+  /// The contacts with the engine's indices (contacts() maps them to the user's).
+  ContactList contactsHere();
   void maybeRebuild();
   bool needsRebuild(Real maxDiskDisplacement) const;
   /// Build the list at step @p step; @p ranOut: the last list met the rebuild criterion
@@ -185,6 +210,8 @@ class System {
   SystemParams m_p;
   std::int64_t m_step = 0;
   Disks m_disks;
+  std::vector<int> m_order;  // the user's index of the disk at each place (order())
+  std::vector<int> m_place;  // its inverse: the place of each user's disk
   Walls m_walls;
   NeighborList m_list;
   SlotResults m_slots;
