@@ -179,6 +179,11 @@ class SystemParams:
     @max_overlap.setter
     def max_overlap(self, arg: float, /) -> None: ...
     @property
+    def reorder_every(self) -> int:
+        """steps between re-orderings of the disks into strips (0: never)"""
+    @reorder_every.setter
+    def reorder_every(self, arg: int, /) -> None: ...
+    @property
     def walls(self) -> WallParams: ...
     @walls.setter
     def walls(self, arg: WallParams, /) -> None: ...
@@ -216,6 +221,8 @@ class System:
         """the current Verlet list's skin [d]"""
     def resume_skin(self, skin: float) -> None:
         """An adaptive skin continues from this one [d] (a checkpoint's)."""
+    def order(self) -> NDArray[numpy.int32]:
+        """the engine's order: the index of the disk kept at each place, shape (N,)"""
     def side_at(self, t: float) -> float: ...
     def set_wall_speed(self, vc: float) -> None: ...
     @property
@@ -279,6 +286,7 @@ class State:
     hist_wall: NDArray[numpy.int32]
     hist_xi: NDArray[numpy.float64]
     hist_flags: NDArray[numpy.uint8]
+    order: NDArray[numpy.int32]
     wall_x0: NDArray[numpy.float64]
     wall_y0: NDArray[numpy.float64]
     wall_segment: NDArray[numpy.float64]
