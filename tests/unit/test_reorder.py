@@ -104,8 +104,9 @@ THREADS_SCRIPT = """
 import hashlib, sys
 import forcechain as fc
 {patch}
+wet = {{"bridge_volume": 1.6e-8}} if sys.argv[2] == "wet" else {{}}
 cfg = fc.Config().replace(N=1200, v_c=0.01, integrator=sys.argv[1], rho_start=0.62,
-                          wall_motion="rigid")
+                          wall_motion="rigid", **wet)
 sim = fc.Simulation(cfg, 5)
 for n in (700, 1, 299, 1000):
     sim.step(n)
@@ -116,15 +117,18 @@ print(hashlib.sha256(sim._sys.order().tobytes()).hexdigest()[:8], h.hexdigest())
 """
 
 
-@pytest.mark.parametrize("integrator", ["verlet", "gear"])
-def test_reordering_gives_the_same_bits_on_any_thread_count(integrator: str) -> None:
+@pytest.mark.parametrize(
+    ("integrator", "wet"), [("verlet", "dry"), ("gear", "dry"), ("verlet", "wet")]
+)
+def test_reordering_gives_the_same_bits_on_any_thread_count(integrator: str, wet: str) -> None:
     """Eight re-orderings in 2000 steps, calls of any length, 1, 2 and 3 threads (the
-    threaded step from 1000 disks on): the same bits."""
+    threaded step from 1000 disks on), dry and with capillary bridges (whose history
+    has bridged pairs that do not touch): the same bits."""
     script = THREADS_SCRIPT.format(patch=PATCH.format(every=250))
     digests = set()
     for threads in ("1", "2", "3"):
         out = subprocess.run(
-            [sys.executable, "-c", script, integrator],
+            [sys.executable, "-c", script, integrator, wet],
             env=dict(os.environ, OMP_NUM_THREADS=threads),
             capture_output=True,
             text=True,
