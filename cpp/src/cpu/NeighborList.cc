@@ -54,6 +54,15 @@ void NeighborList::beginRebuild(const DiskView& D, const Walls& walls, Real skin
   for (int k = 0; k < nw; ++k) extend(wx[k], wy[k]);
   const Real cell = std::max(dmax, 2 * kWallRadius) + skin;
   m_cells.build(D.x, D.y, N, xmin, ymin, xmax, ymax, cell);
+  const std::vector<int>& items = m_cells.items();
+  for (Column<Real>* c : {&B.cellX, &B.cellY, &B.cellR}) c->resize(N);
+  B.cellJ.assign(items.begin(), items.end());
+  for (int a = 0; a < N; ++a) {
+    const int j = items[a];
+    B.cellX[a] = D.x[j];
+    B.cellY[a] = D.y[j];
+    B.cellR[a] = D.radius[j];
+  }
   if (nw) m_wallCells.build(wx, wy, nw, xmin, ymin, xmax, ymax, cell);
   B.disks = D;
   B.walls = &walls;
@@ -95,17 +104,34 @@ void NeighborList::rebuildRows(int c) {
   K.radJ.clear();
   K.wMbar.clear();
   K.touching = 0;
-  std::vector<int> row;
+  std::vector<int> row, candidates;
+  const int* __restrict cj = B.cellJ.data();
+  const Real* __restrict cx = B.cellX.data();
+  const Real* __restrict cy = B.cellY.data();
+  const Real* __restrict cr = B.cellR.data();
+  long touching = 0;
   for (int i = b; i < e; ++i) {
-    row.clear();
     const Real xi = px[i], yi = py[i], ri = D.radius[i];
-    m_cells.forEachNear(xi, yi, [&](int j) {
-      if (j <= i) return;
-      const Real dx = xi - px[j], dy = yi - py[j], rs = ri + D.radius[j], rc = rs + skin;
-      const Real r2 = dx * dx + dy * dy;
-      if (r2 < rc * rc) row.push_back(j);
-      K.touching += r2 < rs * rs;
+    int runs[3][2], nRuns = 0, most = 0;
+    m_cells.forEachRunNear(xi, yi, [&](int a0, int a1) {
+      runs[nRuns][0] = a0;
+      runs[nRuns++][1] = a1;
+      most += a1 - a0;
     });
+    if (candidates.size() < static_cast<size_t>(most)) candidates.resize(2 * most);
+    // no call in the loop: every candidate is stored, the kept ones advance the count
+    int* __restrict out = candidates.data();
+    int kept = 0;
+    for (int r = 0; r < nRuns; ++r)
+      for (int a = runs[r][0]; a < runs[r][1]; ++a) {
+        const int j = cj[a];
+        const Real dx = xi - cx[a], dy = yi - cy[a], rs = ri + cr[a], rc = rs + skin;
+        const Real r2 = dx * dx + dy * dy;
+        out[kept] = j;
+        kept += (j > i) & (r2 < rc * rc);
+        touching += (j > i) & (r2 < rs * rs);
+      }
+    row.assign(out, out + kept);
     std::sort(row.begin(), row.end());
     for (int j : row) {
       K.nbr.push_back(j);
@@ -133,6 +159,7 @@ void NeighborList::rebuildRows(int c) {
     }
     K.wRows.push_back(walled);
   }
+  K.touching = touching;
 }
 
 void NeighborList::placeChunks() {

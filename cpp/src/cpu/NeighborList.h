@@ -201,6 +201,10 @@ class NeighborList {
     const Walls* walls = nullptr;
     Real skin = 0;
     Column<Real> px, py;  // the positions of this build (filled by the chunks)
+    // the disks in the cell list's order (CellList::items): index, centre, radius, so
+    // that the rows' candidate loops read contiguous runs
+    Column<int> cellJ;
+    Column<Real> cellX, cellY, cellR;
     Column<int> oldStart, oldNbr, oldWStart, oldWNbr;
     HistoryColumns oldHist, oldWHist;
     std::vector<Chunk> chunks;

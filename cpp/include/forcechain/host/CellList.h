@@ -40,6 +40,21 @@ class CellList {
   }
   int cellIndex(Real x, Real y) const { return cellY(y) * m_nx + cellX(x); }
 
+  /// The points in cell order: entry a is point items()[a]; a cell's points are the
+  /// entries [start(c), start(c + 1)), a row of cells' points one run of entries.
+  const std::vector<int>& items() const { return m_items; }
+
+  /// Call fn(a0, a1) for the runs of entries [a0, a1) that hold the 3x3 block of cells
+  /// around (x, y): one run per row of cells (the cells of a row are consecutive), so a
+  /// caller scans contiguous arrays it keeps in cell order. Clamped as forEachNear.
+  template <class Fn>
+  void forEachRunNear(Real x, Real y, Fn&& fn) const {
+    const int cx = cellX(x), cy = cellY(y);
+    const int gx0 = std::max(0, cx - 1), gx1 = std::min(m_nx - 1, cx + 1);
+    for (int gy = std::max(0, cy - 1); gy <= std::min(m_ny - 1, cy + 1); ++gy)
+      fn(m_start[gy * m_nx + gx0], m_start[gy * m_nx + gx1 + 1]);
+  }
+
   /// Call fn(k) for every point in the 3x3 block of cells around (x, y). Points outside
   /// the rectangle are clamped into the border cells, so nothing is ever missed.
   template <class Fn>
