@@ -38,9 +38,10 @@ void Walls::kinematicsAt(Real t, std::vector<Real>& x, std::vector<Real>& y,
   y.resize(nw);
   vx.resize(nw);
   vy.resize(nw);
+  const WallMotionAt m = wallMotionAt(m_p, t);  // once: the stores below may alias m_p
   for (size_t k = 0; k < nw; ++k) {
     Vec2 r, v;
-    wallDiskAt(m_p, Vec2{m_x0[k], m_y0[k]}, m_id[k], t, r, v);
+    wallDiskAt(m_p, m, Vec2{m_x0[k], m_y0[k]}, m_id[k], r, v);
     x[k] = r.x;
     y[k] = r.y;
     vx[k] = v.x;
