@@ -100,6 +100,33 @@ def test_reordering_changes_round_off_only(reorder_every: Callable[[int], None])
     assert a.sample().n_contacts == b.sample().n_contacts
 
 
+def test_a_jammed_packing_keeps_its_springs_across_reorderings(
+    reorder_every: Callable[[int], None], tmp_path: Path
+) -> None:
+    """Compressed by rigid walls to rho 0.80 (Z ~ 2.6, most contacts with a spring),
+    then 1000 steps with the walls stopped: re-ordered four times or never, the disks
+    end within 1e-10 d and the wall pressure within 1e-10 relative. Measured: 8e-13 d
+    (round-off of the sums, slow to grow in a jammed packing); with the swapped pairs'
+    springs left unnegated (a mutation tried once) 0.03 d."""
+    reorder_every(0)
+    cfg = fc.Config().replace(N=200, v_c=0.012, rho_start=0.62, wall_motion="rigid")
+    sim = fc.Simulation(cfg, 11)
+    sim.step(4000)
+    assert sim.sample().Z > 2.3
+    sim.checkpoint(tmp_path / "c.npz")
+    ends = []
+    for every in (0, 250):
+        reorder_every(every)
+        run = fc.Simulation.restore(tmp_path / "c.npz")
+        run.set_wall_speed(0.0)
+        run.step(1000)
+        ends.append(run)
+    a, b = ends
+    assert np.count_nonzero(b._sys.order() != np.arange(b.N)) > b.N // 2
+    np.testing.assert_allclose(b.positions, a.positions, rtol=0, atol=1e-10)
+    assert b.sample().Pi == pytest.approx(a.sample().Pi, rel=1e-10)
+
+
 THREADS_SCRIPT = """
 import hashlib, sys
 import forcechain as fc
