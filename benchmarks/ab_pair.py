@@ -43,11 +43,40 @@ def worker(state: str, n: int, restore: str | None) -> None:
         cfg = fc.Config.preset("reference").replace(N=n)
         sim = fc.Simulation(cfg, fc.realization_seed(cfg.seed, 0))
     print("ready", flush=True)
+    serve_chunks(sim)
+
+
+def serve_chunks(sim) -> None:  # type: ignore[no-untyped-def]
+    """A worker's loop: step ``sim`` by each chunk size read from stdin, print ns per
+    particle-step."""
     for line in sys.stdin:
         steps = int(line)
         t = time.perf_counter()
         sim.step(steps)
-        print((time.perf_counter() - t) / (steps * n) * 1e9, flush=True)
+        print((time.perf_counter() - t) / (steps * sim.N) * 1e9, flush=True)
+
+
+def interleave(procs: list[subprocess.Popen[str]], rounds: int, steps: int) -> list[list[float]]:
+    """Let the workers step in turns, ``rounds`` chunks of ``steps`` each; their times
+    (ns per particle-step, one list per worker). Closes the workers."""
+    times: list[list[float]] = [[] for _ in procs]
+    for _ in range(rounds):
+        for p, out in zip(procs, times, strict=True):
+            assert p.stdin is not None and p.stdout is not None
+            p.stdin.write(f"{steps}\n")
+            p.stdin.flush()
+            out.append(float(p.stdout.readline()))
+    for p in procs:
+        assert p.stdin is not None
+        p.stdin.close()
+        p.wait()
+    return times
+
+
+def quartiles(times: list[float]) -> str:
+    """min, lower quartile and median of chunk times."""
+    x = sorted(times)
+    return f"min {x[0]:.2f}  q25 {x[len(x) // 4]:.2f}  median {statistics.median(x):.2f}"
 
 
 def main() -> None:
@@ -75,27 +104,14 @@ def main() -> None:
     for build, p in zip(args.builds, procs, strict=True):
         if p.stdout is None or p.stdout.readline().strip() != "ready":
             sys.exit(f"ab_pair: the worker of {build} did not start")
-    times: list[list[float]] = [[] for _ in procs]
-    for _ in range(args.rounds):
-        for p, out in zip(procs, times, strict=True):
-            assert p.stdin is not None and p.stdout is not None
-            p.stdin.write(f"{args.steps}\n")
-            p.stdin.flush()
-            out.append(float(p.stdout.readline()))
-    for p in procs:
-        assert p.stdin is not None
-        p.stdin.close()
-        p.wait()
+    times = interleave(procs, args.rounds, args.steps)
     print(
         f"{args.restore or f'{args.state}, N = {args.N}'}, {args.threads} thread(s), "
         f"{args.rounds} chunks of {args.steps} steps each"
     )
     print("ns per particle-step:")
     for build, x in zip(args.builds, times, strict=True):
-        x = sorted(x)
-        print(
-            f"{build}: min {x[0]:.2f}  q25 {x[len(x) // 4]:.2f}  median {statistics.median(x):.2f}"
-        )
+        print(f"{build}: {quartiles(x)}")
 
 
 if __name__ == "__main__":

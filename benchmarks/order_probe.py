@@ -17,12 +17,14 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
 import subprocess
 import sys
-import time
+from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+from ab_pair import interleave, quartiles, serve_chunks  # noqa: E402
 
 
 def order_for(positions: np.ndarray, how: str) -> np.ndarray:
@@ -100,11 +102,7 @@ def worker(path: str, how: str) -> None:
         f"ready {np.median(dist):.0f} / {np.quantile(dist, 0.99):.0f} / {dist.max()}",
         flush=True,
     )
-    for line in sys.stdin:
-        steps = int(line)
-        t = time.perf_counter()
-        sim.step(steps)
-        print((time.perf_counter() - t) / (steps * n) * 1e9, flush=True)
+    serve_chunks(sim)
 
 
 def main() -> None:
@@ -134,21 +132,10 @@ def main() -> None:
         if not line or line[0] != "ready":
             sys.exit(f"order_probe: the worker of {how} did not start")
         print(f"{how}: {' '.join(line[1:])}")
-    times: list[list[float]] = [[] for _ in procs]
-    for _ in range(args.rounds):
-        for p, out in zip(procs, times, strict=True):
-            assert p.stdin and p.stdout
-            p.stdin.write(f"{args.steps}\n")
-            p.stdin.flush()
-            out.append(float(p.stdout.readline()))
-    print("ns per particle-step, min / q25 / median:")
+    times = interleave(procs, args.rounds, args.steps)
+    print("ns per particle-step:")
     for how, t in zip(orders, times, strict=True):
-        s = sorted(t)
-        print(f"{how}: {s[0]:.2f} / {s[len(s) // 4]:.2f} / {statistics.median(s):.2f}")
-    for p in procs:
-        if p.stdin:
-            p.stdin.close()
-        p.wait()
+        print(f"{how}: {quartiles(t)}")
 
 
 if __name__ == "__main__":
