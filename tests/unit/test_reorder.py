@@ -16,6 +16,7 @@ import pytest
 
 import forcechain as fc
 from forcechain import simulation
+from forcechain.samples import Contacts
 
 from .test_determinism import small, state_bytes
 
@@ -125,6 +126,31 @@ def test_a_jammed_packing_keeps_its_springs_across_reorderings(
     assert np.count_nonzero(b._sys.order() != np.arange(b.N)) > b.N // 2
     np.testing.assert_allclose(b.positions, a.positions, rtol=0, atol=1e-10)
     assert b.sample().Pi == pytest.approx(a.sample().Pi, rel=1e-10)
+
+
+def test_any_engine_order_shows_the_same_packing() -> None:
+    """A state put in a random engine order reads the same through the API: positions,
+    the contacts as pairs of the user's indices, and the quasi-static protocol's digest
+    of the contact set (which must not see a re-ordering as a rearrangement)."""
+    cfg = fc.Config().replace(N=200, v_c=0.012, rho_start=0.62, wall_motion="rigid")
+    sim = fc.Simulation(cfg, 11)
+    sim.step(4000)
+
+    def pairs(c: Contacts) -> set[tuple[int, int]]:
+        return {
+            (min(i, j), max(i, j)) if j >= 0 else (i, j)
+            for i, j in zip(c.i.tolist(), c.j.tolist(), strict=True)
+        }
+
+    before = (sim.positions, pairs(sim.contacts()), sim._sys.relaxation_state())
+    state = sim._sys.state()
+    state.order = np.random.default_rng(3).permutation(sim.N).astype(np.int32)
+    sim._sys.set_state(state)
+    assert np.array_equal(sim._sys.order(), state.order)
+    assert np.array_equal(sim.positions, before[0])
+    assert pairs(sim.contacts()) == before[1] and len(before[1]) > 200
+    spans, _, _, contacts, digest = sim._sys.relaxation_state()
+    assert (spans, contacts, digest) == (before[2][0], before[2][3], before[2][4])
 
 
 THREADS_SCRIPT = """
