@@ -28,16 +28,6 @@ Disks::Disks(std::vector<Real> x_, std::vector<Real> y_, std::vector<Real> d_,
   tq.assign(N, 0);
 }
 
-void Disks::permute(const std::vector<int>& from) {
-  for (Column<Real>* c : {&x, &y, &th, &vx, &vy, &w, &d, &rad, &m, &invM, &invI, &fx, &fy, &tq,
-                          &evx, &evy, &ew}) {
-    if (c->size() != from.size()) continue;  // Gear's ev* only with Gear
-    Column<Real> moved(c->size());
-    for (size_t p = 0; p < from.size(); ++p) moved[p] = (*c)[from[p]];
-    *c = std::move(moved);
-  }
-}
-
 void Disks::separateEvaluationVelocities(bool on) {
   separate = on;
   evaluateAtState();
@@ -56,6 +46,7 @@ void Disks::evaluateAtState() {
 }
 
 namespace {
+// every column but Gear's ev*
 constexpr Column<Real> Disks::*kSpread[] = {&Disks::x,  &Disks::y,   &Disks::th,   &Disks::vx,
                                            &Disks::vy, &Disks::w,   &Disks::d,    &Disks::rad,
                                            &Disks::m,  &Disks::invM, &Disks::invI, &Disks::fx,
@@ -63,7 +54,19 @@ constexpr Column<Real> Disks::*kSpread[] = {&Disks::x,  &Disks::y,   &Disks::th,
 constexpr Column<Real> Disks::*kState[] = {&Disks::x,  &Disks::y, &Disks::th,
                                           &Disks::vx, &Disks::vy, &Disks::w,
                                           &Disks::fx, &Disks::fy, &Disks::tq};
+constexpr Column<Real> Disks::*kEvaluation[] = {&Disks::evx, &Disks::evy, &Disks::ew};
 }  // namespace
+
+void Disks::permute(const std::vector<int>& from) {
+  auto move = [&](Column<Real>& c) {
+    if (c.size() != from.size()) return;  // Gear's ev* only with Gear
+    Column<Real> moved(c.size());
+    for (size_t p = 0; p < from.size(); ++p) moved[p] = c[from[p]];
+    c = std::move(moved);
+  };
+  for (auto c : kSpread) move(this->*c);
+  for (auto c : kEvaluation) move(this->*c);
+}
 
 void Disks::prepareSpread(Disks& out, const Blocks& B) const {
   for (auto c : kSpread) (out.*c).resize(B.storage);

@@ -103,7 +103,6 @@ void NeighborList::rebuildRows(int c) {
   K.radI.clear();
   K.radJ.clear();
   K.wMbar.clear();
-  K.touching = 0;
   std::vector<int> row, candidates;
   const int* __restrict cj = B.cellJ.data();
   const Real* __restrict cx = B.cellX.data();
@@ -131,16 +130,16 @@ void NeighborList::rebuildRows(int c) {
         kept += (j > i) & (r2 < rc * rc);
         touching += (j > i) & (r2 < rs * rs);
       }
-    row.assign(out, out + kept);
-    std::sort(row.begin(), row.end());
-    for (int j : row) {
+    std::sort(out, out + kept);
+    for (const int* jp = out; jp != out + kept; ++jp) {
+      const int j = *jp;
       K.nbr.push_back(j);
       K.mbar.push_back(D.mass[i] * D.mass[j] / (D.mass[i] + D.mass[j]));
       K.radI.push_back(ri);
       K.radJ.push_back(D.radius[j]);
       K.hist.push_back(carried(B.oldStart, B.oldNbr, B.oldHist, i, j));
     }
-    K.rows.push_back(static_cast<int>(row.size()));
+    K.rows.push_back(kept);
     int walled = 0;
     if (nw) {
       row.clear();

@@ -10,8 +10,8 @@
 namespace forcechain {
 
 namespace {
-/// Blocks of N values (a per-disk array, or an integrator's blocks of N), from the
-/// engine's places to the user's order (@p toUser) or back; @p order as System::order().
+/// An integrator's blocks of N values (Gear's 12, Verlet's 3), from the engine's places
+/// to the user's order (@p toUser) or back; @p order as System::order().
 template <class V>
 V reordered(const V& v, const std::vector<int>& order, bool toUser) {
   const size_t N = order.size();
@@ -33,12 +33,8 @@ SystemState System::state() const {
   const Disks& D = m_disks;
   SystemState s;
   s.step = m_step;
-  auto copy = [&](auto& to, const auto& from) {
-    to.assign(from.begin(), from.end());
-    to = reordered(to, m_order, true);
-  };
-  copy(s.x, D.x); copy(s.y, D.y); copy(s.th, D.th);
-  copy(s.vx, D.vx); copy(s.vy, D.vy); copy(s.w, D.w);
+  s.x = userOrder(D.x); s.y = userOrder(D.y); s.th = userOrder(D.th);
+  s.vx = userOrder(D.vx); s.vy = userOrder(D.vy); s.w = userOrder(D.w);
   m_integrator.save(D, s);
   s.gear = reordered(s.gear, m_order, true);
   s.force = reordered(s.force, m_order, true);
@@ -98,9 +94,9 @@ void System::setState(const SystemState& s) {
     m_place = std::move(place);
   }
   m_step = s.step;
-  auto copy = [&](auto& to, const auto& from) {
-    to.assign(from.begin(), from.end());
-    to = reordered(to, m_order, false);
+  auto copy = [&](Column<Real>& to, const std::vector<Real>& from) {  // to the places
+    to.resize(N);
+    for (size_t p = 0; p < N; ++p) to[p] = from[m_order[p]];
   };
   copy(D.x, s.x); copy(D.y, s.y); copy(D.th, s.th);
   copy(D.vx, s.vx); copy(D.vy, s.vy); copy(D.w, s.w);
@@ -109,13 +105,13 @@ void System::setState(const SystemState& s) {
   D.evaluateAtState();
   m_list.clear();  // no history to carry: it comes from the state below
   rebuildNeighbors();
+  auto at = [&](int user) {  // a history entry's disk, at its place
+    if (user < 0 || static_cast<size_t>(user) >= N)
+      throw std::invalid_argument("state history names a disk that does not exist");
+    return m_place[user];
+  };
   for (size_t e = 0; e < s.histI.size(); ++e) {
     const bool wall = s.histWall[e] != 0;
-    auto at = [&](int user) {
-      if (user < 0 || static_cast<size_t>(user) >= N)
-        throw std::invalid_argument("state history names a disk that does not exist");
-      return m_place[user];
-    };
     int i = at(s.histI[e]), j = wall ? s.histJ[e] : at(s.histJ[e]);
     Vec2 xi{s.histXi[2 * e], s.histXi[2 * e + 1]};
     if (!wall && i > j) {  // the list holds i < j: the pair seen from j, whose spring is -xi
