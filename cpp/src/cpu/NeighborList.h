@@ -22,27 +22,31 @@ inline Real squaredDisplacement(Real x, Real y, Real refX, Real refY) {
 }
 
 /// The largest squared displacement of disks [b, e) from (refX, refY) [d^2]. Explicit
-/// 8-lane vectors (GCC vector extensions): GCC does not vectorise a max of doubles by
-/// itself. Max is exact, so any order of the reduction gives the same value.
+/// vectors (GCC vector extensions): GCC does not vectorise a max of doubles by itself. Max is exact, so any order of the reduction gives the same value.
 FC_INLINE Real maxSquaredDisplacementBody(int b, int e, const Real* __restrict x,
                                           const Real* __restrict y,
                                           const Real* __restrict refX,
                                           const Real* __restrict refY) {
-  typedef Real Lanes __attribute__((vector_size(8 * sizeof(Real))));
-  Lanes top = {0, 0, 0, 0, 0, 0, 0, 0};
+  // two 4-lane vectors: one register each in the AVX2 and AVX-512 copies (an 8-lane
+  // vector went through the stack in the AVX2 copy, store-forwarding stalls that cost
+  // more than the kicks); max is exact, so the order gives the same value
+  typedef Real Lanes __attribute__((vector_size(4 * sizeof(Real))));
+  Lanes top0 = {0, 0, 0, 0}, top1 = top0;
   int i = b;
   for (; i + 8 <= e; i += 8) {
-    Lanes px, py, rx, ry;
-    std::memcpy(&px, x + i, sizeof px);
-    std::memcpy(&py, y + i, sizeof py);
-    std::memcpy(&rx, refX + i, sizeof rx);
-    std::memcpy(&ry, refY + i, sizeof ry);
-    const Lanes dx = px - rx, dy = py - ry, d2 = dx * dx + dy * dy;
-    top = d2 > top ? d2 : top;
+    Lanes px[2], py[2], rx[2], ry[2];
+    std::memcpy(px, x + i, sizeof px);
+    std::memcpy(py, y + i, sizeof py);
+    std::memcpy(rx, refX + i, sizeof rx);
+    std::memcpy(ry, refY + i, sizeof ry);
+    const Lanes dx0 = px[0] - rx[0], dy0 = py[0] - ry[0], d20 = dx0 * dx0 + dy0 * dy0;
+    const Lanes dx1 = px[1] - rx[1], dy1 = py[1] - ry[1], d21 = dx1 * dx1 + dy1 * dy1;
+    top0 = d20 > top0 ? d20 : top0;
+    top1 = d21 > top1 ? d21 : top1;
   }
   Real d2 = 0;
   for (; i < e; ++i) d2 = std::max(d2, squaredDisplacement(x[i], y[i], refX[i], refY[i]));
-  for (int l = 0; l < 8; ++l) d2 = std::max(d2, top[l]);
+  for (int l = 0; l < 4; ++l) d2 = std::max({d2, top0[l], top1[l]});
   return d2;
 }
 

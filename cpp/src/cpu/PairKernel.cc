@@ -28,30 +28,35 @@ struct SlotPointers {
 constexpr int kBlock = 256;  // slots per pass pair: the sliding marks stay in L1
 
 FC_INLINE SlotSummary summarizeSlotsBody(const Real* overlap, int kb, int ke) {
-  // Explicit 8-lane vectors (GCC vector extensions, lowered to each clone's width): the
-  // compiler does not vectorise a max of doubles by itself, and a running scalar max is
-  // a dependent chain that cost 9 % of the dense step. Max is exact, so any order of the
-  // reduction gives the same value.
-  typedef Real Lanes __attribute__((vector_size(8 * sizeof(Real))));
-  typedef long long Counts __attribute__((vector_size(8 * sizeof(long long))));
-  Lanes top = {0, 0, 0, 0, 0, 0, 0, 0};
-  Counts count = {0, 0, 0, 0, 0, 0, 0, 0};
-  const Lanes zero = {0, 0, 0, 0, 0, 0, 0, 0};
+  // Explicit 4-lane vectors, two of them (GCC vector extensions; one register in the
+  // AVX2 and AVX-512 copies, two in SSE2's): the compiler does not vectorise a max of
+  // doubles by itself, and a running scalar max is a dependent chain that cost 9 % of
+  // the dense step. 8-lane vectors were one register only in the AVX-512 copy: the
+  // AVX2 copy split them through the stack (store-forwarding stalls, 9 % of its step on
+  // a Zen 3). Max is exact, so any order of the reduction gives the same value.
+  typedef Real Lanes __attribute__((vector_size(4 * sizeof(Real))));
+  typedef long long Counts __attribute__((vector_size(4 * sizeof(long long))));
+  Lanes top0 = {0, 0, 0, 0}, top1 = top0;
+  Counts count0 = {0, 0, 0, 0}, count1 = count0;
+  const Lanes zero = {0, 0, 0, 0};
   int k = kb;
   for (; k + 8 <= ke; k += 8) {
-    Lanes o;
-    std::memcpy(&o, overlap + k, sizeof o);
-    top = o > top ? o : top;
-    count -= (o > zero);  // a true comparison is -1 in every bit
+    Lanes o0, o1;
+    std::memcpy(&o0, overlap + k, sizeof o0);
+    std::memcpy(&o1, overlap + k + 4, sizeof o1);
+    top0 = o0 > top0 ? o0 : top0;
+    top1 = o1 > top1 ? o1 : top1;
+    count0 -= (o0 > zero);  // a true comparison is -1 in every bit
+    count1 -= (o1 > zero);
   }
   SlotSummary s;
   for (; k < ke; ++k) {
     s.maxOverlap = std::max(s.maxOverlap, overlap[k]);
     s.touching += overlap[k] > 0;
   }
-  for (int l = 0; l < 8; ++l) {
-    s.maxOverlap = std::max(s.maxOverlap, top[l]);
-    s.touching += static_cast<int>(count[l]);
+  for (int l = 0; l < 4; ++l) {
+    s.maxOverlap = std::max({s.maxOverlap, top0[l], top1[l]});
+    s.touching += static_cast<int>(count0[l] + count1[l]);
   }
   return s;
 }
@@ -352,6 +357,16 @@ FC_MULTIVERSION(SlotSummary, slotsEvaluate,
 FC_MULTIVERSION(SlotSummary, summarizeSlots, (const Real* overlap, int kb, int ke),
                 (overlap, kb, ke))
 
+/// -v where @p negate, else v: the sign bit flipped, as unary minus does, without the
+/// branch GCC made of `negate ? -v : v` (it mispredicted about every other term).
+FC_INLINE Real negatedIf(Real v, bool negate) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  bits ^= static_cast<std::uint64_t>(negate) << 63;
+  std::memcpy(&v, &bits, sizeof v);
+  return v;
+}
+
 /// The per-disk sums, one vector per group of kGroup disks: each term step gathers one
 /// result per lane (its disk's next term, or the zero entry), so no loop exit depends
 /// on one disk's number of terms (the per-disk loop mispredicted about once per disk).
@@ -367,8 +382,8 @@ void gatherGroupsPortable(int g0, int g1, const int* __restrict groupStart,
       for (int l = 0; l < G; ++l) {
         const int q = groupTerm[o + l];
         const SlotResults::Term f = SlotResults::forceTerm(q, half);
-        ax[l] += f.negate ? -sfx[f.entry] : sfx[f.entry];
-        ay[l] += f.negate ? -sfy[f.entry] : sfy[f.entry];
+        ax[l] += negatedIf(sfx[f.entry], f.negate);
+        ay[l] += negatedIf(sfy[f.entry], f.negate);
         at[l] += st[q];
       }
     for (int l = 0; l < G; ++l) {
@@ -421,6 +436,45 @@ __attribute__((target("avx512f"))) void gatherGroupsAvx512(
     _mm512_storeu_pd(Tq + 8 * g, at);
   }
 }
+
+/// The same for the AVX2 copy: a group of 8 disks as two vectors of 4 lanes, the terms'
+/// results gathered (GCC's portable loop branched on each term's sign and mispredicted
+/// about every other term: 27 % of the dense step on a Zen 3). Same additions in the
+/// same order.
+__attribute__((target("avx2"))) void gatherGroupsAvx2(
+    int g0, int g1, const int* __restrict groupStart, const int* __restrict groupTerm,
+    const Real* __restrict sfx, const Real* __restrict sfy, const Real* __restrict st, int half,
+    Real* __restrict Fx, Real* __restrict Fy, Real* __restrict Tq) {
+  const __m128i vHalf = _mm_set1_epi32(half), halfLess1 = _mm_set1_epi32(half - 1),
+                twoHalf = _mm_set1_epi32(2 * half);
+  const __m256i sign = _mm256_set1_epi64x(static_cast<long long>(0x8000000000000000ULL));
+  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), none = _mm256_setzero_pd();
+  static_assert(NeighborList::kGroup == 8, "two 256-bit vectors of doubles per group");
+  for (int g = g0; g < g1; ++g) {
+    __m256d ax[2] = {none, none}, ay[2] = {none, none}, at[2] = {none, none};
+    for (int o = groupStart[g]; o < groupStart[g + 1]; o += 8)
+      for (int h = 0; h < 2; ++h) {
+        const __m128i q =
+            _mm_loadu_si128(reinterpret_cast<const __m128i*>(groupTerm + o + 4 * h));
+        // a j-side force (half <= q < 2 half) is slot q - half's, negated (forceTerm)
+        const __m128i jSide =
+            _mm_and_si128(_mm_cmpgt_epi32(q, halfLess1), _mm_cmpgt_epi32(twoHalf, q));
+        const __m128i qf = _mm_sub_epi32(q, _mm_and_si128(jSide, vHalf));
+        const __m256i flip = _mm256_and_si256(_mm256_cvtepi32_epi64(jSide), sign);
+        const __m256d gx = _mm256_mask_i32gather_pd(none, sfx, qf, all, 8);
+        const __m256d gy = _mm256_mask_i32gather_pd(none, sfy, qf, all, 8);
+        ax[h] = _mm256_add_pd(ax[h], _mm256_xor_pd(gx, _mm256_castsi256_pd(flip)));
+        ay[h] = _mm256_add_pd(ay[h], _mm256_xor_pd(gy, _mm256_castsi256_pd(flip)));
+        at[h] = _mm256_add_pd(at[h], _mm256_mask_i32gather_pd(none, st, q, all, 8));
+      }
+    for (int h = 0; h < 2; ++h) {
+      _mm256_storeu_pd(Fx + 8 * g + 4 * h, ax[h]);
+      _mm256_storeu_pd(Fy + 8 * g + 4 * h, ay[h]);
+      _mm256_storeu_pd(Tq + 8 * g + 4 * h, at[h]);
+    }
+  }
+}
+
 #endif
 
 }  // namespace
@@ -465,12 +519,15 @@ bool SlotResults::useRing(const NeighborList& list) {
 }
 
 void gatherGroups(int g0, int g1, const NeighborList& list, const SlotResults& s, Disks& D) {
-  // the AVX-512 copy by hand (gatherGroupsAvx512); every other copy the portable loop
+  // the AVX-512 and AVX2 copies by hand; the SSE2 copy the portable loop
   const SlotResults::Layout& L = s.layout;
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
   if (activeInstructionSet() == InstructionSet::Avx512)
     return gatherGroupsAvx512(g0, g1, list.groupStart.data(), L.groupTerm, L.fx, L.fy, L.torque,
                               static_cast<int>(L.half), D.fx.data(), D.fy.data(), D.tq.data());
+  if (activeInstructionSet() == InstructionSet::Avx2)
+    return gatherGroupsAvx2(g0, g1, list.groupStart.data(), L.groupTerm, L.fx, L.fy, L.torque,
+                            static_cast<int>(L.half), D.fx.data(), D.fy.data(), D.tq.data());
 #endif
   gatherGroupsPortable(g0, g1, list.groupStart.data(), L.groupTerm, L.fx, L.fy, L.torque,
                        static_cast<int>(L.half), D.fx.data(), D.fy.data(), D.tq.data());
