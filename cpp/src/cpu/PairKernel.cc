@@ -437,44 +437,57 @@ __attribute__((target("avx512f"))) void gatherGroupsAvx512(
   }
 }
 
-/// The same for the AVX2 copy: a group of 8 disks as two vectors of 4 lanes, the terms'
-/// results gathered (GCC's portable loop branched on each term's sign and mispredicted
-/// about every other term: 27 % of the dense step on a Zen 3). Same additions in the
-/// same order.
+/// The same for the AVX2 copy: a group of 8 disks as two vectors of 4 lanes, each
+/// lane's result loaded by itself (scalar loads and inserts) and its sign flipped by a
+/// mask. On a Zen 3 the portable loop's `negate ? -v : v` was a branch per term that
+/// mispredicted about every other term (27 % of the dense step); AVX2 gathers
+/// (vgatherdpd) took 10 % more of the step than these loads. Same additions in the same
+/// order.
+/// Four results, entries e[0..4), in one vector (scalar loads and inserts: Zen 3
+/// gathers are slower).
+__attribute__((target("avx2"))) inline __m256d loadLanes(const Real* v, const int* e) {
+  return _mm256_set_pd(v[e[3]], v[e[2]], v[e[1]], v[e[0]]);
+}
+
+/// The sign bits to flip for four terms q: those of j-side forces (half <= q < 2 half).
+__attribute__((target("avx2"))) inline __m256d jSideSigns(const int* q, __m128i halfLess1,
+                                                          __m128i twoHalf, __m256i sign) {
+  const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(q));
+  const __m128i j = _mm_and_si128(_mm_cmpgt_epi32(v, halfLess1), _mm_cmpgt_epi32(twoHalf, v));
+  return _mm256_castsi256_pd(_mm256_and_si256(_mm256_cvtepi32_epi64(j), sign));
+}
+
 __attribute__((target("avx2"))) void gatherGroupsAvx2(
     int g0, int g1, const int* __restrict groupStart, const int* __restrict groupTerm,
     const Real* __restrict sfx, const Real* __restrict sfy, const Real* __restrict st, int half,
     Real* __restrict Fx, Real* __restrict Fy, Real* __restrict Tq) {
-  const __m128i vHalf = _mm_set1_epi32(half), halfLess1 = _mm_set1_epi32(half - 1),
-                twoHalf = _mm_set1_epi32(2 * half);
+  const __m128i halfLess1 = _mm_set1_epi32(half - 1), twoHalf = _mm_set1_epi32(2 * half);
   const __m256i sign = _mm256_set1_epi64x(static_cast<long long>(0x8000000000000000ULL));
-  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), none = _mm256_setzero_pd();
   static_assert(NeighborList::kGroup == 8, "two 256-bit vectors of doubles per group");
   for (int g = g0; g < g1; ++g) {
-    __m256d ax[2] = {none, none}, ay[2] = {none, none}, at[2] = {none, none};
-    for (int o = groupStart[g]; o < groupStart[g + 1]; o += 8)
-      for (int h = 0; h < 2; ++h) {
-        const __m128i q =
-            _mm_loadu_si128(reinterpret_cast<const __m128i*>(groupTerm + o + 4 * h));
-        // a j-side force (half <= q < 2 half) is slot q - half's, negated (forceTerm)
-        const __m128i jSide =
-            _mm_and_si128(_mm_cmpgt_epi32(q, halfLess1), _mm_cmpgt_epi32(twoHalf, q));
-        const __m128i qf = _mm_sub_epi32(q, _mm_and_si128(jSide, vHalf));
-        const __m256i flip = _mm256_and_si256(_mm256_cvtepi32_epi64(jSide), sign);
-        const __m256d gx = _mm256_mask_i32gather_pd(none, sfx, qf, all, 8);
-        const __m256d gy = _mm256_mask_i32gather_pd(none, sfy, qf, all, 8);
-        ax[h] = _mm256_add_pd(ax[h], _mm256_xor_pd(gx, _mm256_castsi256_pd(flip)));
-        ay[h] = _mm256_add_pd(ay[h], _mm256_xor_pd(gy, _mm256_castsi256_pd(flip)));
-        at[h] = _mm256_add_pd(at[h], _mm256_mask_i32gather_pd(none, st, q, all, 8));
-      }
-    for (int h = 0; h < 2; ++h) {
-      _mm256_storeu_pd(Fx + 8 * g + 4 * h, ax[h]);
-      _mm256_storeu_pd(Fy + 8 * g + 4 * h, ay[h]);
-      _mm256_storeu_pd(Tq + 8 * g + 4 * h, at[h]);
+    // lanes 0-3 and 4-7, each its own accumulators (no array: GCC kept those on the stack)
+    __m256d ax0 = _mm256_setzero_pd(), ay0 = ax0, at0 = ax0, ax1 = ax0, ay1 = ax0, at1 = ax0;
+    for (int o = groupStart[g]; o < groupStart[g + 1]; o += 8) {
+      const int* q = groupTerm + o;
+      int e[8];  // the force entries (forceTerm), the torque's being q
+      for (int l = 0; l < 8; ++l) e[l] = SlotResults::forceTerm(q[l], half).entry;
+      const __m256d s0 = jSideSigns(q, halfLess1, twoHalf, sign);
+      const __m256d s1 = jSideSigns(q + 4, halfLess1, twoHalf, sign);
+      ax0 = _mm256_add_pd(ax0, _mm256_xor_pd(loadLanes(sfx, e), s0));
+      ay0 = _mm256_add_pd(ay0, _mm256_xor_pd(loadLanes(sfy, e), s0));
+      at0 = _mm256_add_pd(at0, loadLanes(st, q));
+      ax1 = _mm256_add_pd(ax1, _mm256_xor_pd(loadLanes(sfx, e + 4), s1));
+      ay1 = _mm256_add_pd(ay1, _mm256_xor_pd(loadLanes(sfy, e + 4), s1));
+      at1 = _mm256_add_pd(at1, loadLanes(st, q + 4));
     }
+    _mm256_storeu_pd(Fx + 8 * g, ax0);
+    _mm256_storeu_pd(Fy + 8 * g, ay0);
+    _mm256_storeu_pd(Tq + 8 * g, at0);
+    _mm256_storeu_pd(Fx + 8 * g + 4, ax1);
+    _mm256_storeu_pd(Fy + 8 * g + 4, ay1);
+    _mm256_storeu_pd(Tq + 8 * g + 4, at1);
   }
 }
-
 #endif
 
 }  // namespace
