@@ -34,15 +34,16 @@ FC_INLINE Real maxSquaredDisplacementBody(int b, int e, const Real* __restrict x
   Lanes top0 = {0, 0, 0, 0}, top1 = top0;
   int i = b;
   for (; i + 8 <= e; i += 8) {
-    Lanes px[2], py[2], rx[2], ry[2];
-    std::memcpy(px, x + i, sizeof px);
-    std::memcpy(py, y + i, sizeof py);
-    std::memcpy(rx, refX + i, sizeof rx);
-    std::memcpy(ry, refY + i, sizeof ry);
-    const Lanes dx0 = px[0] - rx[0], dy0 = py[0] - ry[0], d20 = dx0 * dx0 + dy0 * dy0;
-    const Lanes dx1 = px[1] - rx[1], dy1 = py[1] - ry[1], d21 = dx1 * dx1 + dy1 * dy1;
-    top0 = d20 > top0 ? d20 : top0;
-    top1 = d21 > top1 ? d21 : top1;
+    for (int h = 0; h < 8; h += 4) {  // unrolled: no array of vectors (GCC stacks those)
+      Lanes px, py, rx, ry;
+      std::memcpy(&px, x + i + h, sizeof px);
+      std::memcpy(&py, y + i + h, sizeof py);
+      std::memcpy(&rx, refX + i + h, sizeof rx);
+      std::memcpy(&ry, refY + i + h, sizeof ry);
+      const Lanes dx = px - rx, dy = py - ry, d2 = dx * dx + dy * dy;
+      Lanes& top = h == 0 ? top0 : top1;
+      top = d2 > top ? d2 : top;
+    }
   }
   Real d2 = 0;
   for (; i < e; ++i) d2 = std::max(d2, squaredDisplacement(x[i], y[i], refX[i], refY[i]));

@@ -236,6 +236,34 @@ __attribute__((target("avx512f"))) void screenColumnsGathers(
   }
   screenColumnsBody(k, ke, x, y, radI, radJ, I, J, xiX, xiY, flags, act);
 }
+
+/// The screen's AVX2 copy by hand, 4 slots per step, the centres by scalar loads: GCC
+/// vectorised screenColumnsBody by its byte output, 32 slots per step, and spilled
+/// (28-33 % of the dilute step on a Zen 3). The same comparisons.
+__attribute__((target("avx2"))) void screenColumnsAvx2Lanes(
+    int kb, int ke, const Real* __restrict x, const Real* __restrict y,
+    const Real* __restrict radI, const Real* __restrict radJ, const int* __restrict I,
+    const int* __restrict J, const Real* __restrict xiX, const Real* __restrict xiY,
+    const std::uint8_t* __restrict flags, std::uint8_t* __restrict act) {
+  const __m256d zero = _mm256_setzero_pd(), margin = _mm256_set1_pd(kScreenMargin);
+  int k = kb;
+  for (; k + 4 <= ke; k += 4) {
+    const int *i = I + k, *j = J + k;
+    const __m256d dx = _mm256_sub_pd(_mm256_set_pd(x[i[3]], x[i[2]], x[i[1]], x[i[0]]),
+                                     _mm256_set_pd(x[j[3]], x[j[2]], x[j[1]], x[j[0]]));
+    const __m256d dy = _mm256_sub_pd(_mm256_set_pd(y[i[3]], y[i[2]], y[i[1]], y[i[0]]),
+                                     _mm256_set_pd(y[j[3]], y[j[2]], y[j[1]], y[j[0]]));
+    const __m256d rsum = _mm256_add_pd(_mm256_loadu_pd(radI + k), _mm256_loadu_pd(radJ + k));
+    const __m256d r2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+    const __m256d near =
+        _mm256_cmp_pd(r2, _mm256_mul_pd(margin, _mm256_mul_pd(rsum, rsum)), _CMP_LT_OQ);
+    const __m256d spring = _mm256_or_pd(_mm256_cmp_pd(_mm256_loadu_pd(xiX + k), zero, _CMP_NEQ_UQ),
+                                        _mm256_cmp_pd(_mm256_loadu_pd(xiY + k), zero, _CMP_NEQ_UQ));
+    const int m = _mm256_movemask_pd(_mm256_or_pd(near, spring));
+    for (int l = 0; l < 4; ++l) act[k + l] = static_cast<std::uint8_t>(((m >> l) & 1) | (flags[k + l] != 0));
+  }
+  screenColumnsBody(k, ke, x, y, radI, radJ, I, J, xiX, xiY, flags, act);
+}
 #endif
 
 /// The dilute path's listed slots: the full law on slots listed[0..count) (a screen's
@@ -548,13 +576,18 @@ void gatherGroups(int g0, int g1, const NeighborList& list, const SlotResults& s
 
 void screenSlots(int kb, int ke, const KinView& kin, const NeighborList& list,
                  std::uint8_t* act) {
-  // the AVX-512 copy by hand (screenColumnsGathers); every other copy the portable loop
+  // the AVX-512 and AVX2 copies by hand; the SSE2 copy the portable loop
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
   if (activeInstructionSet() == InstructionSet::Avx512)
     return screenColumnsGathers(kb, ke, kin.x, kin.y, list.pairRadI.data(),
                                 list.pairRadJ.data(), list.pairI.data(), list.nbr.data(),
                                 list.hist.xiX.data(), list.hist.xiY.data(),
                                 list.hist.flags.data(), act);
+  if (activeInstructionSet() == InstructionSet::Avx2)
+    return screenColumnsAvx2Lanes(kb, ke, kin.x, kin.y, list.pairRadI.data(),
+                                  list.pairRadJ.data(), list.pairI.data(), list.nbr.data(),
+                                  list.hist.xiX.data(), list.hist.xiY.data(),
+                                  list.hist.flags.data(), act);
 #endif
   screenColumns(kb, ke, kin.x, kin.y, list.pairRadI.data(), list.pairRadJ.data(),
                 list.pairI.data(), list.nbr.data(), list.hist.xiX.data(), list.hist.xiY.data(),
