@@ -277,6 +277,7 @@ struct ListedPointers {
   const Real* mbar;
   Real *xiX, *xiY;
   Real *fx, *fy, *ti, *tj, *overlap;  // shape (count,)
+  Real *springX, *springY;            // the advanced springs, shape (count,)
 };
 
 template <bool Advance>
@@ -291,9 +292,9 @@ FC_INLINE void listedBody(const PairLaw& law, int count, const ListedPointers& a
     ContactResult r;
     drySlot(law.contact, p.kin.body(p.i[k]), p.kin.body(p.j[k]), p.mbar[k], law.dt, Advance, h,
             r);
-    if constexpr (Advance) {
-      p.xiX[k] = h.xi.x;
-      p.xiY[k] = h.xi.y;
+    if constexpr (Advance) {  // packed: a store to xiX[k] would be a scatter, which
+      p.springX[c] = h.xi.x;  // AVX2 lacks (GCC left that copy's loop scalar)
+      p.springY[c] = h.xi.y;
     }
     p.fx[c] = r.forceI.x;
     p.fy[c] = r.forceI.y;
@@ -301,6 +302,11 @@ FC_INLINE void listedBody(const PairLaw& law, int count, const ListedPointers& a
     p.tj[c] = r.torqueJ;
     p.overlap[c] = r.overlap;
   }
+  if constexpr (Advance)
+    for (int c = 0; c < count; ++c) {  // after the loop: every slot read its old spring
+      p.xiX[p.listed[c]] = p.springX[c];
+      p.xiY[p.listed[c]] = p.springY[c];
+    }
 }
 FC_INLINE void listedAdvanceBody(const PairLaw& law, int count, const ListedPointers& a) {
   listedBody<true>(law, count, a);
@@ -531,6 +537,8 @@ void SlotResults::resize(const NeighborList& list) {
     (*c)[2 * P + W] = 0;
   }
   overlap.resize(P);
+  springX.resize(P);
+  springY.resize(P);
   active.resize(P);
   listed.resize(P);
   useGlobal(list);
@@ -599,7 +607,7 @@ void evaluateListedSlots(const PairLaw& law, bool advance, const int* listed, in
   const ListedPointers a{kin, listed, list.pairI.data(), list.nbr.data(), list.pairMbar.data(),
                          list.hist.xiX.data(), list.hist.xiY.data(), out.fx.data(),
                          out.fy.data(), out.torque.data(), out.torque.data() + out.slots,
-                         out.overlap.data()};
+                         out.overlap.data(), out.springX.data(), out.springY.data()};
   advance ? listedAdvance(law, count, a) : listedEvaluate(law, count, a);
 }
 

@@ -28,6 +28,7 @@ struct SlotResults {
   Column<Real> torque;    ///< [m d^2 / tau_c^2], global layout, shape (2P + W + 1,)
   Column<Real> ringFx, ringFy, ringTorque;  ///< the ring, shape (2 R S + W + 1,)
   Column<Real> overlap;   ///< the dilute path's listed overlaps [d], shape (P,)
+  Column<Real> springX, springY;  ///< the dilute path's listed new springs [d], shape (P,)
   Column<Real> woverlap;  ///< the wall slots' overlap [d], shape (W,)
   Column<std::uint8_t> active;  ///< screenSlots' verdict per slot, shape (P,)
   Column<int> listed;           ///< the dilute path's screened slots, increasing, shape (P,)
