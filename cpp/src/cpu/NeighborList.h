@@ -22,7 +22,8 @@ inline Real squaredDisplacement(Real x, Real y, Real refX, Real refY) {
 }
 
 /// The largest squared displacement of disks [b, e) from (refX, refY) [d^2]. Explicit
-/// vectors (GCC vector extensions): GCC does not vectorise a max of doubles by itself. Max is exact, so any order of the reduction gives the same value.
+/// vectors (GCC vector extensions): GCC does not vectorise a max of doubles by itself.
+/// Max is exact, so any order of the reduction gives the same value.
 FC_INLINE Real maxSquaredDisplacementBody(int b, int e, const Real* __restrict x,
                                           const Real* __restrict y,
                                           const Real* __restrict refX,

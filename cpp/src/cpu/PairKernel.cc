@@ -257,10 +257,12 @@ __attribute__((target("avx2"))) void screenColumnsAvx2Lanes(
     const __m256d r2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
     const __m256d near =
         _mm256_cmp_pd(r2, _mm256_mul_pd(margin, _mm256_mul_pd(rsum, rsum)), _CMP_LT_OQ);
-    const __m256d spring = _mm256_or_pd(_mm256_cmp_pd(_mm256_loadu_pd(xiX + k), zero, _CMP_NEQ_UQ),
-                                        _mm256_cmp_pd(_mm256_loadu_pd(xiY + k), zero, _CMP_NEQ_UQ));
+    const __m256d spring =
+        _mm256_or_pd(_mm256_cmp_pd(_mm256_loadu_pd(xiX + k), zero, _CMP_NEQ_UQ),
+                     _mm256_cmp_pd(_mm256_loadu_pd(xiY + k), zero, _CMP_NEQ_UQ));
     const int m = _mm256_movemask_pd(_mm256_or_pd(near, spring));
-    for (int l = 0; l < 4; ++l) act[k + l] = static_cast<std::uint8_t>(((m >> l) & 1) | (flags[k + l] != 0));
+    for (int l = 0; l < 4; ++l)
+      act[k + l] = static_cast<std::uint8_t>(((m >> l) & 1) | (flags[k + l] != 0));
   }
   screenColumnsBody(k, ke, x, y, radI, radJ, I, J, xiX, xiY, flags, act);
 }
