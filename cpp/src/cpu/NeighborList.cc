@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "Multiversion.h"
+#include "PairKernel.h"
 
 namespace forcechain {
 
@@ -182,7 +183,8 @@ void NeighborList::placeChunks() {
 
 void NeighborList::resizeSlots(long slots, long wallSlots) {
   for (Column<int>* c : {&nbr, &pairI}) c->resize(slots);
-  for (Column<Real>* c : {&pairMbar, &pairRadI, &pairRadJ, &hist.xiX, &hist.xiY}) c->resize(slots);
+  for (Column<Real>* c : {&pairMbar, &pairRadI, &pairRadJ, &pairReach2, &hist.xiX, &hist.xiY})
+    c->resize(slots);
   hist.flags.resize(slots);
   for (Column<int>* c : {&wNbr, &wPairI}) c->resize(wallSlots);
   for (Column<Real>* c : {&wMbar, &wHist.xiX, &wHist.xiY}) c->resize(wallSlots);
@@ -201,6 +203,10 @@ void NeighborList::copyChunk(int c) {
   put(K.mbar, pairMbar, K.slotAt);
   put(K.radI, pairRadI, K.slotAt);
   put(K.radJ, pairRadJ, K.slotAt);
+  for (long k = K.slotAt; k < K.slotAt + static_cast<long>(K.radI.size()); ++k) {
+    const Real rsum = pairRadI[k] + pairRadJ[k];
+    pairReach2[k] = kScreenMargin * (rsum * rsum);  // the screen's product, once per build
+  }
   put(K.hist.xiX, hist.xiX, K.slotAt);
   put(K.hist.xiY, hist.xiY, K.slotAt);
   put(K.hist.flags, hist.flags, K.slotAt);
@@ -342,6 +348,7 @@ void NeighborList::spreadBlock(NeighborList& out, const Blocks& disks, const Slo
   slots.spreadBlock(t, pairMbar, out.pairMbar);
   slots.spreadBlock(t, pairRadI, out.pairRadI);
   slots.spreadBlock(t, pairRadJ, out.pairRadJ);
+  slots.spreadBlock(t, pairReach2, out.pairReach2);
   slots.spreadBlock(t, hist.xiX, out.hist.xiX);
   slots.spreadBlock(t, hist.xiY, out.hist.xiY);
   slots.spreadBlock(t, hist.flags, out.hist.flags);

@@ -177,6 +177,8 @@ class NeighborList {
   /// the radii [d] of slot k's disks, copies of theirs: the SIMD kernel and the screen
   /// load them as vectors instead of gathering them
   Column<Real> pairRadI, pairRadJ;
+  /// The dilute screen's bound per slot, kScreenMargin (radI + radJ)^2 [d^2] (PairKernel.h)
+  Column<Real> pairReach2;
   HistoryColumns hist;                    ///< per slot
   // wall pairs: slots [wRowStart[i], wRowStart[i+1]), wall disk wNbr[k]
   Column<int> wRowStart, wNbr, wPairI;  ///< wPairI[k]: disk of wall slot k
