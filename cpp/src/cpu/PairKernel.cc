@@ -388,16 +388,6 @@ FC_MULTIVERSION(SlotSummary, slotsEvaluate,
 FC_MULTIVERSION(SlotSummary, summarizeSlots, (const Real* overlap, int kb, int ke),
                 (overlap, kb, ke))
 
-/// -v where @p negate, else v: the sign bit flipped, as unary minus does, without the
-/// branch GCC made of `negate ? -v : v` (it mispredicted about every other term).
-FC_INLINE Real negatedIf(Real v, bool negate) {
-  std::uint64_t bits;
-  std::memcpy(&bits, &v, sizeof bits);
-  bits ^= static_cast<std::uint64_t>(negate) << 63;
-  std::memcpy(&v, &bits, sizeof v);
-  return v;
-}
-
 /// The per-disk sums, one vector per group of kGroup disks: each term step gathers one
 /// result per lane (its disk's next term, or the zero entry), so no loop exit depends
 /// on one disk's number of terms (the per-disk loop mispredicted about once per disk).
@@ -412,9 +402,8 @@ void gatherGroupsPortable(int g0, int g1, const int* __restrict groupStart,
     for (int o = groupStart[g]; o < groupStart[g + 1]; o += G)
       for (int l = 0; l < G; ++l) {
         const int q = groupTerm[o + l];
-        const SlotResults::Term f = SlotResults::forceTerm(q, half);
-        ax[l] += negatedIf(sfx[f.entry], f.negate);
-        ay[l] += negatedIf(sfy[f.entry], f.negate);
+        ax[l] += SlotResults::forceOf(sfx, q, half);
+        ay[l] += SlotResults::forceOf(sfy, q, half);
         at[l] += st[q];
       }
     for (int l = 0; l < G; ++l) {
@@ -468,19 +457,14 @@ __attribute__((target("avx512f"))) void gatherGroupsAvx512(
   }
 }
 
-/// The same for the AVX2 copy: a group of 8 disks as two vectors of 4 lanes, each
-/// lane's result loaded by itself (scalar loads and inserts) and its sign flipped by a
-/// mask. On a Zen 3 the portable loop's `negate ? -v : v` was a branch per term that
-/// mispredicted about every other term (27 % of the dense step); AVX2 gathers
-/// (vgatherdpd) took 10 % more of the step than these loads. Same additions in the same
-/// order.
 /// Four results, entries e[0..4), in one vector (scalar loads and inserts: Zen 3
 /// gathers are slower).
 __attribute__((target("avx2"))) inline __m256d loadLanes(const Real* v, const int* e) {
   return _mm256_set_pd(v[e[3]], v[e[2]], v[e[1]], v[e[0]]);
 }
 
-/// The sign bits to flip for four terms q: those of j-side forces (half <= q < 2 half).
+/// The sign bits to flip for four terms q: those of j-side forces (half <= q < 2 half),
+/// forceTerm's test as one vector compare.
 __attribute__((target("avx2"))) inline __m256d jSideSigns(const int* q, __m128i halfLess1,
                                                           __m128i twoHalf, __m256i sign) {
   const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(q));
@@ -488,6 +472,11 @@ __attribute__((target("avx2"))) inline __m256d jSideSigns(const int* q, __m128i 
   return _mm256_castsi256_pd(_mm256_and_si256(_mm256_cvtepi32_epi64(j), sign));
 }
 
+/// The per-disk sums for the AVX2 copy: a group of 8 disks as two vectors of 4 lanes,
+/// each lane's result loaded by itself and its sign flipped by a mask. (The portable
+/// loop, which this copy ran before, branched on every term's sign: 27 % of the dense
+/// step on a Zen 3; AVX2 gathers took 10 % more of the step than these loads.) Same
+/// additions in the same order.
 __attribute__((target("avx2"))) void gatherGroupsAvx2(
     int g0, int g1, const int* __restrict groupStart, const int* __restrict groupTerm,
     const Real* __restrict sfx, const Real* __restrict sfy, const Real* __restrict st, int half,

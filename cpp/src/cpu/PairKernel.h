@@ -9,6 +9,9 @@
 ///    evaluate the others one at a time.
 /// Every per-disk sum runs in one order (pairs (k, i), k < i, in increasing k; own
 /// pairs (i, j) in increasing j; walls), so both give the same bits.
+#include <cstdint>
+#include <cstring>
+
 #include "Disks.h"
 #include "NeighborList.h"
 #include "Walls.h"
@@ -66,6 +69,18 @@ struct SlotResults {
     const unsigned d = static_cast<unsigned>(q) - static_cast<unsigned>(half);
     const bool j = d < static_cast<unsigned>(half);
     return {j ? static_cast<int>(d) : q, j};
+  }
+  /// Term @p q's force component from @p v (fx or fy of a layout): entry forceTerm's,
+  /// its sign bit flipped where forceTerm negates (what unary minus does, without the
+  /// branch GCC made of `negate ? -v : v`, which mispredicted about every other term).
+  static Real forceOf(const Real* v, int q, int half) {
+    const Term f = forceTerm(q, half);
+    std::uint64_t bits;
+    std::memcpy(&bits, v + f.entry, sizeof bits);
+    bits ^= static_cast<std::uint64_t>(f.negate) << 63;
+    Real out;
+    std::memcpy(&out, &bits, sizeof out);
+    return out;
   }
 };
 

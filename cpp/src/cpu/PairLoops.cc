@@ -223,9 +223,8 @@ FC_INLINE void gatherRowsImpl(const PairLaw& law, bool advance, int b, int e, Di
       Real fx = 0, fy = 0, tq = 0;
       for (int t = termStart[i]; t < termStart[i + 1]; ++t) {
         const int m = term[t];
-        const SlotResults::Term f = SlotResults::forceTerm(m, half);
-        fx += f.negate ? -sfx[f.entry] : sfx[f.entry];
-        fy += f.negate ? -sfy[f.entry] : sfy[f.entry];
+        fx += SlotResults::forceOf(sfx, m, half);
+        fy += SlotResults::forceOf(sfy, m, half);
         tq += st[m];
       }
       if constexpr (Wet) {
