@@ -38,8 +38,12 @@ target_compile_options(forcechain_cpu PRIVATE -O3 -ffp-contract=off -fno-math-er
 # GCC's generic tuning emulates gathers with scalar loads (slow gathers on older cores);
 # the kernel's 12 loads per slot were 40 % of its time so, use the instructions (same
 # values loaded, so the same bits).
+# -fno-thread-jumps: jump threading split the wet law (wetSlot) on the bridge force's
+# s > 0 and the touching test into paths that merge boolean values, which GCC 12's
+# vectoriser rejects: the wet kernel then ran scalar, at twice the time per step
+# (control flow only; the same operations, so the same bits).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set(FORCECHAIN_KERNEL_OPTIONS -fno-trapping-math -mtune-ctrl=use_gather)
+  set(FORCECHAIN_KERNEL_OPTIONS -fno-trapping-math -mtune-ctrl=use_gather -fno-thread-jumps)
 else()
   set(FORCECHAIN_KERNEL_OPTIONS -fno-trapping-math)
 endif()

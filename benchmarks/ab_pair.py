@@ -10,8 +10,9 @@ the chunks (on a noisy host the minimum and the quartile are the stable numbers)
     python benchmarks/ab_pair.py /tmp/before /tmp/after --state dilute
 
 States: ``dense`` (``bench.dense_state(N)``, the reference dense state) or ``dilute``
-(the reference preset's initial state, compressed as the chunks go on; every build
-steps the same trajectory, the builds giving the same bits), or ``--restore PATH``, a
+(the initial state of the reference preset, or of ``--preset``, e.g. ``cohesive``,
+compressed as the chunks go on; every build steps the same trajectory, the builds
+giving the same bits), or ``--restore PATH``, a
 checkpoint (``Simulation.checkpoint``; preparing the dense state of N = 18000 takes
 each worker minutes):
 
@@ -29,7 +30,7 @@ import sys
 import time
 
 
-def worker(state: str, n: int, restore: str | None) -> None:
+def worker(state: str, n: int, restore: str | None, preset: str = "reference") -> None:
     """Prepare the state, then step it by the chunk sizes read from stdin."""
     import forcechain as fc
     from forcechain import bench
@@ -40,7 +41,7 @@ def worker(state: str, n: int, restore: str | None) -> None:
     elif state == "dense":
         sim = bench.dense_state(n)
     else:
-        cfg = fc.Config.preset("reference").replace(N=n)
+        cfg = fc.Config.preset(preset).replace(N=n)
         sim = fc.Simulation(cfg, fc.realization_seed(cfg.seed, 0))
     print("ready", flush=True)
     serve_chunks(sim)
@@ -86,18 +87,20 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=4000, help="steps per chunk")
     ap.add_argument("--state", choices=("dense", "dilute"), default="dense")
     ap.add_argument("-N", type=int, default=2000, help="disks")
+    ap.add_argument("--preset", default="reference", help="the dilute state's preset")
     ap.add_argument("--threads", type=int, default=1, help="engine threads per worker")
     ap.add_argument("--restore", metavar="PATH", help="a checkpoint to step (else --state)")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.worker:
-        return worker(args.state, args.N, args.restore)
+        return worker(args.state, args.N, args.restore, args.preset)
     if len(args.builds) < 2:
         ap.error("name at least two build directories")
     procs = []
     for build in args.builds:
         env = dict(os.environ, PYTHONPATH=build, OMP_NUM_THREADS=str(args.threads))
         cmd = [sys.executable, __file__, "--worker", "--state", args.state, "-N", str(args.N)]
+        cmd += ["--preset", args.preset]
         cmd += ["--restore", args.restore] if args.restore else []
         p = subprocess.Popen(cmd, env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
         procs.append(p)
@@ -106,7 +109,8 @@ def main() -> None:
             sys.exit(f"ab_pair: the worker of {build} did not start")
     times = interleave(procs, args.rounds, args.steps)
     print(
-        f"{args.restore or f'{args.state}, N = {args.N}'}, {args.threads} thread(s), "
+        f"{args.restore or f'{args.state} ({args.preset}), N = {args.N}'}, "
+        f"{args.threads} thread(s), "
         f"{args.rounds} chunks of {args.steps} steps each"
     )
     print("ns per particle-step:")

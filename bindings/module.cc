@@ -124,8 +124,10 @@ NB_MODULE(_core, m) {
   m.def("set_threads", &setEngineThreads, "n"_a, "Set the OpenMP threads of a step (bits unchanged).");
   m.def("bridge_force", [](const BridgeParams& b, double R, double s) { return bridgeForce(b, R, s); });
   m.def("bridge_radius", [](const BridgeParams& b, double ri, double rj) { return bridgeRadius(b, ri, rj); });
-  m.def("bridge_energy", [](const BridgeParams& b, double R, double s) { return bridgeEnergy(b, R, s); });
-  m.def("rupture_distance", [](const BridgeParams& b, double R) { return ruptureDistance(b, R); });
+  m.def("bridge_energy",
+        [](const BridgeParams& b, double R, double s) { return bridgeEnergy(withDerived(b), R, s); });
+  m.def("rupture_distance",
+        [](const BridgeParams& b, double R) { return ruptureDistance(withDerived(b), R); });
 
   nb::class_<WallParams>(m, "WallParams")
       .def(nb::init<>())

@@ -194,17 +194,20 @@ print(_core.kernel_instruction_set(), sim.sample().Z, h.hexdigest())
 """
 
 
-@pytest.mark.parametrize("integrator", ["verlet", "gear", "gear4"])
-def test_every_instruction_set_gives_the_same_bits(integrator: str) -> None:
-    """Each compiled copy of the hot loops (the contact kernel, the integrators), forced
-    in turn with FORCECHAIN_ISA, ends in the same state to the last bit."""
+@pytest.mark.parametrize(
+    ("integrator", "wet"), [("verlet", "dry"), ("gear", "dry"), ("gear4", "dry"), ("verlet", "wet")]
+)
+def test_every_instruction_set_gives_the_same_bits(integrator: str, wet: str) -> None:
+    """Each compiled copy of the hot loops (the contact kernel, dry and with capillary
+    bridges, the integrators), forced in turn with FORCECHAIN_ISA, ends in the same state
+    to the last bit."""
     from forcechain import _core
 
     results = {}
     for isa in _core.instruction_sets():
         env = dict(os.environ, FORCECHAIN_ISA=isa)
         out = subprocess.run(
-            [sys.executable, "-c", ISA_SCRIPT, integrator, "dry"],
+            [sys.executable, "-c", ISA_SCRIPT, integrator, wet],
             env=env,
             capture_output=True,
             text=True,
@@ -216,28 +219,32 @@ def test_every_instruction_set_gives_the_same_bits(integrator: str) -> None:
     assert len(results) >= 1 and len(set(results.values())) == 1, results
 
 
-@pytest.mark.parametrize("mu", [0.5, 0.05])
-def test_every_pair_path_gives_the_same_bits(mu: float) -> None:
-    """The dry pair loop has three paths: one pair at a time (dilute), and the SIMD
-    kernel either with the full law on every slot or stuck-first (every slot as if its
-    contact stuck, then the sliding ones again with the full law). A fast compression
-    with little friction makes many contacts slide: each path, forced for the whole run,
-    ends in the same state to the last bit as the automatic choice."""
+@pytest.mark.parametrize(("mu", "wet"), [(0.5, False), (0.05, False), (0.05, True)])
+def test_every_pair_path_gives_the_same_bits(mu: float, wet: bool) -> None:
+    """The pair loop has three paths: one pair at a time (dilute), and the SIMD kernel
+    either with the full law on every slot or stuck-first (every slot as if its contact
+    stuck, then the sliding ones again with the full law); wet (capillary bridges), each
+    with the bridge law. A fast compression with little friction makes many contacts
+    slide: each path, forced for the whole run, ends in the same state to the last bit
+    as the automatic choice. Wet, bridges also hold between disks apart and rupture."""
+    bridge = {"bridge_volume": 1.6e-8} if wet else {}
     cfg = fc.Config().replace(
-        N=400, v_c=0.02, mu=mu, rho_start=0.62, rho_end=0.86, wall_motion="rigid"
+        N=400, v_c=0.02, mu=mu, rho_start=0.62, rho_end=0.86, wall_motion="rigid", **bridge
     )
-    runs, sliding = {}, 0
+    runs, sliding, apart = {}, 0, 0
     for path in ("auto", "scalar", "simd_full", "simd_stuck_first"):
         sim = fc.Simulation(cfg, 8)
         sim._sys.set_pair_path(path)
         for _ in range(16):
             sim.step(300)
-            if path == "auto":  # contacts at the Coulomb cap
+            if path == "auto":  # contacts at the Coulomb cap; bridges beyond a touch
                 c = sim.contacts()
                 sliding += int(np.count_nonzero(np.abs(c.ft) >= mu * np.abs(c.fn) * (1 - 1e-12)))
+                apart += int(np.count_nonzero(state_arrays(sim._sys.state())["hist_flags"] == 2))
         assert sim.sample().Z > 2.5  # dense: the SIMD kernel runs where allowed
         runs[path] = state_bytes(sim)
     assert sliding > 100  # the stuck-first form's second pass has work
+    assert (apart > 100) == wet  # flag kBridge alone: a bridge holds between disks apart
     assert len(set(runs.values())) == 1, [p for p in runs if runs[p] != runs["auto"]]
 
 

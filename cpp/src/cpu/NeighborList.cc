@@ -189,6 +189,8 @@ void NeighborList::resizeSlots(long slots, long wallSlots) {
   for (Column<int>* c : {&wNbr, &wPairI}) c->resize(wallSlots);
   for (Column<Real>* c : {&wMbar, &wHist.xiX, &wHist.xiY}) c->resize(wallSlots);
   wHist.flags.resize(wallSlots);
+  bridge.resize(m_bridge.enabled ? slots : 0);
+  wBridge.resize(m_bridge.enabled ? wallSlots : 0);
 }
 
 void NeighborList::copyChunk(int c) {
@@ -219,10 +221,17 @@ void NeighborList::copyChunk(int c) {
   for (size_t r = 0; r < K.rows.size(); ++r) {
     const int i = b + static_cast<int>(r);
     for (int u = 0; u < K.rows[r]; ++u) pairI[k++] = i;
-    for (int u = 0; u < K.wRows[r]; ++u) wPairI[w++] = i;
+    for (int u = 0; u < K.wRows[r]; ++u) {
+      if (m_bridge.enabled)  // a wall pair's bridge: the disk and a wall disk, as wallSlot
+        wBridge.set(w, bridgePair(m_bridge, B.disks.radius[i], kWallRadius));
+      wPairI[w++] = i;
+    }
     rowStart[i + 1] = static_cast<int>(k);
     wRowStart[i + 1] = static_cast<int>(w);
   }
+  if (m_bridge.enabled)  // once per build, the operations evaluateSlot does per pair
+    for (long q = K.slotAt; q < K.slotAt + static_cast<long>(K.radI.size()); ++q)
+      bridge.set(q, bridgePair(m_bridge, pairRadI[q], pairRadJ[q]));
 }
 
 void NeighborList::finishRebuild() {
@@ -303,6 +312,7 @@ void NeighborList::buildRing() {
 NeighborList::SlotBlocks NeighborList::prepareSpread(NeighborList& out,
                                                      const Blocks& disks) const {
   out.m_valid = m_valid;
+  out.m_bridge = m_bridge;
   out.m_rebuilds = m_rebuilds;
   out.m_touchingAtBuild = m_touchingAtBuild;
   out.ringBuffers = 0;
@@ -357,6 +367,16 @@ void NeighborList::spreadBlock(NeighborList& out, const Blocks& disks, const Slo
   walls.spreadBlock(t, wHist.xiX, out.wHist.xiX);
   walls.spreadBlock(t, wHist.xiY, out.wHist.xiY);
   walls.spreadBlock(t, wHist.flags, out.wHist.flags);
+  if (m_bridge.enabled) {
+    for (auto [from, to] : {std::pair{&bridge.rupture, &out.bridge.rupture},
+                            std::pair{&bridge.scale, &out.bridge.scale},
+                            std::pair{&bridge.pull, &out.bridge.pull}})
+      slots.spreadBlock(t, *from, *to);
+    for (auto [from, to] : {std::pair{&wBridge.rupture, &out.wBridge.rupture},
+                            std::pair{&wBridge.scale, &out.wBridge.scale},
+                            std::pair{&wBridge.pull, &out.wBridge.pull}})
+      walls.spreadBlock(t, *from, *to);
+  }
   // a sum's term: slot k's result on i (k), on j (P + k), wall slot k's (2P + k), or the
   // zero (2P + W), in the spread results (the zero after the spread wall slots)
   const long P = static_cast<long>(nbr.size()), W = static_cast<long>(wNbr.size());

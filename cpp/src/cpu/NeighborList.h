@@ -10,7 +10,7 @@
 #include "Column.h"
 #include "ThreadBlocks.h"
 #include "Walls.h"
-#include "forcechain/contact/Contact.h"
+#include "forcechain/contact/CapillaryBridge.h"
 #include "forcechain/host/CellList.h"
 
 namespace forcechain {
@@ -78,6 +78,23 @@ struct HistoryColumns {
     xiX.clear();
     xiY.clear();
     flags.clear();
+  }
+};
+
+/// The capillary bridges' constants of listed pairs (bridgePair, CapillaryBridge.h), one
+/// entry per slot; empty in a dry run.
+struct BridgeColumns {
+  Column<Real> rupture;  ///< s_c [d]
+  Column<Real> scale;    ///< sqrt(R / V) [1 / d]
+  Column<Real> pull;     ///< F_b while overlapping [m d / tau_c^2]
+  BridgePair operator[](size_t k) const { return {0, rupture[k], scale[k], pull[k]}; }
+  void set(size_t k, const BridgePair& b) {
+    rupture[k] = b.rupture;
+    scale[k] = b.scale;
+    pull[k] = b.pull;
+  }
+  void resize(size_t n) {
+    for (Column<Real>* c : {&rupture, &scale, &pull}) c->resize(n);
   }
 };
 
@@ -180,12 +197,18 @@ class NeighborList {
   /// The dilute screen's bound per slot, kScreenMargin (radI + radJ)^2 [d^2] (PairKernel.h)
   Column<Real> pairReach2;
   HistoryColumns hist;                    ///< per slot
+  BridgeColumns bridge;                   ///< per slot (wet runs: setBridge)
   // wall pairs: slots [wRowStart[i], wRowStart[i+1]), wall disk wNbr[k]
   Column<int> wRowStart, wNbr, wPairI;  ///< wPairI[k]: disk of wall slot k
   Column<Real> wMbar;
   HistoryColumns wHist;
+  BridgeColumns wBridge;                  ///< per wall slot (wet runs)
+  /// The bridges' parameters (withDerived): the builds fill bridge and wBridge when
+  /// enabled. Set before the first build.
+  void setBridge(const BridgeParams& b) { m_bridge = b; }
 
  private:
+  BridgeParams m_bridge;
   void buildRing();  // ringBuffers, ringSlots, ringTerm, ringGroupTerm from the list
   // every per-slot column: @p slots interior and @p wallSlots wall slots (placeChunks,
   // prepareSpread; the values are written after)

@@ -23,6 +23,9 @@ struct SlotPointers {
   Real *xiX, *xiY;  // springs (HistoryColumns)
   Real *fx, *fy, *ti, *tj;  // slot kb's entries (SlotResults::Layout): index k - kb
   int* sliders;     // scratch, shape (P,): the sliding slots of [kb, ke) from sliders[kb]
+  // wet runs: the flags (HistoryColumns) and the bridges' constants (BridgeColumns)
+  std::uint8_t* flags;
+  const Real *rupture, *scale, *pull;
 };
 
 constexpr int kBlock = 256;  // slots per pass pair: the sliding marks stay in L1
@@ -66,7 +69,7 @@ FC_INLINE SlotSummary summarizeSlotsBody(const Real* overlap, int kb, int ke) {
 /// on every slot. Same operations per slot either way, so the same bits. Returns the
 /// largest overlap, the touching slots (each block's overlaps summarised while in L1,
 /// never stored) and the sliding ones (for the choice at the next step).
-template <bool Advance, bool StuckFirst>
+template <bool Advance, bool StuckFirst, bool Wet>
 FC_INLINE SlotSummary slotsBody(const PairLaw& law, int kb, int ke, const SlotPointers& a) {
   // the disks' columns (KinView) as restrict pointers: indexed loads become gathers
   const Real* __restrict px = a.kin.x;
@@ -85,8 +88,15 @@ FC_INLINE SlotSummary slotsBody(const PairLaw& law, int kb, int ke, const SlotPo
   Real* __restrict fy = a.fy;
   Real* __restrict ti = a.ti;
   Real* __restrict tj = a.tj;
+  std::uint8_t* __restrict flags = a.flags;
+  const Real* __restrict rupture = a.rupture;
+  const Real* __restrict scale = a.scale;
+  const Real* __restrict pull = a.pull;
   const ContactParams cp = law.contact;
   const Real dt = law.dt;
+  // wet: the block's flags as 64-bit values, before and after (a byte in the vectorised
+  // loop would set its width: 32 slots per step, spilled)
+  long flagsIn[Wet ? kBlock : 1], flagsOut[Wet ? kBlock : 1];
   long sliding[kBlock];  // 1 where the slot's contact slides (64 bits, like the law's data)
   constexpr Friction Mode = StuckFirst ? Friction::kStuckOnly : Friction::kCoulomb;
   long slid = 0;
@@ -96,6 +106,8 @@ FC_INLINE SlotSummary slotsBody(const PairLaw& law, int kb, int ke, const SlotPo
   int listed = 0;  // sliding slots on the list
   for (int cb = kb; cb < ke; cb += kBlock) {
     const int ce = std::min(ke, cb + kBlock), n = ce - cb;
+    if constexpr (Wet)
+      for (int k = 0; k < n; ++k) flagsIn[k] = flags[cb + k];
     // Pass 1, every slot: the law as if no contact slid (no cap: its square root and
     // division are a third of the law's cost, and in a dense packing almost no contact
     // slides). Sliding slots are marked.
@@ -105,13 +117,26 @@ FC_INLINE SlotSummary slotsBody(const PairLaw& law, int kb, int ke, const SlotPo
       const Body bi{{px[i], py[i]}, {pvx[i], pvy[i]}, pw[i], radI[cb + k]};
       const Body bj{{px[j], py[j]}, {pvx[j], pvy[j]}, pw[j], radJ[cb + k]};
       const Vec2 before{xiX[cb + k], xiY[cb + k]};
-      ContactHistory h{before, 0};  // the dry law leaves flags alone
       ContactResult c;
-      drySlot<Mode>(cp, bi, bj, mbar[cb + k], dt, Advance, h, c);
-      if constexpr (Advance) {
-        const bool keep = StuckFirst && c.sliding;  // a slider keeps its spring for pass 2
-        xiX[cb + k] = keep ? before.x : h.xi.x;
-        xiY[cb + k] = keep ? before.y : h.xi.y;
+      if constexpr (Wet) {
+        Vec2 xi = before;
+        long fl = flagsIn[k];
+        const BridgePair pair{0, rupture[cb + k], scale[cb + k], pull[cb + k]};
+        wetSlot<Mode>(cp, pair, bi, bj, mbar[cb + k], dt, Advance, xi, fl, c);
+        if constexpr (Advance) {
+          const bool keep = StuckFirst && c.sliding;  // pass 2 starts from the old history
+          xiX[cb + k] = keep ? before.x : xi.x;
+          xiY[cb + k] = keep ? before.y : xi.y;
+          flagsOut[k] = keep ? flagsIn[k] : fl;
+        }
+      } else {
+        ContactHistory h{before, 0};  // the dry law leaves flags alone
+        drySlot<Mode>(cp, bi, bj, mbar[cb + k], dt, Advance, h, c);
+        if constexpr (Advance) {
+          const bool keep = StuckFirst && c.sliding;  // a slider keeps its spring for pass 2
+          xiX[cb + k] = keep ? before.x : h.xi.x;
+          xiY[cb + k] = keep ? before.y : h.xi.y;
+        }
       }
       const int r = cb - kb + k;  // the result's index
       fx[r] = c.forceI.x;
@@ -121,6 +146,8 @@ FC_INLINE SlotSummary slotsBody(const PairLaw& law, int kb, int ke, const SlotPo
       overlap[k] = c.overlap;
       sliding[k] = c.sliding;  // not a select to a double: that one blocks the vectoriser
     }
+    if constexpr (Wet && Advance)
+      for (int k = 0; k < n; ++k) flags[cb + k] = static_cast<std::uint8_t>(flagsOut[k]);
     long anySliding = 0;
 #pragma omp simd reduction(+ : anySliding)
     for (int k = 0; k < n; ++k) anySliding += sliding[k];
@@ -151,12 +178,23 @@ FC_INLINE SlotSummary slotsBody(const PairLaw& law, int kb, int ke, const SlotPo
     const int i = I[k], j = J[k];
     const Body bi{{px[i], py[i]}, {pvx[i], pvy[i]}, pw[i], radI[k]};
     const Body bj{{px[j], py[j]}, {pvx[j], pvy[j]}, pw[j], radJ[k]};
-    ContactHistory h{{xiX[k], xiY[k]}, 0};  // the spring before pass 1
     ContactResult r;
-    drySlot<Friction::kCoulomb>(cp, bi, bj, mbar[k], dt, Advance, h, r);
-    if constexpr (Advance) {
-      xiX[k] = h.xi.x;
-      xiY[k] = h.xi.y;
+    if constexpr (Wet) {
+      ContactHistory h{{xiX[k], xiY[k]}, flags[k]};  // the history before pass 1
+      const BridgePair pair{0, rupture[k], scale[k], pull[k]};
+      wetSlot<Friction::kCoulomb>(cp, pair, bi, bj, mbar[k], dt, Advance, h, r);
+      if constexpr (Advance) {
+        xiX[k] = h.xi.x;
+        xiY[k] = h.xi.y;
+        flags[k] = h.flags;
+      }
+    } else {
+      ContactHistory h{{xiX[k], xiY[k]}, 0};  // the spring before pass 1
+      drySlot<Friction::kCoulomb>(cp, bi, bj, mbar[k], dt, Advance, h, r);
+      if constexpr (Advance) {
+        xiX[k] = h.xi.x;
+        xiY[k] = h.xi.y;
+      }
     }
     const int q = k - kb;  // the result's index
     fx[q] = r.forceI.x;
@@ -168,18 +206,19 @@ FC_INLINE SlotSummary slotsBody(const PairLaw& law, int kb, int ke, const SlotPo
   return summary;
 }
 
-FC_INLINE SlotSummary slotsAdvanceBody(const PairLaw& law, int kb, int ke,
-                                   const SlotPointers& a) {
-  return slotsBody<true, true>(law, kb, ke, a);
-}
-FC_INLINE SlotSummary slotsAdvanceFullBody(const PairLaw& law, int kb, int ke,
-                                   const SlotPointers& a) {
-  return slotsBody<true, false>(law, kb, ke, a);
-}
-FC_INLINE SlotSummary slotsEvaluateBody(const PairLaw& law, int kb, int ke,
-                                   const SlotPointers& a) {
-  return slotsBody<false, false>(law, kb, ke, a);
-}
+// the kernel's copies: advancing stuck-first, advancing with the full law, read-only;
+// dry and wet (FC_MULTIVERSION takes plain functions)
+#define FC_SLOTS_BODY(Name, Advance, StuckFirst, Wet)                                   \
+  FC_INLINE SlotSummary Name##Body(const PairLaw& law, int kb, int ke, const SlotPointers& a) { \
+    return slotsBody<Advance, StuckFirst, Wet>(law, kb, ke, a);                        \
+  }
+FC_SLOTS_BODY(slotsAdvance, true, true, false)
+FC_SLOTS_BODY(slotsAdvanceFull, true, false, false)
+FC_SLOTS_BODY(slotsEvaluate, false, false, false)
+FC_SLOTS_BODY(slotsAdvanceWet, true, true, true)
+FC_SLOTS_BODY(slotsAdvanceFullWet, true, false, true)
+FC_SLOTS_BODY(slotsEvaluateWet, false, false, true)
+#undef FC_SLOTS_BODY
 FC_INLINE void screenColumnsBody(int kb, int ke, const Real* __restrict x,
                                  const Real* __restrict y, const Real* __restrict reach2,
                                  const int* __restrict I, const int* __restrict J,
@@ -275,23 +314,40 @@ struct ListedPointers {
   Real *xiX, *xiY;
   Real *fx, *fy, *ti, *tj, *overlap;  // shape (count,)
   Real *springX, *springY;            // the advanced springs, shape (count,)
+  // wet runs: the flags (HistoryColumns), theirs packed by position in the list (64
+  // bits, as in the kernel; before, then advanced), the bridges' constants (BridgeColumns)
+  std::uint8_t* flags;
+  long* packedFlags;
+  const Real *rupture, *scale, *pull;
 };
 
-template <bool Advance>
+template <bool Advance, bool Wet>
 FC_INLINE void listedBody(const PairLaw& law, int count, const ListedPointers& a) {
   // the disks through KinView::body: under ivdep GCC gathers from its columns as from
   // restrict pointers (the same vector code)
   const ListedPointers p = a;
+  if constexpr (Wet)
+    for (int c = 0; c < count; ++c) p.packedFlags[c] = p.flags[p.listed[c]];
 #pragma GCC ivdep  // listed slots are distinct
   for (int c = 0; c < count; ++c) {
     const int k = p.listed[c];
-    ContactHistory h{{p.xiX[k], p.xiY[k]}, 0};  // the dry law leaves flags alone
+    Vec2 xi{p.xiX[k], p.xiY[k]};
     ContactResult r;
-    drySlot(law.contact, p.kin.body(p.i[k]), p.kin.body(p.j[k]), p.mbar[k], law.dt, Advance, h,
-            r);
+    if constexpr (Wet) {
+      const BridgePair pair{0, p.rupture[k], p.scale[k], p.pull[k]};
+      long flags = p.packedFlags[c];
+      wetSlot(law.contact, pair, p.kin.body(p.i[k]), p.kin.body(p.j[k]), p.mbar[k], law.dt,
+              Advance, xi, flags, r);
+      if constexpr (Advance) p.packedFlags[c] = flags;
+    } else {
+      ContactHistory h{xi, 0};  // the dry law leaves flags alone
+      drySlot(law.contact, p.kin.body(p.i[k]), p.kin.body(p.j[k]), p.mbar[k], law.dt, Advance,
+              h, r);
+      xi = h.xi;
+    }
     if constexpr (Advance) {  // packed: a store to xiX[k] would be a scatter, which
-      p.springX[c] = h.xi.x;  // AVX2 lacks (GCC left that copy's loop scalar)
-      p.springY[c] = h.xi.y;
+      p.springX[c] = xi.x;    // AVX2 lacks (GCC left that copy's loop scalar)
+      p.springY[c] = xi.y;
     }
     p.fx[c] = r.forceI.x;
     p.fy[c] = r.forceI.y;
@@ -300,17 +356,29 @@ FC_INLINE void listedBody(const PairLaw& law, int count, const ListedPointers& a
     p.overlap[c] = r.overlap;
   }
   if constexpr (Advance)
-    for (int c = 0; c < count; ++c) {  // after the loop: every slot read its old spring
-      p.xiX[p.listed[c]] = p.springX[c];
-      p.xiY[p.listed[c]] = p.springY[c];
+    for (int c = 0; c < count; ++c) {  // after the loop: every slot read its old history
+      const int k = p.listed[c];
+      p.xiX[k] = p.springX[c];
+      p.xiY[k] = p.springY[c];
+      if constexpr (Wet) p.flags[k] = static_cast<std::uint8_t>(p.packedFlags[c]);
     }
 }
 FC_INLINE void listedAdvanceBody(const PairLaw& law, int count, const ListedPointers& a) {
-  listedBody<true>(law, count, a);
+  listedBody<true, false>(law, count, a);
 }
 FC_INLINE void listedEvaluateBody(const PairLaw& law, int count, const ListedPointers& a) {
-  listedBody<false>(law, count, a);
+  listedBody<false, false>(law, count, a);
 }
+FC_INLINE void listedAdvanceWetBody(const PairLaw& law, int count, const ListedPointers& a) {
+  listedBody<true, true>(law, count, a);
+}
+FC_INLINE void listedEvaluateWetBody(const PairLaw& law, int count, const ListedPointers& a) {
+  listedBody<false, true>(law, count, a);
+}
+FC_MULTIVERSION(void, listedAdvanceWet, (const PairLaw& law, int count, const ListedPointers& a),
+                (law, count, a))
+FC_MULTIVERSION(void, listedEvaluateWet, (const PairLaw& law, int count, const ListedPointers& a),
+                (law, count, a))
 FC_MULTIVERSION(void, listedAdvance, (const PairLaw& law, int count, const ListedPointers& a),
                 (law, count, a))
 FC_MULTIVERSION(void, listedEvaluate, (const PairLaw& law, int count, const ListedPointers& a),
@@ -385,6 +453,12 @@ FC_MULTIVERSION(SlotSummary, slotsAdvanceFull,
 FC_MULTIVERSION(SlotSummary, slotsEvaluate,
                 (const PairLaw& law, int kb, int ke, const SlotPointers& a),
                 (law, kb, ke, a))
+FC_MULTIVERSION(SlotSummary, slotsAdvanceWet,
+                (const PairLaw& law, int kb, int ke, const SlotPointers& a), (law, kb, ke, a))
+FC_MULTIVERSION(SlotSummary, slotsAdvanceFullWet,
+                (const PairLaw& law, int kb, int ke, const SlotPointers& a), (law, kb, ke, a))
+FC_MULTIVERSION(SlotSummary, slotsEvaluateWet,
+                (const PairLaw& law, int kb, int ke, const SlotPointers& a), (law, kb, ke, a))
 FC_MULTIVERSION(SlotSummary, summarizeSlots, (const Real* overlap, int kb, int ke),
                 (overlap, kb, ke))
 
@@ -525,6 +599,7 @@ void SlotResults::resize(const NeighborList& list) {
   overlap.resize(P);
   springX.resize(P);
   springY.resize(P);
+  packedFlags.resize(P);
   active.resize(P);
   listed.resize(P);
   useGlobal(list);
@@ -589,12 +664,19 @@ void evaluateListedSlots(const PairLaw& law, bool advance, const int* listed, in
   const ListedPointers a{kin, listed, list.pairI.data(), list.nbr.data(), list.pairMbar.data(),
                          list.hist.xiX.data(), list.hist.xiY.data(), out.fx.data(),
                          out.fy.data(), out.torque.data(), out.torque.data() + out.slots,
-                         out.overlap.data(), out.springX.data(), out.springY.data()};
-  advance ? listedAdvance(law, count, a) : listedEvaluate(law, count, a);
+                         out.overlap.data(), out.springX.data(), out.springY.data(),
+                         list.hist.flags.data(), out.packedFlags.data(),
+                         list.bridge.rupture.data(), list.bridge.scale.data(),
+                         list.bridge.pull.data()};
+  if (law.bridge.enabled)
+    advance ? listedAdvanceWet(law, count, a) : listedEvaluateWet(law, count, a);
+  else
+    advance ? listedAdvance(law, count, a) : listedEvaluate(law, count, a);
 }
 
 Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const KinView& kin,
                        const WallView& walls, NeighborList& list, SlotResults& out) {
+  if (law.bridge.enabled) return wetWallSlots(law, advance, kb, ke, kin, walls, list, out);
   const WallSlotPointers a{kin,
                            walls,
                            list.wPairI.data(),
@@ -625,7 +707,15 @@ SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int
                        L.fy + entry,
                        L.torque + entry,
                        L.torque + entry + L.half,
-                       out.listed.data()};
+                       out.listed.data(),
+                       list.hist.flags.data(),
+                       list.bridge.rupture.data(),
+                       list.bridge.scale.data(),
+                       list.bridge.pull.data()};
+  if (law.bridge.enabled)
+    return !advance     ? slotsEvaluateWet(law, kb, ke, a)
+           : stuckFirst ? slotsAdvanceWet(law, kb, ke, a)
+                        : slotsAdvanceFullWet(law, kb, ke, a);
   return !advance     ? slotsEvaluate(law, kb, ke, a)
          : stuckFirst ? slotsAdvance(law, kb, ke, a)
                       : slotsAdvanceFull(law, kb, ke, a);

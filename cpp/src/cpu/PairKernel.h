@@ -1,12 +1,14 @@
 #pragma once
-/// The pair loops of the CPU driver, each through evaluateSlot (contact/PairSlot.h):
-///  - evaluateSlots: the dry law over a range of half-list slots, every slot evaluated
+/// The pair loops of the CPU driver, each through the law of contact/PairSlot.h (drySlot,
+/// or wetSlot with capillary bridges, both branch-free):
+///  - evaluateSlots: the law over a range of half-list slots, every slot evaluated
 ///    (touching or not) and its result selected, so the loop has no branch and
 ///    vectorises (one copy per instruction set, Multiversion.h); stuck-first (no
 ///    Coulomb cap, the sliding slots redone with the full law) while few contacts slide;
-///  - evaluateWallSlots: the same for the wall pairs of the dense path;
-///  - the scalar loops (wet, or few pairs touching): skip pairs that cannot act,
-///    evaluate the others one at a time.
+///  - evaluateWallSlots: the same for the wall pairs of the dense path (wet: one pair
+///    at a time);
+///  - the dilute loops (few pairs touching): a screen, then the law on the screened
+///    slots (one thread: as vectors over a list of them; threaded: one at a time).
 /// Every per-disk sum runs in one order (pairs (k, i), k < i, in increasing k; own
 /// pairs (i, j) in increasing j; walls), so both give the same bits.
 #include <cstdint>
@@ -32,6 +34,7 @@ struct SlotResults {
   Column<Real> ringFx, ringFy, ringTorque;  ///< the ring, shape (2 R S + W + 1,)
   Column<Real> overlap;   ///< the dilute path's listed overlaps [d], shape (P,)
   Column<Real> springX, springY;  ///< the dilute path's listed new springs [d], shape (P,)
+  Column<long> packedFlags;       ///< the dilute path's listed flags (wet), shape (P,)
   Column<Real> woverlap;  ///< the wall slots' overlap [d], shape (W,)
   Column<std::uint8_t> active;  ///< screenSlots' verdict per slot, shape (P,)
   Column<int> listed;           ///< the dilute path's screened slots, increasing, shape (P,)
@@ -103,13 +106,14 @@ struct SlotSummary {
 /// depends on it, never the bits.
 inline bool stuckFirstPays(const SlotSummary& s) { return 16 * s.sliding <= s.touching; }
 
-/// The dry law for wall slots [kb, ke) into @p out's wall arrays, every slot evaluated
-/// (vectorised). Returns the largest overlap [d].
+/// The law for wall slots [kb, ke) into @p out's wall arrays: dry, every slot evaluated
+/// (vectorised); wet (law.bridge.enabled), wetWallSlots. Returns the largest overlap [d].
 Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const KinView& kin,
                        const WallView& walls, NeighborList& list, SlotResults& out);
-/// The dry law for slots [kb, ke) into @p out's layout in use, slot kb at @p entry (the
-/// global layout: kb; the ring: NeighborList::ringEntry of its block); @p stuckFirst: see
-/// stuckFirstPays.
+/// The law for slots [kb, ke) into @p out's layout in use, every slot evaluated
+/// (vectorised), slot kb at @p entry (the global layout: kb; the ring:
+/// NeighborList::ringEntry of its block); dry, or wet (drySlot or wetSlot, by
+/// law.bridge.enabled); @p stuckFirst: see stuckFirstPays.
 SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int kb, int ke,
                           const KinView& kin, NeighborList& list, SlotResults& out, long entry);
 
@@ -119,10 +123,11 @@ SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int
 /// one-pair loops skip without writing anything; they test the others exactly.
 void screenSlots(int kb, int ke, const KinView& kin, const NeighborList& list,
                  std::uint8_t* act);
-/// The dry law on the slots listed[0..count) (distinct), every one evaluated
-/// (vectorised): the force on i, the torques and the overlap (0 where apart) of
-/// listed[c] into out.fx[c], fy[c], torque[c], torque[P + c], overlap[c]; springs in
-/// place. The dilute path's scratch use of @p out (the dense path rewrites every slot).
+/// The law on the slots listed[0..count) (distinct), every one evaluated (vectorised),
+/// dry or wet (law.bridge.enabled): the force on i, the torques and the overlap (0
+/// where the pair does not act) of listed[c] into out.fx[c], fy[c], torque[c],
+/// torque[P + c], overlap[c]; histories in place. The dilute path's scratch use of @p out
+/// (the dense path rewrites every slot).
 void evaluateListedSlots(const PairLaw& law, bool advance, const int* listed, int count,
                          const KinView& kin, NeighborList& list, SlotResults& out);
 /// The screen's relative margin: a pair the screen misses is further apart than touching
@@ -130,25 +135,28 @@ void evaluateListedSlots(const PairLaw& law, bool advance, const int* listed, in
 inline constexpr Real kScreenMargin = Real(1) + Real(1e-9);
 
 /// Slots of rows [b, e) one pair at a time into @p out (pairs that cannot act: zeros).
-/// Returns the number of pairs that act.
+/// Returns the number of pairs that touch (as SlotSummary::touching counts).
 template <bool Wet>
 int scalarSlots(const PairLaw& law, bool advance, int b, int e, const KinView& kin,
                 NeighborList& list, SlotResults& out, long entry, Real& maxOverlap);
 
 /// Rows [b, e) one pair at a time, scattering into the disks' force arrays (Newton's
 /// third law; they must start at zero), walls included; @p scratch: its `active` holds
-/// the screen. Returns the acting pairs.
+/// the screen. Returns the pairs that touch (as SlotSummary::touching counts).
 template <bool Wet>
 int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& disks,
                const WallView& walls, NeighborList& list, SlotResults& scratch,
                Real& maxOverlap);
 
-/// Per-disk sums of rows [b, e) from the slot results, in the fixed order, walls added
-/// (dry: whole groups of NeighborList::kGroup disks summed by one vector each).
-template <bool Wet>
-void gatherRows(const PairLaw& law, bool advance, int b, int e, Disks& disks,
-                const WallView& walls, NeighborList& list, const SlotResults& slots,
-                Real& maxOverlap);
+/// Per-disk sums of rows [b, e) from the slot results, in the fixed order, the wall
+/// slots' results (evaluateWallSlots) added: whole groups of NeighborList::kGroup disks
+/// summed by one vector each.
+void gatherRows(int b, int e, Disks& disks, const NeighborList& list, const SlotResults& slots);
+
+/// evaluateWallSlots with capillary bridges: the wall slots [kb, ke) one pair at a time
+/// (zeros where a pair does not act). Returns the largest overlap [d].
+Real wetWallSlots(const PairLaw& law, bool advance, int kb, int ke, const KinView& kin,
+                  const WallView& walls, NeighborList& list, SlotResults& out);
 
 /// Sums of the disks of groups [g0, g1) (NeighborList::groupTerm), dry: into @p disks'
 /// force arrays.
@@ -156,7 +164,12 @@ void gatherGroups(int g0, int g1, const NeighborList& list, const SlotResults& s
                   Disks& disks);
 
 /// The SIMD kernel pays off where at least this share of the listed pairs touch (dense
-/// 0.82: ~70 %; the dilute start: ~0). Only the cost depends on it, never the bits.
-inline bool isDense(int acting, int listed) { return 4 * acting >= listed && listed > 0; }
+/// 0.82: ~70 %; the dilute start: ~0): dry 1/4; wet 9/20, where the kernel's law costs
+/// more and the list is longer (the bridges' range; measured crossover of the two
+/// paths on the cohesive preset, N = 2000, one thread: benchmarks/README.md). Only the
+/// cost depends on it, never the bits.
+inline bool isDense(int touching, int listed, bool wet) {
+  return (wet ? 20 * touching >= 9 * listed : 4 * touching >= listed) && listed > 0;
+}
 
 }  // namespace forcechain

@@ -1,9 +1,9 @@
-/// The scalar pair loops of the CPU driver (PairKernel.h): wall pairs, rows one pair at a
-/// time, and the per-disk gather of the slot results. Compiled without the SIMD kernel's
-/// -fno-trapping-math: GCC then leaves these loops scalar, which measured faster. One
-/// copy per instruction set (Multiversion.h), the law inlined in each: the law's fused
-/// multiply-adds are FMA instructions there, and the compiler hoists its loop-invariant
-/// parts (the bridge's cube root) out of the loops.
+/// The scalar pair loops of the CPU driver (PairKernel.h): wall pairs, the dilute rows
+/// (screened, the law through PairKernel's listed slots, the scatter), the threaded
+/// dilute slots one pair at a time, and the per-disk gather of the slot results.
+/// Compiled without the SIMD kernel's -fno-trapping-math: GCC then leaves these loops
+/// scalar, which measured faster. One copy per instruction set (Multiversion.h), the law
+/// inlined in each: the law's fused multiply-adds are FMA instructions there.
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
@@ -32,24 +32,11 @@ FC_INLINE void wallSlot(const PairLaw& law, bool advance, int k, const Body& bi,
   }
   const Body bw{{walls.x[w], walls.y[w]}, {walls.vx[w], walls.vy[w]}, 0, kWallRadius};
   ContactResult c;
-  const bool acts =
-      evaluateSlot<Wet>(law.contact, law.bridge, bi, bw, list.wMbar[k], law.dt, advance, h, c);
+  const BridgePair pair = Wet && law.bridge.enabled ? list.wBridge[k] : BridgePair{};
+  const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, pair, bi, bw, list.wMbar[k],
+                                      law.dt, advance, h, c);
   if (advance) list.wHist.set(k, h);
   if (acts) onPair(c);
-}
-
-template <bool Wet>
-FC_INLINE void wallPairsImpl(const PairLaw& law, bool advance, int i, const KinView& kin,
-                             const WallView& walls, NeighborList& list, Real& fx, Real& fy,
-                             Real& tq, Real& maxOverlap) {
-  const Body bi = kin.body(i);
-  for (int k = list.wRowStart[i]; k < list.wRowStart[i + 1]; ++k)
-    wallSlot<Wet>(law, advance, k, bi, walls, list, [&](const ContactResult& c) FC_LAMBDA_INLINE {
-      fx += c.forceI.x;
-      fy += c.forceI.y;
-      tq += c.torqueI;
-      maxOverlap = std::max(maxOverlap, c.overlap);
-    });
 }
 
 /// The slots' columns as raw pointers, loaded once (through the list, every store to a
@@ -59,9 +46,11 @@ struct SlotColumns {
   const Real* mbar;
   Real *xiX, *xiY;
   std::uint8_t* flags;
+  const BridgeColumns& bridge;  // wet runs
   explicit SlotColumns(NeighborList& L)
       : pairI(L.pairI.data()), nbr(L.nbr.data()), mbar(L.pairMbar.data()),
-        xiX(L.hist.xiX.data()), xiY(L.hist.xiY.data()), flags(L.hist.flags.data()) {}
+        xiX(L.hist.xiX.data()), xiY(L.hist.xiY.data()), flags(L.hist.flags.data()),
+        bridge(L.bridge) {}
 };
 
 /// Slot k one pair at a time: a pair that cannot act is screened out (pairMayAct) and
@@ -78,8 +67,9 @@ FC_INLINE bool scalarSlot(const PairLaw& law, bool advance, int k, const KinView
     return false;
   }
   ContactResult c;
-  const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, kin.body(i), kin.body(j), S.mbar[k],
-                                      law.dt, advance, h, c);
+  const BridgePair pair = Wet && law.bridge.enabled ? S.bridge[k] : BridgePair{};
+  const bool acts = evaluateSlot<Wet>(law.contact, law.bridge, pair, kin.body(i), kin.body(j),
+                                      S.mbar[k], law.dt, advance, h, c);
   if (advance) S.xiX[k] = h.xi.x, S.xiY[k] = h.xi.y, S.flags[k] = h.flags;
   if (acts) onPair(i, j, c);  // else a bridge that ruptured this step
   return true;
@@ -115,15 +105,16 @@ FC_INLINE int scalarSlotsImpl(const PairLaw& law, bool advance, int b, int e, co
   std::fill(L.torque + entry + L.half, L.torque + entry + L.half + (ke - kb), Real(0));
   screenSlots(kb, ke, kin, list, out.active.data());
   const SlotColumns S(list);
-  int acting = 0;
+  int touching = 0;  // what the SIMD kernel's summary counts (isDense), wet or dry
   forEachActive(out.active.data(), kb, ke, [&](int k) FC_LAMBDA_INLINE {
     auto put = [&](int, int, const ContactResult& c) FC_LAMBDA_INLINE {
       out.put(entry + (k - kb), c.forceI.x, c.forceI.y, c.torqueI, c.torqueJ);
       maxOverlap = std::max(maxOverlap, c.overlap);
+      touching += c.touching;
     };
-    acting += scalarSlot<Wet>(law, advance, k, kin, S, put);
+    scalarSlot<Wet>(law, advance, k, kin, S, put);
   });
-  return acting;
+  return touching;
 }
 
 template <bool Wet>
@@ -139,7 +130,7 @@ FC_INLINE int scalarRowsImpl(const PairLaw& law, bool advance, int b, int e, Dis
   const int kb = list.rowStart[b], ke = list.rowStart[e];
   screenSlots(kb, ke, kin, list, scratch.active.data());
   const SlotColumns S(list);
-  int acting = 0;
+  int touching = 0;  // what the SIMD kernel's summary counts (isDense)
   auto scatter = [&](int i, int j, Real fx, Real fy, Real ti, Real tj) FC_LAMBDA_INLINE {
     Fx[i] += fx;  // Newton's third law: scatter to j
     Fy[i] += fy;
@@ -148,39 +139,33 @@ FC_INLINE int scalarRowsImpl(const PairLaw& law, bool advance, int b, int e, Dis
     Fy[j] -= fy;
     Tq[j] += tj;
   };
-  if constexpr (!Wet) {
-    // the screened slots in a list, the law on all of them as vectors, then the scatter
-    // in slot order: the one-pair law's bits (a pair apart gets zeros and a zero spring,
-    // and, as releaseSlot does, no flags)
-    int* __restrict listed = scratch.listed.data();
-    int count = 0;
-    forEachActive(scratch.active.data(), kb, ke,
-                  [&](int k) FC_LAMBDA_INLINE { listed[count++] = k; });
-    evaluateListedSlots(law, advance, listed, count, kin, list, scratch);
-    const Real* __restrict rfx = scratch.fx.data();
-    const Real* __restrict rfy = scratch.fy.data();
-    const Real* __restrict rti = scratch.torque.data();
-    const Real* __restrict rtj = scratch.torque.data() + scratch.slots;
-    const Real* __restrict rov = scratch.overlap.data();
-    for (int c = 0; c < count; ++c) {
-      const int k = listed[c], i = S.pairI[k], j = S.nbr[k];
+  // the screened slots in a list, the law on all of them as vectors, then the scatter in
+  // slot order: the one-pair law's bits (a pair that does not act gets zeros and, as
+  // releaseSlot does, no history)
+  int* __restrict listed = scratch.listed.data();
+  int count = 0;
+  forEachActive(scratch.active.data(), kb, ke,
+                [&](int k) FC_LAMBDA_INLINE { listed[count++] = k; });
+  evaluateListedSlots(law, advance, listed, count, kin, list, scratch);
+  const Real* __restrict rfx = scratch.fx.data();
+  const Real* __restrict rfy = scratch.fy.data();
+  const Real* __restrict rti = scratch.torque.data();
+  const Real* __restrict rtj = scratch.torque.data() + scratch.slots;
+  const Real* __restrict rov = scratch.overlap.data();
+  for (int c = 0; c < count; ++c) {
+    const int k = listed[c], i = S.pairI[k], j = S.nbr[k];
+    if constexpr (Wet) {  // the law kept the flags; a pair that does not act adds zeros
+      touching += rov[c] > 0;  // (a sum, from +0, never holds -0: the same bits)
+    } else {
       const Real dx = kin.x[i] - kin.x[j], dy = kin.y[i] - kin.y[j];
       if (!touches(dx * dx + dy * dy, kin.rad[i] + kin.rad[j])) {  // drySlot's own test
         if (advance) S.flags[k] = 0;
         continue;
       }
-      ++acting;
-      scatter(i, j, rfx[c], rfy[c], rti[c], rtj[c]);
-      maxOverlap = std::max(maxOverlap, rov[c]);
+      ++touching;
     }
-  } else {
-    forEachActive(scratch.active.data(), kb, ke, [&](int k) FC_LAMBDA_INLINE {
-      auto add = [&](int i, int j, const ContactResult& c) FC_LAMBDA_INLINE {
-        scatter(i, j, c.forceI.x, c.forceI.y, c.torqueI, c.torqueJ);
-        maxOverlap = std::max(maxOverlap, c.overlap);
-      };
-      acting += scalarSlot<Wet>(law, advance, k, kin, S, add);
-    });
+    scatter(i, j, rfx[c], rfy[c], rti[c], rtj[c]);
+    maxOverlap = std::max(maxOverlap, rov[c]);
   }
   // the wall slots, one loop over all of them too (wallPairs' order)
   for (int k = list.wRowStart[b]; k < list.wRowStart[e]; ++k) {
@@ -193,17 +178,14 @@ FC_INLINE int scalarRowsImpl(const PairLaw& law, bool advance, int b, int e, Dis
     };
     wallSlot<Wet>(law, advance, k, kin.body(i), walls, list, add);
   }
-  return acting;
+  return touching;
 }
 
-template <bool Wet>
-FC_INLINE void gatherRowsImpl(const PairLaw& law, bool advance, int b, int e, Disks& D,
-                              const WallView& walls, NeighborList& list, const SlotResults& s,
-                              Real& maxOverlap) {
+FC_INLINE void gatherRowsImpl(int b, int e, Disks& D, const NeighborList& list,
+                              const SlotResults& s) {
   // one loop per disk over its terms (NeighborList::term: the pairs (k, i), k < i, in
-  // increasing k, then its own pairs in increasing j), then the walls: the order of the
-  // serial scatter, so the same bits. Raw pointers, loaded once: the wall pairs' call
-  // would otherwise reload every vector.
+  // increasing k, then its own pairs in increasing j), then its wall slots' results: the
+  // order of the serial scatter, so the same bits.
   const int* __restrict termStart = list.termStart.data();
   const SlotResults::Layout& L = s.layout;  // the global layout or the ring
   const int* __restrict term = L.term;
@@ -227,15 +209,10 @@ FC_INLINE void gatherRowsImpl(const PairLaw& law, bool advance, int b, int e, Di
         fy += SlotResults::forceOf(sfy, m, half);
         tq += st[m];
       }
-      if constexpr (Wet) {
-        if (wRowStart[i] != wRowStart[i + 1])
-          wallPairsImpl<Wet>(law, advance, i, D.kin(), walls, list, fx, fy, tq, maxOverlap);
-      } else {  // evaluated beside the disk slots (evaluateWallSlots), in wallPairs' order
-        for (int k = wRowStart[i]; k < wRowStart[i + 1]; ++k) {
-          fx += wfx[k];
-          fy += wfy[k];
-          tq += wtq[k];
-        }
+      for (int k = wRowStart[i]; k < wRowStart[i + 1]; ++k) {  // evaluateWallSlots'
+        fx += wfx[k];
+        fy += wfy[k];
+        tq += wtq[k];
       }
       Fx[i] = fx;
       Fy[i] = fy;
@@ -244,7 +221,7 @@ FC_INLINE void gatherRowsImpl(const PairLaw& law, bool advance, int b, int e, Di
   };
   constexpr int G = NeighborList::kGroup;
   const int g0 = (b + G - 1) / G, g1 = e / G;  // groups within [b, e)
-  if (!Wet && g0 < g1) {  // whole groups as vectors; the disks before and after one by one
+  if (g0 < g1) {  // whole groups as vectors; the disks before and after one by one
     gatherGroups(g0, g1, list, s, D);
     oneByOne(b, G * g0);
     oneByOne(G * g1, e);
@@ -273,12 +250,41 @@ FC_LOOP_COPIES(scalarSlots, Wet, true, int, FC_SLOTS_PARAMS, FC_SLOTS_ARGS)
 FC_LOOP_COPIES(scalarRows, Dry, false, int, FC_ROWS_PARAMS, FC_ROWS_ARGS)
 FC_LOOP_COPIES(scalarRows, Wet, true, int, FC_ROWS_PARAMS, FC_ROWS_ARGS)
 
-#define FC_GATHER_PARAMS                                                             \
-  (const PairLaw& law, bool advance, int b, int e, Disks& D, const WallView& walls, \
-   NeighborList& list, const SlotResults& s, Real& maxOverlap)
-#define FC_GATHER_ARGS (law, advance, b, e, D, walls, list, s, maxOverlap)
-FC_LOOP_COPIES(gatherRows, Dry, false, void, FC_GATHER_PARAMS, FC_GATHER_ARGS)
-FC_LOOP_COPIES(gatherRows, Wet, true, void, FC_GATHER_PARAMS, FC_GATHER_ARGS)
+FC_INLINE void gatherRowsCopyBody(int b, int e, Disks& D, const NeighborList& list,
+                                  const SlotResults& s) {
+  gatherRowsImpl(b, e, D, list, s);
+}
+FC_MULTIVERSION(void, gatherRowsCopy,
+                (int b, int e, Disks& D, const NeighborList& list, const SlotResults& s),
+                (b, e, D, list, s))
+
+template <bool Wet>
+FC_INLINE Real wallSlotsOneByOneImpl(const PairLaw& law, bool advance, int kb, int ke,
+                                     const KinView& kin, const WallView& walls,
+                                     NeighborList& list, SlotResults& out) {
+  // zeros where a pair does not act, as the SIMD wall slots give
+  const SlotResults::Layout& L = out.layout;
+  Real* __restrict fx = L.fx + L.walls;
+  Real* __restrict fy = L.fy + L.walls;
+  Real* __restrict tq = L.torque + L.walls;
+  Real maxOverlap = 0;
+  for (int k = kb; k < ke; ++k) {
+    fx[k] = fy[k] = tq[k] = 0;
+    wallSlot<Wet>(law, advance, k, kin.body(list.wPairI[k]), walls, list,
+                  [&](const ContactResult& c) FC_LAMBDA_INLINE {
+                    fx[k] = c.forceI.x;
+                    fy[k] = c.forceI.y;
+                    tq[k] = c.torqueI;
+                    maxOverlap = std::max(maxOverlap, c.overlap);
+                  });
+  }
+  return maxOverlap;
+}
+#define FC_WALLS_PARAMS                                                                 \
+  (const PairLaw& law, bool advance, int kb, int ke, const KinView& kin,               \
+   const WallView& walls, NeighborList& list, SlotResults& out)
+#define FC_WALLS_ARGS (law, advance, kb, ke, kin, walls, list, out)
+FC_LOOP_COPIES(wallSlotsOneByOne, Wet, true, Real, FC_WALLS_PARAMS, FC_WALLS_ARGS)
 }  // namespace
 
 template <>
@@ -289,9 +295,9 @@ template <>
 int scalarRows<false> FC_ROWS_PARAMS { return scalarRowsDry FC_ROWS_ARGS; }
 template <>
 int scalarRows<true> FC_ROWS_PARAMS { return scalarRowsWet FC_ROWS_ARGS; }
-template <>
-void gatherRows<false> FC_GATHER_PARAMS { gatherRowsDry FC_GATHER_ARGS; }
-template <>
-void gatherRows<true> FC_GATHER_PARAMS { gatherRowsWet FC_GATHER_ARGS; }
+void gatherRows(int b, int e, Disks& D, const NeighborList& list, const SlotResults& s) {
+  gatherRowsCopy(b, e, D, list, s);
+}
+Real wetWallSlots FC_WALLS_PARAMS { return wallSlotsOneByOneWet FC_WALLS_ARGS; }
 
 }  // namespace forcechain

@@ -17,6 +17,7 @@ namespace forcechain {
 namespace {
 SystemParams withParams(SystemParams p) {
   p.contact = withReciprocals(p.contact);
+  p.bridge = withDerived(p.bridge);
   return p;
 }
 constexpr std::int64_t kHealthEvery = 1024;  // steps between numerical-health checks
@@ -35,6 +36,7 @@ System::System(const SystemParams& params, std::vector<Real> x, std::vector<Real
   m_order.resize(m_disks.size());
   std::iota(m_order.begin(), m_order.end(), 0);  // the user's order until the first reorder
   m_place = m_order;
+  m_list.setBridge(m_p.bridge);
   // Forces of the initial state without advancing the history (as LAMMPS's setup).
   m_disks.separateEvaluationVelocities(m_integrator.usesGear());
   computeForces(false);
@@ -57,7 +59,7 @@ void System::startRebuild(std::int64_t step, bool ranOut, int chunks) {
   if (m_p.adaptiveSkin && ranOut)  // the touching share the path choice uses (isDense)
     m_skin = adaptedSkin(m_skin, m_p.bridgeRange, step - m_listBuiltAt,
                          isDense(static_cast<int>(m_list.touchingAtBuild()),
-                                 static_cast<int>(m_list.nbr.size())));
+                                 static_cast<int>(m_list.nbr.size()), m_p.bridge.enabled));
   m_list.beginRebuild(m_disks.view(), m_walls, m_skin, chunks);
 }
 
@@ -127,13 +129,13 @@ Real System::integrateJoined(const StepArrays& a, Joined joined, int b, int e) {
 
 template <bool Wet>
 Real System::forcesSerial(bool advance, Real& maxOverlap, Joined joined) {
-  // Dry and dense (at least 1 in 4 listed pairs touched at the last step): the SIMD
-  // kernel writes every slot's result, then each disk gathers its sum in the fixed order
-  // (the threaded step's two phases, on one thread). Otherwise (wet, or dilute) the
-  // scalar loop. Same law, same order, same bits.
+  // Dense (at least 1 in 4 listed pairs touched at the last step): the SIMD kernel
+  // writes every slot's result, then each disk gathers its sum in the fixed order (the
+  // threaded step's two phases, on one thread). Otherwise (dilute) the scalar loop.
+  // Same law, same order, same bits, dry or wet.
   const int N = size();
   const WallView walls = m_walls.view();
-  if (!Wet && blockedPath()) {
+  if (blockedPath()) {
     // in blocks of rows, each block's sums right after its slots: a disk's terms all
     // come from rows up to its own, so its results are summed while still in cache
     // (the slot results of N = 18000, ~4 MB, no longer pass through L3); then the
@@ -148,9 +150,9 @@ Real System::forcesSerial(bool advance, Real& maxOverlap, Joined joined) {
       const int r1 = std::min(N, r0 + B);
       const long entry = ring ? m_list.ringEntry(r0 / B) : m_list.rowStart[r0];
       std::uint8_t dense = 1;
-      pairSlots<false>(members(), walls, r0, r1, advance, entry, maxOverlap, dense,
-                       m_serialStuckFirst);
-      gatherRows<false>(law(), advance, r0, r1, m_disks, walls, m_list, m_slots, maxOverlap);
+      pairSlots<Wet>(members(), walls, r0, r1, advance, entry, maxOverlap, dense,
+                     m_serialStuckFirst);
+      gatherRows(r0, r1, m_disks, m_list, m_slots);
       anyDense |= dense;
       d2 = std::max(d2, integrateJoined(members(), joined, r0, r1));
     }
@@ -163,7 +165,7 @@ Real System::forcesSerial(bool advance, Real& maxOverlap, Joined joined) {
   std::fill(m_disks.tq.begin(), m_disks.tq.end(), Real(0));
   const int acting =
       scalarRows<Wet>(law(), advance, 0, N, m_disks, walls, m_list, m_slots, maxOverlap);
-  if (!Wet) m_serialDense = isDense(acting, static_cast<int>(m_list.nbr.size()));
+  m_serialDense = isDense(acting, static_cast<int>(m_list.nbr.size()), Wet);
   return integrateJoined(members(), joined, 0, N);
 }
 
@@ -172,28 +174,27 @@ void System::pairSlots(const StepArrays& a, const WallView& walls, int b, int e,
                        long entry, Real& maxOverlap, std::uint8_t& dense,
                        std::uint8_t& stuckFirst) {
   // The slots of rows [b, e), each written by exactly one thread, into the results'
-  // layout in use, the first at @p entry. Dry and dense: the SIMD kernel; else one pair
-  // at a time (same law, same bits). @p dense, @p stuckFirst: this thread's choices,
-  // updated from the shares of touching and of sliding pairs.
+  // layout in use, the first at @p entry, and the wall slots of those rows (for
+  // gatherRows). Dense: the SIMD kernel; else one pair at a time (same law, same bits).
+  // @p dense, @p stuckFirst: this thread's choices, updated from the shares of touching
+  // and of sliding pairs.
   const int kb = a.list.rowStart[b], ke = a.list.rowStart[e];
-  if constexpr (!Wet) {  // the wall slots of these rows, for gatherRows (dry)
-    maxOverlap = std::max(maxOverlap, evaluateWallSlots(law(), advance, a.list.wRowStart[b],
-                                                        a.list.wRowStart[e], a.disks.kin(),
-                                                        walls, a.list, a.slots));
-    if (dense && m_pairPath != PairPath::Scalar) {
-      const bool form = m_pairPath == PairPath::Auto ? stuckFirst != 0
-                                                     : m_pairPath == PairPath::SimdStuckFirst;
-      const SlotSummary s =
-          evaluateSlots(law(), advance, form, kb, ke, a.disks.kin(), a.list, a.slots, entry);
-      maxOverlap = std::max(maxOverlap, s.maxOverlap);
-      dense = isDense(s.touching, ke - kb);
-      if (advance) stuckFirst = stuckFirstPays(s);  // read-only evaluations count no sliding
-      return;
-    }
+  maxOverlap = std::max(maxOverlap, evaluateWallSlots(law(), advance, a.list.wRowStart[b],
+                                                      a.list.wRowStart[e], a.disks.kin(),
+                                                      walls, a.list, a.slots));
+  if (dense && m_pairPath != PairPath::Scalar) {
+    const bool form = m_pairPath == PairPath::Auto ? stuckFirst != 0
+                                                   : m_pairPath == PairPath::SimdStuckFirst;
+    const SlotSummary s =
+        evaluateSlots(law(), advance, form, kb, ke, a.disks.kin(), a.list, a.slots, entry);
+    maxOverlap = std::max(maxOverlap, s.maxOverlap);
+    dense = isDense(s.touching, ke - kb, Wet);
+    if (advance) stuckFirst = stuckFirstPays(s);  // read-only evaluations count no sliding
+    return;
   }
   const int acting =
       scalarSlots<Wet>(law(), advance, b, e, a.disks.kin(), a.list, a.slots, entry, maxOverlap);
-  if constexpr (!Wet) dense = isDense(acting, ke - kb);
+  dense = isDense(acting, ke - kb, Wet);
 }
 
 void System::currentForces(std::vector<Real>& fx, std::vector<Real>& fy, std::vector<Real>& tq) {
@@ -305,7 +306,6 @@ std::string System::stepThreaded(std::int64_t n) {
   std::int64_t done = 0;
   const Real dt = m_p.dt;
   const bool wet = m_p.bridge.enabled;
-  const PairLaw pairLaw = law();
   NeighborList& list = a.list;
 #pragma omp parallel num_threads(nt)
   {
@@ -383,16 +383,13 @@ std::string System::stepThreaded(std::int64_t n) {
       // own disks' sums, then (Verlet) as in step() the second half kick and, unless a
       // whole step must be seen next, the next step's kick-drift, block by block while
       // the block's columns are in cache: after the barrier no thread reads a position
-      // but its own disks' (wet wall pairs), and those only in their sums
       const bool whole = ((base + s + 1) % kHealthEvery) == 0 || s + 1 == n;
       const Joined joined = joinedFor(whole);
       constexpr int B = NeighborList::kBlockRows;
       Real d2 = 0;
       for (int r0 = b; r0 < e; r0 += B) {
         const int r1 = std::min(e, r0 + B);
-        wet ? gatherRows<true>(pairLaw, true, r0, r1, a.disks, walls, list, a.slots, maxOverlap)
-            : gatherRows<false>(pairLaw, true, r0, r1, a.disks, walls, list, a.slots,
-                                maxOverlap);
+        gatherRows(r0, r1, a.disks, list, a.slots);
         d2 = std::max(d2, integrateJoined(a, joined, r0, r1));
       }
       if (joined == Joined::None) m_integrator.correct(a.disks, b, e);

@@ -191,10 +191,8 @@ class System {
   /// The forces, and @p joined for the blocks; returns the largest squared displacement
   /// of KickDrift [d^2] (else 0).
   Real pairForces(bool advance, Joined joined = Joined::None);
-  /// The one-thread pass runs in blocks of rows (dry, dense, the SIMD kernel).
-  bool blockedPath() const {
-    return !m_p.bridge.enabled && m_serialDense && m_pairPath != PairPath::Scalar;
-  }
+  /// The one-thread pass runs in blocks of rows (dense, the SIMD kernel).
+  bool blockedPath() const { return m_serialDense && m_pairPath != PairPath::Scalar; }
   // Wet: capillary bridges on. A compile-time switch, so dry runs keep the plain law.
   template <bool Wet>
   Real forcesSerial(bool advance, Real& maxOverlap, Joined joined);

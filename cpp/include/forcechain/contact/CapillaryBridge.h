@@ -14,24 +14,53 @@ struct BridgeParams {
   Real rupture = -1;    ///< s_c if given directly [d]; < 0: Willett's expression
   Real theta = 0;       ///< contact angle [rad]
   bool willett = false; ///< R = 2 r_i r_j / (r_i + r_j) (radii); else 1/R = (1/d_i + 1/d_j)/2
+  /// V^(1/3) [d], set by the driver from volume (withDerived): not a cube root per pair
+  /// (inlined into a branch-free loop, the compiler evaluates both forms of s_c)
+  Real cubeRootVolume = 0;
 };
+
+/// @p b with its derived values filled in (drivers call this once per parameter set).
+inline BridgeParams withDerived(BridgeParams b) {
+  b.cubeRootVolume = std::cbrt(b.volume);
+  return b;
+}
 
 /// Bridge radius R [d] of disks with radii ri, rj.
 FC_HOSTDEV FC_INLINE Real bridgeRadius(const BridgeParams& b, Real ri, Real rj) {
-  return b.willett ? 2 * ri * rj / (ri + rj) : 4 * ri * rj / (ri + rj);
+  const Real c = b.willett ? 2 : 4;  // one division either way (a select, for SIMD loops)
+  return c * ri * rj / (ri + rj);
 }
 
-/// Rupture distance s_c [d]: given, or (1 + theta/2)(V^(1/3)/R + 0.1 V^(2/3)/R^2).
+/// Rupture distance s_c [d]: given, or (1 + theta/2)(V^(1/3)/R + 0.1 V^(2/3)/R^2)
+/// (@p b through withDerived).
 FC_HOSTDEV FC_INLINE Real ruptureDistance(const BridgeParams& b, Real R) {
   if (b.rupture >= 0) return b.rupture;
-  const Real v13 = std::cbrt(b.volume);
+  const Real v13 = b.cubeRootVolume;
   return (1 + Real(0.5) * b.theta) * (v13 / R + Real(0.1) * v13 * v13 / (R * R));
 }
 
+/// What the bridge of one pair of disks needs that their radii fix: computed once per
+/// listed pair by the SIMD kernel's list (as the reduced mass), at each evaluation by the
+/// scalar loops; the same operations either way (bridgePair), so the same bits.
+struct BridgePair {
+  Real radius;   ///< R [d]
+  Real rupture;  ///< s_c [d]
+  Real scale;    ///< sqrt(R / V) [1 / d], s_hat per unit separation
+  Real pull;     ///< 2 pi R gamma cos(theta), F_b while the disks overlap [m d / tau_c^2]
+};
+
+FC_HOSTDEV FC_INLINE BridgePair bridgePair(const BridgeParams& b, Real ri, Real rj) {
+  const Real R = bridgeRadius(b, ri, rj);
+  return {R, ruptureDistance(b, R), std::sqrt(R / b.volume), b.prefactor * R};
+}
+
 /// Magnitude of the attraction at separation s [d] (constant while the disks overlap).
+FC_HOSTDEV FC_INLINE Real bridgeForce(const BridgePair& pair, Real s) {
+  const Real sHat = (s > 0 ? s : Real(0)) * pair.scale;
+  return pair.pull / (1 + Real(1.05) * sHat + Real(2.5) * sHat * sHat);
+}
 FC_HOSTDEV FC_INLINE Real bridgeForce(const BridgeParams& b, Real R, Real s) {
-  const Real sHat = (s > 0 ? s : Real(0)) * std::sqrt(R / b.volume);
-  return b.prefactor * R / (1 + Real(1.05) * sHat + Real(2.5) * sHat * sHat);
+  return bridgeForce(BridgePair{R, 0, std::sqrt(R / b.volume), b.prefactor * R}, s);
 }
 
 /// Potential energy of a bridge at separation s [force x d]: minus the work the bridge

@@ -65,6 +65,7 @@ struct ContactResult {
   Real fn;        ///< signed normal force along n (positive repels)
   Real ft;        ///< tangential force component along t
   Real overlap;   ///< x = (d_i + d_j)/2 - r [d]
+  Real separation;  ///< s = r - (d_i + d_j)/2 [d], touching or not (the bridge's argument)
   Vec2 n;         ///< unit normal from j to i
   Real fb;        ///< capillary attraction magnitude (0 without a bridge)
   bool touching;  ///< x > 0

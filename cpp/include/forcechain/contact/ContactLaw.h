@@ -15,8 +15,8 @@ namespace forcechain {
 /// @param radI, radJ radii d/2 [d]; @param v v_i - v_j [d / tau_c]
 /// @param omegaI, omegaJ angular velocities [1 / tau_c]; @param mbar reduced mass [m]
 /// @param xi spring [d]: 0 for a new contact; advanced in place if @p advance
-/// Writes forceI, torqueI, torqueJ, fn, ft, overlap, n, sliding of @p out (fb and
-/// touching are the caller's). @p Mode: Friction (CundallStrack.h).
+/// Writes forceI, torqueI, torqueJ, fn, ft, overlap, separation, n, sliding of @p out (fb
+/// and touching are the caller's). @p Mode: Friction (CundallStrack.h).
 template <Friction Mode = Friction::kCoulomb>
 FC_HOSTDEV FC_INLINE void touchingContact(const ContactParams& p, Vec2 rij, Real r2, Real rsum,
                                           Real radI, Real radJ, Vec2 v, Real omegaI,
@@ -46,6 +46,7 @@ FC_HOSTDEV FC_INLINE void touchingContact(const ContactParams& p, Vec2 rij, Real
   out.fn = fn;
   out.ft = fmadd(ft.x, t.x, ft.y * t.y);
   out.overlap = overlap;
+  out.separation = r - rsum;  // not -overlap: the sign of a zero differs
   out.n = n;
   out.sliding = sliding;
 }

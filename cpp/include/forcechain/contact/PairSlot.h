@@ -56,6 +56,7 @@ FC_HOSTDEV FC_INLINE bool drySlot(const ContactParams& p, const Body& bi, const 
   out.fn = touching ? c.fn : z;
   out.ft = touching ? c.ft : z;
   out.overlap = touching ? c.overlap : z;
+  out.separation = c.separation;
   out.n = c.n;
   out.fb = 0;
   out.touching = touching;
@@ -69,50 +70,70 @@ FC_HOSTDEV FC_INLINE bool drySlot(const ContactParams& p, const Body& bi, const 
 
 /// The dry law plus the capillary bridge (SPEC §4). A bridge forms at a touch, acts
 /// while s <= s_c (also when the disks do not overlap) and breaks beyond; it re-forms
-/// only at a new touch. Returns true when any force acts.
-FC_HOSTDEV FC_INLINE bool wetSlot(const ContactParams& p, const BridgeParams& b, const Body& bi,
+/// only at a new touch. Returns true when any force acts. Branch-free like drySlot
+/// (every case computed, then selected), so the SIMD kernel runs it over every slot; a
+/// pair that does not act gives drySlot's zeros and, when advancing, no history.
+/// @p pair: bridgePair of the two disks; @p xi, @p flags: the pair's history
+/// (ContactHistory's), the flags in any integer type: the SIMD kernel holds them in 64
+/// bits, as wide as the law's doubles (GCC does not vectorise a loop that mixes the
+/// byte's 8-bit masks with the doubles' 64-bit ones). @p Mode: as drySlot's (out.sliding
+/// marks a touching pair to redo with kCoulomb from the history it had before).
+template <Friction Mode = Friction::kCoulomb, class Flags>
+FC_HOSTDEV FC_INLINE bool wetSlot(const ContactParams& p, const BridgePair& pair, const Body& bi,
+                                  const Body& bj, Real mbar, Real dt, bool advance, Vec2& xi,
+                                  Flags& flags, ContactResult& out) {
+  const bool bridged = (flags & Flags(kBridge)) != 0;
+  ContactHistory spring{xi, 0};  // drySlot reads and writes only the spring
+  const bool touching = drySlot<Mode>(p, bi, bj, mbar, dt, advance, spring, out);
+  xi = spring.xi;
+  const Real s = out.separation;
+  // a touch forms (or keeps) the bridge; apart, it holds until s > s_c (rupture)
+  const bool holds = !touching & bridged & !(s > pair.rupture);
+  const bool acts = touching | holds;
+  // F_b at s (constant while overlapping: s <= 0 there), along -n: pulls i toward j
+  const Real fb = bridgeForce(pair, s);
+  const Real z = 0;
+  out.fb = acts ? fb : z;
+  out.forceI = {acts ? out.forceI.x - fb * out.n.x : out.forceI.x,
+                acts ? out.forceI.y - fb * out.n.y : out.forceI.y};
+  out.overlap = holds ? -s : out.overlap;
+  // drySlot left the spring zero unless touching; the flags: a touching pair's, a
+  // holding bridge's, or none (a pair that does not act keeps no history)
+  if (advance)  // two selects of the flags' type (nested ones, or bools in arithmetic,
+    flags = (touching ? Flags(kTouching | kBridge) : Flags(0)) |  // kept GCC from
+            (holds ? Flags(kBridge) : Flags(0));                   // vectorising)
+  return acts;
+}
+template <Friction Mode = Friction::kCoulomb>
+FC_HOSTDEV FC_INLINE bool wetSlot(const ContactParams& p, const BridgePair& pair, const Body& bi,
                                   const Body& bj, Real mbar, Real dt, bool advance,
                                   ContactHistory& h, ContactResult& out) {
-  const bool bridged = h.flags & kBridge;
-  const bool touching = drySlot(p, bi, bj, mbar, dt, advance, h, out);
-  if (touching) {
-    if (advance) h.flags = kTouching | kBridge;  // a touch forms (or keeps) the bridge
-  } else {
-    if (!bridged) {
-      releaseSlot(h, advance);
-      return false;
-    }
-    const Vec2 rij = bi.r - bj.r;
-    const Real r = std::sqrt(norm2(rij));
-    const Real s = r - (bi.radius + bj.radius);
-    if (s > ruptureDistance(b, bridgeRadius(b, bi.radius, bj.radius))) {  // rupture
-      releaseSlot(h, advance);
-      return false;
-    }
-    if (advance) h = ContactHistory{{0, 0}, kBridge};  // the bridge outlives the contact
-    out.n = (Real(1) / r) * rij;
-    out.overlap = -s;
-  }
-  const Real fb = bridgeForce(b, bridgeRadius(b, bi.radius, bj.radius), -out.overlap);
-  out.fb = fb;
-  out.forceI = out.forceI - fb * out.n;  // pulls i toward j
-  return true;
+  return wetSlot<Mode>(p, pair, bi, bj, mbar, dt, advance, h.xi, h.flags, out);
 }
 
 /// Evaluate the listed pair (i, j): force on i (j gets the opposite), torques, overlap.
-/// The one entry point of every pair loop of every driver. Dry: drySlot; Wet: wetSlot.
+/// The one entry point of every one-pair loop of every driver. Dry: drySlot; Wet:
+/// wetSlot, with @p pair the pair's bridgePair (a listed pair's, or computed here).
 /// @param mbar reduced mass [m]; @param dt [tau_c]; @param advance true in a time step
 /// (the history evolves), false for a read-only evaluation (observables).
 /// Returns true when any force acts (touching, or a bridge holds).
 template <bool Wet>
 FC_HOSTDEV FC_INLINE bool evaluateSlot(const ContactParams& p, const BridgeParams& b,
-                                       const Body& bi, const Body& bj, Real mbar, Real dt,
-                                       bool advance, ContactHistory& h, ContactResult& out) {
+                                       const BridgePair& pair, const Body& bi, const Body& bj,
+                                       Real mbar, Real dt, bool advance, ContactHistory& h,
+                                       ContactResult& out) {
   if constexpr (Wet)
-    return b.enabled ? wetSlot(p, b, bi, bj, mbar, dt, advance, h, out)
+    return b.enabled ? wetSlot(p, pair, bi, bj, mbar, dt, advance, h, out)
                      : drySlot(p, bi, bj, mbar, dt, advance, h, out);
   else
     return drySlot(p, bi, bj, mbar, dt, advance, h, out);
+}
+template <bool Wet>
+FC_HOSTDEV FC_INLINE bool evaluateSlot(const ContactParams& p, const BridgeParams& b,
+                                       const Body& bi, const Body& bj, Real mbar, Real dt,
+                                       bool advance, ContactHistory& h, ContactResult& out) {
+  const BridgePair pair = Wet && b.enabled ? bridgePair(b, bi.radius, bj.radius) : BridgePair{};
+  return evaluateSlot<Wet>(p, b, pair, bi, bj, mbar, dt, advance, h, out);
 }
 
 }  // namespace forcechain
