@@ -229,9 +229,28 @@ std::string System::step(std::int64_t n) {
 
 std::string System::advance(std::int64_t n) {
 #if defined(_OPENMP)
-  // Threads pay off only with enough disks per thread (a step must outweigh ~2 barriers).
-  if (omp_get_max_threads() > 1 && size() >= kMinDisksThreaded) return stepThreaded(n);
+  // Threads pay off only with enough disks per thread (a step must outweigh ~2 barriers)
+  // and in a dense packing: while dilute, the one-thread pass (the screened slots' forces
+  // scattered) is faster than the threaded one (per-slot results, then the sums; N =
+  // 2000: 8.9 against 10.3 ns per particle-step, benchmarks/README.md). So the threads
+  // hand a packing that turned dilute back at a health check, and one thread steps it
+  // up to each next one, until it is dense again. Same bits either way.
+  if (omp_get_max_threads() > 1 && size() >= kMinDisksThreaded) {
+    while (n > 0) {
+      const std::int64_t start = m_step;
+      const std::string err = m_serialDense
+                                  ? stepThreaded(n)
+                                  : advanceSerial(std::min(n, kHealthEvery - m_step % kHealthEvery));
+      if (!err.empty()) return err;
+      n -= m_step - start;
+    }
+    return {};
+  }
 #endif
+  return advanceSerial(n);
+}
+
+std::string System::advanceSerial(std::int64_t n) {
   const Real dt = m_p.dt;
   // Verlet: the second half kick, and unless a whole step must be seen next the next
   // step's kick-drift, run in the pair pass as each block of disks is summed (Joined);
@@ -300,6 +319,8 @@ std::string System::stepThreaded(std::int64_t n) {
       spread ? StepArrays{m_spread.D, m_spread.list, m_spread.results} : members();
   const Blocks& blocks = m_spread.disks;  // placed by the region's first thread
   std::vector<Real> disp(nt, 0), overlapSeen(nt, 0);
+  std::vector<std::uint8_t> denseOf(nt, 1);  // each thread's path choice (pairSlots)
+  bool dilute = false;  // no thread's rows dense at a health check: hand back (advance)
   Real wallDisp = 0;  // the walls' largest displacement since the build [d] (thread 0's)
   std::string err;
   const std::int64_t base = m_step;
@@ -396,6 +417,7 @@ std::string System::stepThreaded(std::int64_t n) {
       predicted = joined == Joined::KickDrift;
       if (predicted) disp[t] = d2;  // every thread is past this step's rebuild decision
       overlapSeen[t] = maxOverlap;
+      denseOf[t] = dense;
       if (whole) {
 #pragma omp barrier
         collect(false);
@@ -406,8 +428,12 @@ std::string System::stepThreaded(std::int64_t n) {
           done = s + 1;
           for (int u = 0; u < T; ++u) m_maxOverlapSeen = std::max(m_maxOverlapSeen, overlapSeen[u]);
           err = health();
+          std::uint8_t anyDense = 0;
+          for (int u = 0; u < T; ++u) anyDense |= denseOf[u];
+          m_serialDense = anyDense;
+          dilute = !anyDense;
         }
-        if (!err.empty()) break;
+        if (!err.empty() || dilute) break;
       }
     }
     collect(true);

@@ -148,8 +148,10 @@ class System {
   int resultRing() const { return m_list.ringBuffers; }
 
  private:
-  /// step() between re-orderings: n steps, the last one whole.
+  /// step() between re-orderings: n steps, the last one whole; threaded where that pays.
   std::string advance(std::int64_t n);
+  /// The same on one thread.
+  std::string advanceSerial(std::int64_t n);
   /// Put the disks in strip order (host/SpatialOrder.h, strips one largest diameter
   /// high) through state() and setState(), so with every array and the history: the
   /// gathers of the pair loops stay in cache as the packing rearranges (issue 13).
@@ -216,7 +218,9 @@ class System {
   TimeIntegrator m_integrator;
   PairPath m_pairPath = PairPath::Auto;  // tests only (setPairPath)
   std::uint8_t m_serialStuckFirst = 1;  // one thread: the kernel's stuck-first form (1)
-  std::uint8_t m_serialDense = 1;  // one thread: SIMD kernel + gather (1) or scalar loop
+  // SIMD kernel + gather (1) or the dilute loop, by the last step's touching share: the
+  // one-thread pass's choice, and whether threads pay (advance)
+  std::uint8_t m_serialDense = 1;
   Real m_maxOverlapSeen = 0;
   Real m_skin = 0;                 // the current list's skin [d]
   std::int64_t m_listBuiltAt = 0;  // the step it was built at
