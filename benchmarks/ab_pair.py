@@ -18,6 +18,12 @@ each worker minutes):
 
     python -c "from forcechain import bench; bench.dense_state(18000).checkpoint('/tmp/d18.h5')"
     python benchmarks/ab_pair.py /tmp/before /tmp/after --restore /tmp/d18.h5 --steps 1000
+
+A build named ``DIR@T`` steps with T engine threads (else ``--threads``), so one build
+can be timed at one and two threads in one invocation (``/tmp/a /tmp/a@2``). Time
+threads with one multithreaded worker per invocation: on a host with as many cores as
+threads, idle workers' OpenMP threads take cores from the one stepping (two two-thread
+workers on two cores read the dilute step, N = 2000, at 18 ns where one alone reads 9-10).
 """
 
 from __future__ import annotations
@@ -82,7 +88,7 @@ def quartiles(times: list[float]) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("builds", nargs="*", help="directories of installed builds")
+    ap.add_argument("builds", nargs="*", help="directories of installed builds (DIR or DIR@THREADS)")
     ap.add_argument("--rounds", type=int, default=40, help="chunks per build")
     ap.add_argument("--steps", type=int, default=4000, help="steps per chunk")
     ap.add_argument("--state", choices=("dense", "dilute"), default="dense")
@@ -98,7 +104,8 @@ def main() -> None:
         ap.error("name at least two build directories")
     procs = []
     for build in args.builds:
-        env = dict(os.environ, PYTHONPATH=build, OMP_NUM_THREADS=str(args.threads))
+        path, _, threads = build.partition("@")
+        env = dict(os.environ, PYTHONPATH=path, OMP_NUM_THREADS=threads or str(args.threads))
         cmd = [sys.executable, __file__, "--worker", "--state", args.state, "-N", str(args.N)]
         cmd += ["--preset", args.preset]
         cmd += ["--restore", args.restore] if args.restore else []
@@ -110,7 +117,7 @@ def main() -> None:
     times = interleave(procs, args.rounds, args.steps)
     print(
         f"{args.restore or f'{args.state} ({args.preset}), N = {args.N}'}, "
-        f"{args.threads} thread(s), "
+        f"{args.threads} thread(s) unless DIR@T, "
         f"{args.rounds} chunks of {args.steps} steps each"
     )
     print("ns per particle-step:")
