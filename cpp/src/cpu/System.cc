@@ -238,9 +238,9 @@ std::string System::advance(std::int64_t n) {
   if (omp_get_max_threads() > 1 && size() >= kMinDisksThreaded) {
     while (n > 0) {
       const std::int64_t start = m_step;
-      const std::string err = m_serialDense
-                                  ? stepThreaded(n)
-                                  : advanceSerial(std::min(n, kHealthEvery - m_step % kHealthEvery));
+      const std::int64_t toCheck = kHealthEvery - m_step % kHealthEvery;
+      const std::string err =
+          m_serialDense ? stepThreaded(n) : advanceSerial(std::min(n, toCheck));
       if (!err.empty()) return err;
       n -= m_step - start;
     }

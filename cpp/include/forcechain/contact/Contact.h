@@ -38,7 +38,7 @@ inline void setLeverContact(ContactParams& p, bool on) { p.leverShrink = on ? Re
 
 /// History flags (one byte per pair). Cohesion will add a bridge bit.
 enum ContactFlag : std::uint8_t {
-  kTouching = 1u,  ///< overlapped at its last history-advancing evaluation (scalar paths)
+  kTouching = 1u,  ///< overlapped at its last history-advancing evaluation (wet runs: wetSlot)
   kBridge = 2u,    ///< a capillary bridge joins the pair (SPEC §4)
 };
 

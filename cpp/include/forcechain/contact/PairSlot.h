@@ -98,10 +98,11 @@ FC_HOSTDEV FC_INLINE bool wetSlot(const ContactParams& p, const BridgePair& pair
                 acts ? out.forceI.y - fb * out.n.y : out.forceI.y};
   out.overlap = holds ? -s : out.overlap;
   // drySlot left the spring zero unless touching; the flags: a touching pair's, a
-  // holding bridge's, or none (a pair that does not act keeps no history)
-  if (advance)  // two selects of the flags' type (nested ones, or bools in arithmetic,
-    flags = (touching ? Flags(kTouching | kBridge) : Flags(0)) |  // kept GCC from
-            (holds ? Flags(kBridge) : Flags(0));                   // vectorising)
+  // holding bridge's, or none (a pair that does not act keeps no history). Two selects
+  // of the flags' type: nested ones, or booleans in arithmetic, kept GCC from vectorising.
+  if (advance)
+    flags = (touching ? Flags(kTouching | kBridge) : Flags(0)) |
+            (holds ? Flags(kBridge) : Flags(0));
   return acts;
 }
 template <Friction Mode = Friction::kCoulomb>
