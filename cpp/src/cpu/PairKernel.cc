@@ -392,12 +392,15 @@ struct WallSlotPointers {
   const Real* mbar;
   Real *xiX, *xiY;
   Real *fx, *fy, *tq, *overlap;
+  std::uint8_t* flags;                // wet runs (HistoryColumns)
+  const Real *rupture, *scale, *pull;  // wet runs (BridgeColumns)
 };
 
-template <bool Advance>
+template <bool Advance, bool Wet>
 FC_INLINE void wallSlotsBody(const PairLaw& law, int kb, int ke, const WallSlotPointers& a) {
   // the wall pairs as the disk slots: every slot, results selected (zeros where apart;
-  // a disk's sum never holds -0, so adding them changes nothing)
+  // a disk's sum never holds -0, so adding them changes nothing); wet, in blocks whose
+  // flags are held in 64 bits (as the disk slots' kernel)
   const KinView kin = a.kin;
   const int* __restrict I = a.i;
   const int* __restrict W = a.w;
@@ -412,34 +415,65 @@ FC_INLINE void wallSlotsBody(const PairLaw& law, int kb, int ke, const WallSlotP
   Real* __restrict fy = a.fy;
   Real* __restrict tq = a.tq;
   Real* __restrict overlap = a.overlap;
+  std::uint8_t* __restrict flags = a.flags;
+  const Real* __restrict rupture = a.rupture;
+  const Real* __restrict scale = a.scale;
+  const Real* __restrict pull = a.pull;
   const ContactParams cp = law.contact;
   const Real dt = law.dt;
+  long packed[Wet ? kBlock : 1];
+  for (int cb = kb; cb < ke; cb += kBlock) {
+    const int ce = std::min(ke, cb + kBlock);
+    if constexpr (Wet)
+      for (int k = cb; k < ce; ++k) packed[k - cb] = flags[k];
 #pragma GCC ivdep
-  for (int k = kb; k < ke; ++k) {
-    const int i = I[k], w = W[k];
-    const Body bi = kin.body(i);
-    const Body bw{{wx[w], wy[w]}, {wvx[w], wvy[w]}, 0, kWallRadius};
-    ContactHistory h{{xiX[k], xiY[k]}, 0};
-    ContactResult c;
-    drySlot(cp, bi, bw, mbar[k], dt, Advance, h, c);
-    if constexpr (Advance) {
-      xiX[k] = h.xi.x;
-      xiY[k] = h.xi.y;
+    for (int k = cb; k < ce; ++k) {
+      const int i = I[k], w = W[k];
+      const Body bi = kin.body(i);
+      const Body bw{{wx[w], wy[w]}, {wvx[w], wvy[w]}, 0, kWallRadius};
+      Vec2 xi{xiX[k], xiY[k]};
+      ContactResult c;
+      if constexpr (Wet) {
+        const BridgePair pair{0, rupture[k], scale[k], pull[k]};
+        wetSlot(cp, pair, bi, bw, mbar[k], dt, Advance, xi, packed[k - cb], c);
+      } else {
+        ContactHistory h{xi, 0};
+        drySlot(cp, bi, bw, mbar[k], dt, Advance, h, c);
+        xi = h.xi;
+      }
+      if constexpr (Advance) {
+        xiX[k] = xi.x;
+        xiY[k] = xi.y;
+      }
+      fx[k] = c.forceI.x;
+      fy[k] = c.forceI.y;
+      tq[k] = c.torqueI;
+      overlap[k] = c.overlap;
     }
-    fx[k] = c.forceI.x;
-    fy[k] = c.forceI.y;
-    tq[k] = c.torqueI;
-    overlap[k] = c.overlap;
+    if constexpr (Wet && Advance)
+      for (int k = cb; k < ce; ++k) flags[k] = static_cast<std::uint8_t>(packed[k - cb]);
   }
 }
 FC_INLINE void wallSlotsAdvanceBody(const PairLaw& law, int kb, int ke,
                                     const WallSlotPointers& a) {
-  wallSlotsBody<true>(law, kb, ke, a);
+  wallSlotsBody<true, false>(law, kb, ke, a);
 }
 FC_INLINE void wallSlotsEvaluateBody(const PairLaw& law, int kb, int ke,
                                      const WallSlotPointers& a) {
-  wallSlotsBody<false>(law, kb, ke, a);
+  wallSlotsBody<false, false>(law, kb, ke, a);
 }
+FC_INLINE void wallSlotsAdvanceWetBody(const PairLaw& law, int kb, int ke,
+                                       const WallSlotPointers& a) {
+  wallSlotsBody<true, true>(law, kb, ke, a);
+}
+FC_INLINE void wallSlotsEvaluateWetBody(const PairLaw& law, int kb, int ke,
+                                        const WallSlotPointers& a) {
+  wallSlotsBody<false, true>(law, kb, ke, a);
+}
+FC_MULTIVERSION(void, wallSlotsAdvanceWet,
+                (const PairLaw& law, int kb, int ke, const WallSlotPointers& a), (law, kb, ke, a))
+FC_MULTIVERSION(void, wallSlotsEvaluateWet,
+                (const PairLaw& law, int kb, int ke, const WallSlotPointers& a), (law, kb, ke, a))
 FC_MULTIVERSION(void, wallSlotsAdvance,
                 (const PairLaw& law, int kb, int ke, const WallSlotPointers& a), (law, kb, ke, a))
 FC_MULTIVERSION(void, wallSlotsEvaluate,
@@ -676,7 +710,6 @@ void evaluateListedSlots(const PairLaw& law, bool advance, const int* listed, in
 
 Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const KinView& kin,
                        const WallView& walls, NeighborList& list, SlotResults& out) {
-  if (law.bridge.enabled) return wetWallSlots(law, advance, kb, ke, kin, walls, list, out);
   const WallSlotPointers a{kin,
                            walls,
                            list.wPairI.data(),
@@ -687,8 +720,15 @@ Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const K
                            out.layout.fx + out.layout.walls,
                            out.layout.fy + out.layout.walls,
                            out.layout.torque + out.layout.walls,
-                           out.woverlap.data()};
-  advance ? wallSlotsAdvance(law, kb, ke, a) : wallSlotsEvaluate(law, kb, ke, a);
+                           out.woverlap.data(),
+                           list.wHist.flags.data(),
+                           list.wBridge.rupture.data(),
+                           list.wBridge.scale.data(),
+                           list.wBridge.pull.data()};
+  if (law.bridge.enabled)
+    advance ? wallSlotsAdvanceWet(law, kb, ke, a) : wallSlotsEvaluateWet(law, kb, ke, a);
+  else
+    advance ? wallSlotsAdvance(law, kb, ke, a) : wallSlotsEvaluate(law, kb, ke, a);
   return summarizeSlots(out.woverlap.data(), kb, ke).maxOverlap;
 }
 

@@ -5,8 +5,7 @@
 ///    (touching or not) and its result selected, so the loop has no branch and
 ///    vectorises (one copy per instruction set, Multiversion.h); stuck-first (no
 ///    Coulomb cap, the sliding slots redone with the full law) while few contacts slide;
-///  - evaluateWallSlots: the same for the wall pairs of the dense path (wet: one pair
-///    at a time);
+///  - evaluateWallSlots: the same for the wall pairs of the dense path;
 ///  - the dilute loops (few pairs touching): a screen, then the law on the screened
 ///    slots (one thread: as vectors over a list of them; threaded: one at a time).
 /// Every per-disk sum runs in one order (pairs (k, i), k < i, in increasing k; own
@@ -106,8 +105,9 @@ struct SlotSummary {
 /// depends on it, never the bits.
 inline bool stuckFirstPays(const SlotSummary& s) { return 16 * s.sliding <= s.touching; }
 
-/// The law for wall slots [kb, ke) into @p out's wall arrays: dry, every slot evaluated
-/// (vectorised); wet (law.bridge.enabled), wetWallSlots. Returns the largest overlap [d].
+/// The law for wall slots [kb, ke) into @p out's wall arrays, dry or wet
+/// (law.bridge.enabled), every slot evaluated (vectorised). Returns the largest overlap
+/// [d].
 Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const KinView& kin,
                        const WallView& walls, NeighborList& list, SlotResults& out);
 /// The law for slots [kb, ke) into @p out's layout in use, every slot evaluated
@@ -153,10 +153,6 @@ int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& disks,
 /// summed by one vector each.
 void gatherRows(int b, int e, Disks& disks, const NeighborList& list, const SlotResults& slots);
 
-/// evaluateWallSlots with capillary bridges: the wall slots [kb, ke) one pair at a time
-/// (zeros where a pair does not act). Returns the largest overlap [d].
-Real wetWallSlots(const PairLaw& law, bool advance, int kb, int ke, const KinView& kin,
-                  const WallView& walls, NeighborList& list, SlotResults& out);
 
 /// Sums of the disks of groups [g0, g1) (NeighborList::groupTerm), dry: into @p disks'
 /// force arrays.

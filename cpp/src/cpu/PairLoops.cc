@@ -258,33 +258,6 @@ FC_MULTIVERSION(void, gatherRowsCopy,
                 (int b, int e, Disks& D, const NeighborList& list, const SlotResults& s),
                 (b, e, D, list, s))
 
-template <bool Wet>
-FC_INLINE Real wallSlotsOneByOneImpl(const PairLaw& law, bool advance, int kb, int ke,
-                                     const KinView& kin, const WallView& walls,
-                                     NeighborList& list, SlotResults& out) {
-  // zeros where a pair does not act, as the SIMD wall slots give
-  const SlotResults::Layout& L = out.layout;
-  Real* __restrict fx = L.fx + L.walls;
-  Real* __restrict fy = L.fy + L.walls;
-  Real* __restrict tq = L.torque + L.walls;
-  Real maxOverlap = 0;
-  for (int k = kb; k < ke; ++k) {
-    fx[k] = fy[k] = tq[k] = 0;
-    wallSlot<Wet>(law, advance, k, kin.body(list.wPairI[k]), walls, list,
-                  [&](const ContactResult& c) FC_LAMBDA_INLINE {
-                    fx[k] = c.forceI.x;
-                    fy[k] = c.forceI.y;
-                    tq[k] = c.torqueI;
-                    maxOverlap = std::max(maxOverlap, c.overlap);
-                  });
-  }
-  return maxOverlap;
-}
-#define FC_WALLS_PARAMS                                                                 \
-  (const PairLaw& law, bool advance, int kb, int ke, const KinView& kin,               \
-   const WallView& walls, NeighborList& list, SlotResults& out)
-#define FC_WALLS_ARGS (law, advance, kb, ke, kin, walls, list, out)
-FC_LOOP_COPIES(wallSlotsOneByOne, Wet, true, Real, FC_WALLS_PARAMS, FC_WALLS_ARGS)
 }  // namespace
 
 template <>
@@ -298,6 +271,5 @@ int scalarRows<true> FC_ROWS_PARAMS { return scalarRowsWet FC_ROWS_ARGS; }
 void gatherRows(int b, int e, Disks& D, const NeighborList& list, const SlotResults& s) {
   gatherRowsCopy(b, e, D, list, s);
 }
-Real wetWallSlots FC_WALLS_PARAMS { return wallSlotsOneByOneWet FC_WALLS_ARGS; }
 
 }  // namespace forcechain
