@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-_DENSE_CACHE: dict[int, Any] = {}
+_DENSE_CACHE: dict[tuple[int, str], Any] = {}
 
 
 def cpu_model() -> str:
@@ -52,8 +52,10 @@ def cpu_model() -> str:
     return f"{name}, {os.cpu_count()} logical CPUs"
 
 
-def dense_state(n: int = 2000):
-    """The dense state of the LAMMPS anchor's ``in.prep_dense`` for ``n`` disks.
+def dense_state(n: int = 2000, preset: str = "reference"):
+    """The dense state of the LAMMPS anchor's ``in.prep_dense`` for ``n`` disks (of
+    ``preset``'s packing: ``cohesive`` gives the wet one of benchmarks/README.md, with
+    no LAMMPS counterpart).
 
     Rigid walls (LAMMPS's ``fix move linear``) at 200 v_0 to rho = 0.82, walls stopped,
     20000 steps of relaxation (contact history kept), then walls at v_0; prepared with
@@ -64,8 +66,9 @@ def dense_state(n: int = 2000):
     """
     import forcechain as fc
 
-    if n not in _DENSE_CACHE:
-        cfg = fc.Config.preset("reference").replace(N=n, integrator="verlet", wall_motion="rigid")
+    key = (n, preset)
+    if key not in _DENSE_CACHE:
+        cfg = fc.Config.preset(preset).replace(N=n, integrator="verlet", wall_motion="rigid")
         sim = fc.Simulation(cfg, fc.realization_seed(cfg.seed, 0))
         sim.set_wall_speed(200 * cfg.v_c)
         while sim.sample().rho < 0.82:
@@ -73,8 +76,8 @@ def dense_state(n: int = 2000):
         sim.set_wall_speed(0.0)
         sim.step(20000)
         sim.set_wall_speed(cfg.v_c)
-        _DENSE_CACHE[n] = sim
-    return _DENSE_CACHE[n]
+        _DENSE_CACHE[key] = sim
+    return _DENSE_CACHE[key]
 
 
 def with_integrator(sim, integrator: str):
