@@ -9,7 +9,9 @@ Three tables, all from one invocation (the machine is noisy: compare within a ru
    (``../shared/bench/lammps/run.sh``: Debian's LAMMPS, ``gran/hooke/history``, one rank,
    one thread); ratio = LAMMPS / forcechain.
    - dilute: the initial state (rho = 0.63);
-   - dense: the state of the anchor's ``in.prep_dense`` (see ``dense_state``).
+   - dense: the state of the anchor's ``in.prep_dense`` (see ``dense_state``);
+   - cohesive: the same preparation of the ``cohesive`` preset (capillary bridges,
+     Verlet), which LAMMPS's ``gran/hooke/history`` has no counterpart for.
    The timed loop samples every observable at the protocol's rate (every d_rho_sample
    of wall travel, ~25000 steps near rho = 0.82) and at the end of each chunk, so the
    analysis is inside the numbers; its share of the time is printed.
@@ -223,6 +225,9 @@ def main(argv: list[str] | None = None) -> None:
         for case, sim in (("dilute", dilute), ("dense", dense)):
             ours[case, integrator] = measure(sim, args.steps, args.reps)[1]
             states[case] = sim.sample()
+    wet = dense_state(2000, preset="cohesive")
+    ours["cohesive", "verlet"] = measure(wet, args.steps, args.reps)[1]
+    states["cohesive"] = wet.sample()
     if not args.no_lammps and not args.lammps:
         print("LAMMPS runner not found (../shared/bench/lammps/run.sh); use --lammps PATH")
     use_lammps = not args.no_lammps and bool(args.lammps)

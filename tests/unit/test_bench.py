@@ -42,6 +42,9 @@ def test_bench_prints_its_tables(capsys) -> None:
             assert any(
                 line.split()[:1] == [case] and integrator in line for line in out.splitlines()
             )
+    (wet,) = [line.split() for line in out.splitlines() if line.split()[:1] == ["cohesive"]]
+    assert float(wet[1]) > 0.8 and float(wet[2]) > 3  # rho, Z: the dense cohesive state
+    assert wet[5] == "-"  # no LAMMPS counterpart
     rows = [line.split() for line in out.splitlines() if line.split()[:1] == ["1200"]]
     assert [r[-1] for r in rows] == ["yes"]  # two threads: the same bits
     assert any(line.split()[:1] == ["1000"] for line in out.splitlines())
