@@ -205,9 +205,12 @@ void NeighborList::copyChunk(int c) {
   put(K.mbar, pairMbar, K.slotAt);
   put(K.radI, pairRadI, K.slotAt);
   put(K.radJ, pairRadJ, K.slotAt);
+  // what the pair loops need of a slot's radii, once per build: the screen's bound and
+  // (wet) the bridge's constants, the operations evaluateSlot does per pair
   for (long k = K.slotAt; k < K.slotAt + static_cast<long>(K.radI.size()); ++k) {
     const Real rsum = pairRadI[k] + pairRadJ[k];
-    pairReach2[k] = kScreenMargin * (rsum * rsum);  // the screen's product, once per build
+    pairReach2[k] = kScreenMargin * (rsum * rsum);
+    if (m_bridge.enabled) bridge.set(k, bridgePair(m_bridge, pairRadI[k], pairRadJ[k]));
   }
   put(K.hist.xiX, hist.xiX, K.slotAt);
   put(K.hist.xiY, hist.xiY, K.slotAt);
@@ -229,9 +232,6 @@ void NeighborList::copyChunk(int c) {
     rowStart[i + 1] = static_cast<int>(k);
     wRowStart[i + 1] = static_cast<int>(w);
   }
-  if (m_bridge.enabled)  // once per build, the operations evaluateSlot does per pair
-    for (long q = K.slotAt; q < K.slotAt + static_cast<long>(K.radI.size()); ++q)
-      bridge.set(q, bridgePair(m_bridge, pairRadI[q], pairRadJ[q]));
 }
 
 void NeighborList::finishRebuild() {
@@ -367,16 +367,11 @@ void NeighborList::spreadBlock(NeighborList& out, const Blocks& disks, const Slo
   walls.spreadBlock(t, wHist.xiX, out.wHist.xiX);
   walls.spreadBlock(t, wHist.xiY, out.wHist.xiY);
   walls.spreadBlock(t, wHist.flags, out.wHist.flags);
-  if (m_bridge.enabled) {
-    for (auto [from, to] : {std::pair{&bridge.rupture, &out.bridge.rupture},
-                            std::pair{&bridge.scale, &out.bridge.scale},
-                            std::pair{&bridge.pull, &out.bridge.pull}})
-      slots.spreadBlock(t, *from, *to);
-    for (auto [from, to] : {std::pair{&wBridge.rupture, &out.wBridge.rupture},
-                            std::pair{&wBridge.scale, &out.wBridge.scale},
-                            std::pair{&wBridge.pull, &out.wBridge.pull}})
-      walls.spreadBlock(t, *from, *to);
-  }
+  if (m_bridge.enabled)
+    for (int c = 0; c < 3; ++c) {
+      slots.spreadBlock(t, *bridge.columns()[c], *out.bridge.columns()[c]);
+      walls.spreadBlock(t, *wBridge.columns()[c], *out.wBridge.columns()[c]);
+    }
   // a sum's term: slot k's result on i (k), on j (P + k), wall slot k's (2P + k), or the
   // zero (2P + W), in the spread results (the zero after the spread wall slots)
   const long P = static_cast<long>(nbr.size()), W = static_cast<long>(wNbr.size());

@@ -4,6 +4,7 @@
 /// reduced mass and its history. A rebuild carries every history over by (i, j), so
 /// the list's extent (the skin, the rebuild times) never changes a result.
 #include <algorithm>
+#include <array>
 #include <cstring>
 #include <vector>
 
@@ -81,20 +82,30 @@ struct HistoryColumns {
   }
 };
 
+/// The capillary bridges' constants of listed pairs as the loops read them (raw
+/// pointers, BridgeColumns::view).
+struct BridgeView {
+  const Real *rupture, *scale, *pull;
+  BridgePair operator[](long k) const { return {rupture[k], scale[k], pull[k]}; }
+};
+
 /// The capillary bridges' constants of listed pairs (bridgePair, CapillaryBridge.h), one
 /// entry per slot; empty in a dry run.
 struct BridgeColumns {
   Column<Real> rupture;  ///< s_c [d]
   Column<Real> scale;    ///< sqrt(R / V) [1 / d]
   Column<Real> pull;     ///< F_b while overlapping [m d / tau_c^2]
-  BridgePair operator[](size_t k) const { return {0, rupture[k], scale[k], pull[k]}; }
+  BridgeView view() const { return {rupture.data(), scale.data(), pull.data()}; }
+  BridgePair operator[](size_t k) const { return {rupture[k], scale[k], pull[k]}; }
   void set(size_t k, const BridgePair& b) {
     rupture[k] = b.rupture;
     scale[k] = b.scale;
     pull[k] = b.pull;
   }
+  std::array<Column<Real>*, 3> columns() { return {&rupture, &scale, &pull}; }
+  std::array<const Column<Real>*, 3> columns() const { return {&rupture, &scale, &pull}; }
   void resize(size_t n) {
-    for (Column<Real>* c : {&rupture, &scale, &pull}) c->resize(n);
+    for (Column<Real>* c : columns()) c->resize(n);
   }
 };
 

@@ -25,10 +25,27 @@ struct SlotPointers {
   int* sliders;     // scratch, shape (P,): the sliding slots of [kb, ke) from sliders[kb]
   // wet runs: the flags (HistoryColumns) and the bridges' constants (BridgeColumns)
   std::uint8_t* flags;
-  const Real *rupture, *scale, *pull;
+  BridgeView bridge;
 };
 
 constexpr int kBlock = 256;  // slots per pass pair: the sliding marks stay in L1
+
+/// The law of slot @p k in the vector loops: drySlot, or (Wet) wetSlot with the slot's
+/// bridge constants and its flags held in 64 bits (a byte beside the law's doubles would
+/// set the loop's width: 32 slots per step, spilled). @p xi and (Wet) @p flags: the
+/// history, advanced in place if @p advance.
+template <bool Wet, Friction Mode = Friction::kCoulomb>
+FC_INLINE void slotLaw(const ContactParams& cp, const BridgeView& bridge, long k, const Body& bi,
+                       const Body& bj, Real mbar, Real dt, bool advance, Vec2& xi, long& flags,
+                       ContactResult& c) {
+  if constexpr (Wet) {
+    wetSlot<Mode>(cp, bridge[k], bi, bj, mbar, dt, advance, xi, flags, c);
+  } else {
+    ContactHistory h{xi, 0};  // the dry law leaves flags alone
+    drySlot<Mode>(cp, bi, bj, mbar, dt, advance, h, c);
+    xi = h.xi;
+  }
+}
 
 FC_INLINE SlotSummary summarizeSlotsBody(const Real* overlap, int kb, int ke) {
   // Explicit 4-lane vectors, two of them (GCC vector extensions; one register in the
@@ -89,14 +106,9 @@ FC_INLINE SlotSummary slotsBody(const PairLaw& law, int kb, int ke, const SlotPo
   Real* __restrict ti = a.ti;
   Real* __restrict tj = a.tj;
   std::uint8_t* __restrict flags = a.flags;
-  const Real* __restrict rupture = a.rupture;
-  const Real* __restrict scale = a.scale;
-  const Real* __restrict pull = a.pull;
   const ContactParams cp = law.contact;
   const Real dt = law.dt;
-  // wet: the block's flags as 64-bit values, before and after (a byte in the vectorised
-  // loop would set its width: 32 slots per step, spilled)
-  long flagsIn[Wet ? kBlock : 1], flagsOut[Wet ? kBlock : 1];
+  long flagsIn[Wet ? kBlock : 1], flagsOut[Wet ? kBlock : 1];  // wet: the block's, slotLaw
   long sliding[kBlock];  // 1 where the slot's contact slides (64 bits, like the law's data)
   constexpr Friction Mode = StuckFirst ? Friction::kStuckOnly : Friction::kCoulomb;
   long slid = 0;
@@ -117,26 +129,15 @@ FC_INLINE SlotSummary slotsBody(const PairLaw& law, int kb, int ke, const SlotPo
       const Body bi{{px[i], py[i]}, {pvx[i], pvy[i]}, pw[i], radI[cb + k]};
       const Body bj{{px[j], py[j]}, {pvx[j], pvy[j]}, pw[j], radJ[cb + k]};
       const Vec2 before{xiX[cb + k], xiY[cb + k]};
+      Vec2 xi = before;
+      long fl = Wet ? flagsIn[k] : 0;
       ContactResult c;
-      if constexpr (Wet) {
-        Vec2 xi = before;
-        long fl = flagsIn[k];
-        const BridgePair pair{0, rupture[cb + k], scale[cb + k], pull[cb + k]};
-        wetSlot<Mode>(cp, pair, bi, bj, mbar[cb + k], dt, Advance, xi, fl, c);
-        if constexpr (Advance) {
-          const bool keep = StuckFirst && c.sliding;  // pass 2 starts from the old history
-          xiX[cb + k] = keep ? before.x : xi.x;
-          xiY[cb + k] = keep ? before.y : xi.y;
-          flagsOut[k] = keep ? flagsIn[k] : fl;
-        }
-      } else {
-        ContactHistory h{before, 0};  // the dry law leaves flags alone
-        drySlot<Mode>(cp, bi, bj, mbar[cb + k], dt, Advance, h, c);
-        if constexpr (Advance) {
-          const bool keep = StuckFirst && c.sliding;  // a slider keeps its spring for pass 2
-          xiX[cb + k] = keep ? before.x : h.xi.x;
-          xiY[cb + k] = keep ? before.y : h.xi.y;
-        }
+      slotLaw<Wet, Mode>(cp, a.bridge, cb + k, bi, bj, mbar[cb + k], dt, Advance, xi, fl, c);
+      if constexpr (Advance) {
+        const bool keep = StuckFirst && c.sliding;  // pass 2 starts from the old history
+        xiX[cb + k] = keep ? before.x : xi.x;
+        xiY[cb + k] = keep ? before.y : xi.y;
+        if constexpr (Wet) flagsOut[k] = keep ? flagsIn[k] : fl;
       }
       const int r = cb - kb + k;  // the result's index
       fx[r] = c.forceI.x;
@@ -178,23 +179,14 @@ FC_INLINE SlotSummary slotsBody(const PairLaw& law, int kb, int ke, const SlotPo
     const int i = I[k], j = J[k];
     const Body bi{{px[i], py[i]}, {pvx[i], pvy[i]}, pw[i], radI[k]};
     const Body bj{{px[j], py[j]}, {pvx[j], pvy[j]}, pw[j], radJ[k]};
+    Vec2 xi{xiX[k], xiY[k]};  // the history before pass 1
+    long fl = Wet ? flags[k] : 0;
     ContactResult r;
-    if constexpr (Wet) {
-      ContactHistory h{{xiX[k], xiY[k]}, flags[k]};  // the history before pass 1
-      const BridgePair pair{0, rupture[k], scale[k], pull[k]};
-      wetSlot<Friction::kCoulomb>(cp, pair, bi, bj, mbar[k], dt, Advance, h, r);
-      if constexpr (Advance) {
-        xiX[k] = h.xi.x;
-        xiY[k] = h.xi.y;
-        flags[k] = h.flags;
-      }
-    } else {
-      ContactHistory h{{xiX[k], xiY[k]}, 0};  // the spring before pass 1
-      drySlot<Friction::kCoulomb>(cp, bi, bj, mbar[k], dt, Advance, h, r);
-      if constexpr (Advance) {
-        xiX[k] = h.xi.x;
-        xiY[k] = h.xi.y;
-      }
+    slotLaw<Wet>(cp, a.bridge, k, bi, bj, mbar[k], dt, Advance, xi, fl, r);
+    if constexpr (Advance) {
+      xiX[k] = xi.x;
+      xiY[k] = xi.y;
+      if constexpr (Wet) flags[k] = static_cast<std::uint8_t>(fl);
     }
     const int q = k - kb;  // the result's index
     fx[q] = r.forceI.x;
@@ -318,7 +310,7 @@ struct ListedPointers {
   // bits, as in the kernel; before, then advanced), the bridges' constants (BridgeColumns)
   std::uint8_t* flags;
   long* packedFlags;
-  const Real *rupture, *scale, *pull;
+  BridgeView bridge;
 };
 
 template <bool Advance, bool Wet>
@@ -332,22 +324,14 @@ FC_INLINE void listedBody(const PairLaw& law, int count, const ListedPointers& a
   for (int c = 0; c < count; ++c) {
     const int k = p.listed[c];
     Vec2 xi{p.xiX[k], p.xiY[k]};
+    long flags = Wet ? p.packedFlags[c] : 0;
     ContactResult r;
-    if constexpr (Wet) {
-      const BridgePair pair{0, p.rupture[k], p.scale[k], p.pull[k]};
-      long flags = p.packedFlags[c];
-      wetSlot(law.contact, pair, p.kin.body(p.i[k]), p.kin.body(p.j[k]), p.mbar[k], law.dt,
-              Advance, xi, flags, r);
-      if constexpr (Advance) p.packedFlags[c] = flags;
-    } else {
-      ContactHistory h{xi, 0};  // the dry law leaves flags alone
-      drySlot(law.contact, p.kin.body(p.i[k]), p.kin.body(p.j[k]), p.mbar[k], law.dt, Advance,
-              h, r);
-      xi = h.xi;
-    }
+    slotLaw<Wet>(law.contact, p.bridge, k, p.kin.body(p.i[k]), p.kin.body(p.j[k]), p.mbar[k],
+                 law.dt, Advance, xi, flags, r);
     if constexpr (Advance) {  // packed: a store to xiX[k] would be a scatter, which
       p.springX[c] = xi.x;    // AVX2 lacks (GCC left that copy's loop scalar)
       p.springY[c] = xi.y;
+      if constexpr (Wet) p.packedFlags[c] = flags;
     }
     p.fx[c] = r.forceI.x;
     p.fy[c] = r.forceI.y;
@@ -392,8 +376,8 @@ struct WallSlotPointers {
   const Real* mbar;
   Real *xiX, *xiY;
   Real *fx, *fy, *tq, *overlap;
-  std::uint8_t* flags;                // wet runs (HistoryColumns)
-  const Real *rupture, *scale, *pull;  // wet runs (BridgeColumns)
+  std::uint8_t* flags;  // wet runs (HistoryColumns)
+  BridgeView bridge;    // wet runs (BridgeColumns)
 };
 
 template <bool Advance, bool Wet>
@@ -416,9 +400,6 @@ FC_INLINE void wallSlotsBody(const PairLaw& law, int kb, int ke, const WallSlotP
   Real* __restrict tq = a.tq;
   Real* __restrict overlap = a.overlap;
   std::uint8_t* __restrict flags = a.flags;
-  const Real* __restrict rupture = a.rupture;
-  const Real* __restrict scale = a.scale;
-  const Real* __restrict pull = a.pull;
   const ContactParams cp = law.contact;
   const Real dt = law.dt;
   long packed[Wet ? kBlock : 1];
@@ -432,15 +413,10 @@ FC_INLINE void wallSlotsBody(const PairLaw& law, int kb, int ke, const WallSlotP
       const Body bi = kin.body(i);
       const Body bw{{wx[w], wy[w]}, {wvx[w], wvy[w]}, 0, kWallRadius};
       Vec2 xi{xiX[k], xiY[k]};
+      long fl = Wet ? packed[k - cb] : 0;
       ContactResult c;
-      if constexpr (Wet) {
-        const BridgePair pair{0, rupture[k], scale[k], pull[k]};
-        wetSlot(cp, pair, bi, bw, mbar[k], dt, Advance, xi, packed[k - cb], c);
-      } else {
-        ContactHistory h{xi, 0};
-        drySlot(cp, bi, bw, mbar[k], dt, Advance, h, c);
-        xi = h.xi;
-      }
+      slotLaw<Wet>(cp, a.bridge, k, bi, bw, mbar[k], dt, Advance, xi, fl, c);
+      if constexpr (Wet) packed[k - cb] = fl;
       if constexpr (Advance) {
         xiX[k] = xi.x;
         xiY[k] = xi.y;
@@ -699,9 +675,7 @@ void evaluateListedSlots(const PairLaw& law, bool advance, const int* listed, in
                          list.hist.xiX.data(), list.hist.xiY.data(), out.fx.data(),
                          out.fy.data(), out.torque.data(), out.torque.data() + out.slots,
                          out.overlap.data(), out.springX.data(), out.springY.data(),
-                         list.hist.flags.data(), out.packedFlags.data(),
-                         list.bridge.rupture.data(), list.bridge.scale.data(),
-                         list.bridge.pull.data()};
+                         list.hist.flags.data(), out.packedFlags.data(), list.bridge.view()};
   if (law.bridge.enabled)
     advance ? listedAdvanceWet(law, count, a) : listedEvaluateWet(law, count, a);
   else
@@ -722,9 +696,7 @@ Real evaluateWallSlots(const PairLaw& law, bool advance, int kb, int ke, const K
                            out.layout.torque + out.layout.walls,
                            out.woverlap.data(),
                            list.wHist.flags.data(),
-                           list.wBridge.rupture.data(),
-                           list.wBridge.scale.data(),
-                           list.wBridge.pull.data()};
+                           list.wBridge.view()};
   if (law.bridge.enabled)
     advance ? wallSlotsAdvanceWet(law, kb, ke, a) : wallSlotsEvaluateWet(law, kb, ke, a);
   else
@@ -749,9 +721,7 @@ SlotSummary evaluateSlots(const PairLaw& law, bool advance, bool stuckFirst, int
                        L.torque + entry + L.half,
                        out.listed.data(),
                        list.hist.flags.data(),
-                       list.bridge.rupture.data(),
-                       list.bridge.scale.data(),
-                       list.bridge.pull.data()};
+                       list.bridge.view()};
   if (law.bridge.enabled)
     return !advance     ? slotsEvaluateWet(law, kb, ke, a)
            : stuckFirst ? slotsAdvanceWet(law, kb, ke, a)

@@ -153,9 +153,8 @@ int scalarRows(const PairLaw& law, bool advance, int b, int e, Disks& disks,
 /// summed by one vector each.
 void gatherRows(int b, int e, Disks& disks, const NeighborList& list, const SlotResults& slots);
 
-
-/// Sums of the disks of groups [g0, g1) (NeighborList::groupTerm), dry: into @p disks'
-/// force arrays.
+/// Sums of the disks of groups [g0, g1) (NeighborList::groupTerm), into @p disks' force
+/// arrays.
 void gatherGroups(int g0, int g1, const NeighborList& list, const SlotResults& slots,
                   Disks& disks);
 

@@ -46,11 +46,11 @@ struct SlotColumns {
   const Real* mbar;
   Real *xiX, *xiY;
   std::uint8_t* flags;
-  const BridgeColumns& bridge;  // wet runs
+  BridgeView bridge;  // wet runs
   explicit SlotColumns(NeighborList& L)
       : pairI(L.pairI.data()), nbr(L.nbr.data()), mbar(L.pairMbar.data()),
         xiX(L.hist.xiX.data()), xiY(L.hist.xiY.data()), flags(L.hist.flags.data()),
-        bridge(L.bridge) {}
+        bridge(L.bridge.view()) {}
 };
 
 /// Slot k one pair at a time: a pair that cannot act is screened out (pairMayAct) and

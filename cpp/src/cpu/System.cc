@@ -129,7 +129,7 @@ Real System::integrateJoined(const StepArrays& a, Joined joined, int b, int e) {
 
 template <bool Wet>
 Real System::forcesSerial(bool advance, Real& maxOverlap, Joined joined) {
-  // Dense (at least 1 in 4 listed pairs touched at the last step): the SIMD kernel
+  // Dense (enough of the listed pairs touched at the last step: isDense): the SIMD kernel
   // writes every slot's result, then each disk gathers its sum in the fixed order (the
   // threaded step's two phases, on one thread). Otherwise (dilute) the scalar loop.
   // Same law, same order, same bits, dry or wet.
@@ -163,9 +163,9 @@ Real System::forcesSerial(bool advance, Real& maxOverlap, Joined joined) {
   std::fill(m_disks.fx.begin(), m_disks.fx.end(), Real(0));
   std::fill(m_disks.fy.begin(), m_disks.fy.end(), Real(0));
   std::fill(m_disks.tq.begin(), m_disks.tq.end(), Real(0));
-  const int acting =
+  const int touching =
       scalarRows<Wet>(law(), advance, 0, N, m_disks, walls, m_list, m_slots, maxOverlap);
-  m_serialDense = isDense(acting, static_cast<int>(m_list.nbr.size()), Wet);
+  m_serialDense = isDense(touching, static_cast<int>(m_list.nbr.size()), Wet);
   return integrateJoined(members(), joined, 0, N);
 }
 
@@ -192,9 +192,9 @@ void System::pairSlots(const StepArrays& a, const WallView& walls, int b, int e,
     if (advance) stuckFirst = stuckFirstPays(s);  // read-only evaluations count no sliding
     return;
   }
-  const int acting =
+  const int touching =
       scalarSlots<Wet>(law(), advance, b, e, a.disks.kin(), a.list, a.slots, entry, maxOverlap);
-  dense = isDense(acting, ke - kb, Wet);
+  dense = isDense(touching, ke - kb, Wet);
 }
 
 void System::currentForces(std::vector<Real>& fx, std::vector<Real>& fy, std::vector<Real>& tq) {

@@ -43,7 +43,6 @@ FC_HOSTDEV FC_INLINE Real ruptureDistance(const BridgeParams& b, Real R) {
 /// listed pair by the SIMD kernel's list (as the reduced mass), at each evaluation by the
 /// scalar loops; the same operations either way (bridgePair), so the same bits.
 struct BridgePair {
-  Real radius;   ///< R [d]
   Real rupture;  ///< s_c [d]
   Real scale;    ///< sqrt(R / V) [1 / d], s_hat per unit separation
   Real pull;     ///< 2 pi R gamma cos(theta), F_b while the disks overlap [m d / tau_c^2]
@@ -51,7 +50,7 @@ struct BridgePair {
 
 FC_HOSTDEV FC_INLINE BridgePair bridgePair(const BridgeParams& b, Real ri, Real rj) {
   const Real R = bridgeRadius(b, ri, rj);
-  return {R, ruptureDistance(b, R), std::sqrt(R / b.volume), b.prefactor * R};
+  return {ruptureDistance(b, R), std::sqrt(R / b.volume), b.prefactor * R};
 }
 
 /// Magnitude of the attraction at separation s [d] (constant while the disks overlap).
@@ -60,7 +59,7 @@ FC_HOSTDEV FC_INLINE Real bridgeForce(const BridgePair& pair, Real s) {
   return pair.pull / (1 + Real(1.05) * sHat + Real(2.5) * sHat * sHat);
 }
 FC_HOSTDEV FC_INLINE Real bridgeForce(const BridgeParams& b, Real R, Real s) {
-  return bridgeForce(BridgePair{R, 0, std::sqrt(R / b.volume), b.prefactor * R}, s);
+  return bridgeForce(BridgePair{0, std::sqrt(R / b.volume), b.prefactor * R}, s);
 }
 
 /// Potential energy of a bridge at separation s [force x d]: minus the work the bridge
