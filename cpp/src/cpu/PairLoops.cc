@@ -181,8 +181,8 @@ FC_INLINE int scalarRowsImpl(const PairLaw& law, bool advance, int b, int e, Dis
   return touching;
 }
 
-FC_INLINE void gatherRowsImpl(int b, int e, Disks& D, const NeighborList& list,
-                              const SlotResults& s) {
+FC_INLINE void gatherRowsCopyBody(int b, int e, Disks& D, const NeighborList& list,
+                                  const SlotResults& s) {
   // one loop per disk over its terms (NeighborList::term: the pairs (k, i), k < i, in
   // increasing k, then its own pairs in increasing j), then its wall slots' results: the
   // order of the serial scatter, so the same bits.
@@ -250,10 +250,6 @@ FC_LOOP_COPIES(scalarSlots, Wet, true, int, FC_SLOTS_PARAMS, FC_SLOTS_ARGS)
 FC_LOOP_COPIES(scalarRows, Dry, false, int, FC_ROWS_PARAMS, FC_ROWS_ARGS)
 FC_LOOP_COPIES(scalarRows, Wet, true, int, FC_ROWS_PARAMS, FC_ROWS_ARGS)
 
-FC_INLINE void gatherRowsCopyBody(int b, int e, Disks& D, const NeighborList& list,
-                                  const SlotResults& s) {
-  gatherRowsImpl(b, e, D, list, s);
-}
 FC_MULTIVERSION(void, gatherRowsCopy,
                 (int b, int e, Disks& D, const NeighborList& list, const SlotResults& s),
                 (b, e, D, list, s))
