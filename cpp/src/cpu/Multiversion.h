@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "forcechain/core/HostDevice.h"
+
 namespace forcechain {
 
 enum class InstructionSet : int { Sse2 = 0, Avx2 = 1, Avx512 = 2 };
@@ -51,3 +53,10 @@ void setEngineThreads(int n);
 #define FC_MULTIVERSION(ret, name, params, args) \
   ret name params { return name##Body args; }
 #endif
+
+/// FC_MULTIVERSION_OF(ret, name, impl, params, args): FC_MULTIVERSION of a template
+/// instance @p impl, in parentheses for its commas (e.g. `(slotsBody<true, false>)`):
+/// name##Body forwards to it, since FC_MULTIVERSION takes a plain function.
+#define FC_MULTIVERSION_OF(ret, name, impl, params, args)  \
+  FC_INLINE ret name##Body params { return impl args; } \
+  FC_MULTIVERSION(ret, name, params, args)

@@ -198,19 +198,6 @@ FC_INLINE SlotSummary slotsBody(const PairLaw& law, int kb, int ke, const SlotPo
   return summary;
 }
 
-// the kernel's copies: advancing stuck-first, advancing with the full law, read-only;
-// dry and wet (FC_MULTIVERSION takes plain functions)
-#define FC_SLOTS_BODY(Name, Advance, StuckFirst, Wet)                                   \
-  FC_INLINE SlotSummary Name##Body(const PairLaw& law, int kb, int ke, const SlotPointers& a) { \
-    return slotsBody<Advance, StuckFirst, Wet>(law, kb, ke, a);                        \
-  }
-FC_SLOTS_BODY(slotsAdvance, true, true, false)
-FC_SLOTS_BODY(slotsAdvanceFull, true, false, false)
-FC_SLOTS_BODY(slotsEvaluate, false, false, false)
-FC_SLOTS_BODY(slotsAdvanceWet, true, true, true)
-FC_SLOTS_BODY(slotsAdvanceFullWet, true, false, true)
-FC_SLOTS_BODY(slotsEvaluateWet, false, false, true)
-#undef FC_SLOTS_BODY
 FC_INLINE void screenColumnsBody(int kb, int ke, const Real* __restrict x,
                                  const Real* __restrict y, const Real* __restrict reach2,
                                  const int* __restrict I, const int* __restrict J,
@@ -347,26 +334,16 @@ FC_INLINE void listedBody(const PairLaw& law, int count, const ListedPointers& a
       if constexpr (Wet) p.flags[k] = static_cast<std::uint8_t>(p.packedFlags[c]);
     }
 }
-FC_INLINE void listedAdvanceBody(const PairLaw& law, int count, const ListedPointers& a) {
-  listedBody<true, false>(law, count, a);
-}
-FC_INLINE void listedEvaluateBody(const PairLaw& law, int count, const ListedPointers& a) {
-  listedBody<false, false>(law, count, a);
-}
-FC_INLINE void listedAdvanceWetBody(const PairLaw& law, int count, const ListedPointers& a) {
-  listedBody<true, true>(law, count, a);
-}
-FC_INLINE void listedEvaluateWetBody(const PairLaw& law, int count, const ListedPointers& a) {
-  listedBody<false, true>(law, count, a);
-}
-FC_MULTIVERSION(void, listedAdvanceWet, (const PairLaw& law, int count, const ListedPointers& a),
-                (law, count, a))
-FC_MULTIVERSION(void, listedEvaluateWet, (const PairLaw& law, int count, const ListedPointers& a),
-                (law, count, a))
-FC_MULTIVERSION(void, listedAdvance, (const PairLaw& law, int count, const ListedPointers& a),
-                (law, count, a))
-FC_MULTIVERSION(void, listedEvaluate, (const PairLaw& law, int count, const ListedPointers& a),
-                (law, count, a))
+#define FC_LISTED_PARAMS (const PairLaw& law, int count, const ListedPointers& a)
+FC_MULTIVERSION_OF(void, listedAdvance, (listedBody<true, false>), FC_LISTED_PARAMS,
+                   (law, count, a))
+FC_MULTIVERSION_OF(void, listedEvaluate, (listedBody<false, false>), FC_LISTED_PARAMS,
+                   (law, count, a))
+FC_MULTIVERSION_OF(void, listedAdvanceWet, (listedBody<true, true>), FC_LISTED_PARAMS,
+                   (law, count, a))
+FC_MULTIVERSION_OF(void, listedEvaluateWet, (listedBody<false, true>), FC_LISTED_PARAMS,
+                   (law, count, a))
+#undef FC_LISTED_PARAMS
 
 struct WallSlotPointers {
   KinView kin;
@@ -430,45 +407,35 @@ FC_INLINE void wallSlotsBody(const PairLaw& law, int kb, int ke, const WallSlotP
       for (int k = cb; k < ce; ++k) flags[k] = static_cast<std::uint8_t>(packed[k - cb]);
   }
 }
-FC_INLINE void wallSlotsAdvanceBody(const PairLaw& law, int kb, int ke,
-                                    const WallSlotPointers& a) {
-  wallSlotsBody<true, false>(law, kb, ke, a);
-}
-FC_INLINE void wallSlotsEvaluateBody(const PairLaw& law, int kb, int ke,
-                                     const WallSlotPointers& a) {
-  wallSlotsBody<false, false>(law, kb, ke, a);
-}
-FC_INLINE void wallSlotsAdvanceWetBody(const PairLaw& law, int kb, int ke,
-                                       const WallSlotPointers& a) {
-  wallSlotsBody<true, true>(law, kb, ke, a);
-}
-FC_INLINE void wallSlotsEvaluateWetBody(const PairLaw& law, int kb, int ke,
-                                        const WallSlotPointers& a) {
-  wallSlotsBody<false, true>(law, kb, ke, a);
-}
-FC_MULTIVERSION(void, wallSlotsAdvanceWet,
-                (const PairLaw& law, int kb, int ke, const WallSlotPointers& a), (law, kb, ke, a))
-FC_MULTIVERSION(void, wallSlotsEvaluateWet,
-                (const PairLaw& law, int kb, int ke, const WallSlotPointers& a), (law, kb, ke, a))
-FC_MULTIVERSION(void, wallSlotsAdvance,
-                (const PairLaw& law, int kb, int ke, const WallSlotPointers& a), (law, kb, ke, a))
-FC_MULTIVERSION(void, wallSlotsEvaluate,
-                (const PairLaw& law, int kb, int ke, const WallSlotPointers& a), (law, kb, ke, a))
+#define FC_WALLS_PARAMS (const PairLaw& law, int kb, int ke, const WallSlotPointers& a)
+FC_MULTIVERSION_OF(void, wallSlotsAdvance, (wallSlotsBody<true, false>), FC_WALLS_PARAMS,
+                   (law, kb, ke, a))
+FC_MULTIVERSION_OF(void, wallSlotsEvaluate, (wallSlotsBody<false, false>), FC_WALLS_PARAMS,
+                   (law, kb, ke, a))
+FC_MULTIVERSION_OF(void, wallSlotsAdvanceWet, (wallSlotsBody<true, true>), FC_WALLS_PARAMS,
+                   (law, kb, ke, a))
+FC_MULTIVERSION_OF(void, wallSlotsEvaluateWet, (wallSlotsBody<false, true>), FC_WALLS_PARAMS,
+                   (law, kb, ke, a))
+#undef FC_WALLS_PARAMS
 
-FC_MULTIVERSION(SlotSummary, slotsAdvance,
-                (const PairLaw& law, int kb, int ke, const SlotPointers& a),
-                (law, kb, ke, a))
-FC_MULTIVERSION(SlotSummary, slotsAdvanceFull,
-                (const PairLaw& law, int kb, int ke, const SlotPointers& a), (law, kb, ke, a))
-FC_MULTIVERSION(SlotSummary, slotsEvaluate,
-                (const PairLaw& law, int kb, int ke, const SlotPointers& a),
-                (law, kb, ke, a))
-FC_MULTIVERSION(SlotSummary, slotsAdvanceWet,
-                (const PairLaw& law, int kb, int ke, const SlotPointers& a), (law, kb, ke, a))
-FC_MULTIVERSION(SlotSummary, slotsAdvanceFullWet,
-                (const PairLaw& law, int kb, int ke, const SlotPointers& a), (law, kb, ke, a))
-FC_MULTIVERSION(SlotSummary, slotsEvaluateWet,
-                (const PairLaw& law, int kb, int ke, const SlotPointers& a), (law, kb, ke, a))
+// the kernel's copies: advancing stuck-first, advancing with the full law, read-only;
+// dry and wet
+#define FC_SLOTS_PARAMS (const PairLaw& law, int kb, int ke, const SlotPointers& a)
+#define FC_SLOTS_ARGS (law, kb, ke, a)
+FC_MULTIVERSION_OF(SlotSummary, slotsAdvance, (slotsBody<true, true, false>), FC_SLOTS_PARAMS,
+                   FC_SLOTS_ARGS)
+FC_MULTIVERSION_OF(SlotSummary, slotsAdvanceFull, (slotsBody<true, false, false>),
+                   FC_SLOTS_PARAMS, FC_SLOTS_ARGS)
+FC_MULTIVERSION_OF(SlotSummary, slotsEvaluate, (slotsBody<false, false, false>),
+                   FC_SLOTS_PARAMS, FC_SLOTS_ARGS)
+FC_MULTIVERSION_OF(SlotSummary, slotsAdvanceWet, (slotsBody<true, true, true>), FC_SLOTS_PARAMS,
+                   FC_SLOTS_ARGS)
+FC_MULTIVERSION_OF(SlotSummary, slotsAdvanceFullWet, (slotsBody<true, false, true>),
+                   FC_SLOTS_PARAMS, FC_SLOTS_ARGS)
+FC_MULTIVERSION_OF(SlotSummary, slotsEvaluateWet, (slotsBody<false, false, true>),
+                   FC_SLOTS_PARAMS, FC_SLOTS_ARGS)
+#undef FC_SLOTS_PARAMS
+#undef FC_SLOTS_ARGS
 FC_MULTIVERSION(SlotSummary, summarizeSlots, (const Real* overlap, int kb, int ke),
                 (overlap, kb, ke))
 

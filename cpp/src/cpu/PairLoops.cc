@@ -230,25 +230,20 @@ FC_INLINE void gatherRowsCopyBody(int b, int e, Disks& D, const NeighborList& li
   }
 }
 
-// One copy per instruction set of each loop, dry and wet (FC_MULTIVERSION takes plain
-// functions: a Body per template argument).
-#define FC_LOOP_COPIES(Name, Suffix, Wet, Ret, Params, Args)                   \
-  FC_INLINE Ret Name##Suffix##Body Params { return Name##Impl<Wet> Args; } \
-  FC_MULTIVERSION(Ret, Name##Suffix, Params, Args)
-
+// One copy per instruction set of each loop, dry and wet.
 #define FC_SLOTS_PARAMS                                                                      \
   (const PairLaw& law, bool advance, int b, int e, const KinView& kin, NeighborList& list, \
    SlotResults& out, long entry, Real& maxOverlap)
 #define FC_SLOTS_ARGS (law, advance, b, e, kin, list, out, entry, maxOverlap)
-FC_LOOP_COPIES(scalarSlots, Dry, false, int, FC_SLOTS_PARAMS, FC_SLOTS_ARGS)
-FC_LOOP_COPIES(scalarSlots, Wet, true, int, FC_SLOTS_PARAMS, FC_SLOTS_ARGS)
+FC_MULTIVERSION_OF(int, scalarSlotsDry, (scalarSlotsImpl<false>), FC_SLOTS_PARAMS, FC_SLOTS_ARGS)
+FC_MULTIVERSION_OF(int, scalarSlotsWet, (scalarSlotsImpl<true>), FC_SLOTS_PARAMS, FC_SLOTS_ARGS)
 
 #define FC_ROWS_PARAMS                                                               \
   (const PairLaw& law, bool advance, int b, int e, Disks& D, const WallView& walls, \
    NeighborList& list, SlotResults& scratch, Real& maxOverlap)
 #define FC_ROWS_ARGS (law, advance, b, e, D, walls, list, scratch, maxOverlap)
-FC_LOOP_COPIES(scalarRows, Dry, false, int, FC_ROWS_PARAMS, FC_ROWS_ARGS)
-FC_LOOP_COPIES(scalarRows, Wet, true, int, FC_ROWS_PARAMS, FC_ROWS_ARGS)
+FC_MULTIVERSION_OF(int, scalarRowsDry, (scalarRowsImpl<false>), FC_ROWS_PARAMS, FC_ROWS_ARGS)
+FC_MULTIVERSION_OF(int, scalarRowsWet, (scalarRowsImpl<true>), FC_ROWS_PARAMS, FC_ROWS_ARGS)
 
 FC_MULTIVERSION(void, gatherRowsCopy,
                 (int b, int e, Disks& D, const NeighborList& list, const SlotResults& s),
