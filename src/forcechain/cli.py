@@ -89,6 +89,24 @@ def load_config(source: str, overrides: tuple[str, ...]) -> Config:
     return cfg.replace(**changes) if changes else cfg
 
 
+def parse_realizations(text: str) -> range:
+    """``-R``: a count ``R`` (realizations 0..R-1) or an inclusive range ``A..B``."""
+    head, sep, tail = text.partition("..")
+    try:
+        first, last = (int(head), int(tail)) if sep else (0, int(text) - 1)
+    except ValueError:
+        raise ConfigError(
+            "--realizations", f"must be a count R or a range A..B, got {text!r}", kind="option"
+        ) from None
+    if first < 0 or last < first:
+        raise ConfigError(
+            "--realizations",
+            f"needs R >= 1, or A..B with 0 <= A <= B, got {text!r}",
+            kind="option",
+        )
+    return range(first, last + 1)
+
+
 def progress_bar() -> Progress:
     return Progress(
         TextColumn("{task.description}"),
@@ -143,7 +161,9 @@ def execute(
 ) -> list[Any]:
     from .runner import run_many
 
-    total = sum(c.realizations for c, _ in points)
+    from .runner import point_indices
+
+    total = sum(len(point_indices(p)) for p in points)
     with progress_bar() as progress:
         task = progress.add_task("realizations", total=total)
         running: dict[str, Any] = {}
@@ -279,7 +299,14 @@ def main() -> None:
     metavar="KEY=VALUE",
     help="Override a configuration key (repeatable), e.g. --set mu=0.3.",
 )
-@click.option("--realizations", "-R", type=int, default=None, help="Ensemble size R.")
+@click.option(
+    "--realizations",
+    "-R",
+    default=None,
+    metavar="R|A..B",
+    help="Ensemble size R (realizations 0..R-1), or A..B: realizations A to B only "
+    "(inclusive), to pool later with 'forcechain merge'.",
+)
 @click.option(
     "--jobs", "-j", type=int, default=None, help="Worker processes (default: one per core)."
 )
@@ -314,7 +341,7 @@ def main() -> None:
 def run(
     source: str,
     overrides: tuple[str, ...],
-    realizations: int | None,
+    realizations: str | None,
     jobs: int | None,
     out: Path | None,
     scheduler: str | None,
@@ -332,15 +359,18 @@ def run(
     where: list[Path] = []
     with user_errors(where):
         cfg = load_config(source, overrides)
+        indices = None
         if realizations is not None:
-            cfg = cfg.replace(realizations=realizations)
+            indices = parse_realizations(realizations)
+            cfg = cfg.replace(realizations=len(indices))
         if jobs is not None and jobs < 1:
             raise ConfigError("jobs", f"must be >= 1, got {jobs}")
         if checkpoint_every < 1:
             raise ConfigError("checkpoint-every", f"must be >= 1, got {checkpoint_every}")
         target = out or Path("runs") / Path(source).stem
         where.append(target)
-        summaries = execute([(cfg, target)], jobs, scheduler, force, checkpoint_every)
+        point = (cfg, target) if indices is None or indices.start == 0 else (cfg, target, indices)
+        summaries = execute([point], jobs, scheduler, force, checkpoint_every)
     failed = report(summaries, every)
     if not no_analyze:
         analyse_after_run(summaries[0], failed)
@@ -454,21 +484,81 @@ def export(directory: Path, realization: int, out: Path | None, fmt: str | None)
 
 
 def run_directories(paths: tuple[Path, ...]) -> list[Path]:
-    """Run directories among ``paths``: each itself, or (a sweep) its sub-directories."""
+    """Run directories among ``paths``: each itself, or (a sweep, a study) every run
+    directory below it, at any depth."""
     found = []
     for p in paths:
         if (p / "config.toml").is_file():
             found.append(p)
         elif p.is_dir():
-            found += sorted(q for q in p.iterdir() if (q / "config.toml").is_file())
+            found += sorted(q.parent for q in p.rglob("config.toml"))
+        elif p.exists():
+            fail(f"file '{p}': is a file; name a run directory (with config.toml)")
         else:
-            fail(f"config key 'file': no such directory: {p}")
+            fail(f"directory '{p}': no such directory")
     if not found:
         fail(
-            "config key 'file': no run directory (with config.toml) in "
+            "directory '"
             + ", ".join(str(p) for p in paths)
+            + "': no run directory (with config.toml) in it"
         )
     return found
+
+
+@main.command()
+@click.argument("sources", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option(
+    "--out",
+    "-o",
+    required=True,
+    type=click.Path(file_okay=False, path_type=Path),
+    help="The new directory of the pooled ensemble.",
+)
+@click.option(
+    "--reduced",
+    is_flag=True,
+    help="Write the reduced form (config.toml + reduced.h5: the sample curves, no "
+    "snapshots; a few hundred kB per ensemble), which 'forcechain analyze' reads.",
+)
+@click.option("--no-analyze", is_flag=True, help="Skip the analysis of the merged ensemble.")
+def merge(sources: tuple[Path, ...], out: Path, reduced: bool, no_analyze: bool) -> None:
+    """Pool the realizations of run directories SOURCES (same configuration; checksums
+    checked) into the new directory OUT, e.g. realizations 0..7 run here and 8..15
+    elsewhere. With one source and --reduced: that run in reduced form."""
+    from .io.merge import merge as merge_runs
+
+    for s in sources:
+        if not (s / "config.toml").is_file():
+            fail(f"directory '{s}': not a forcechain run directory (no config.toml)")
+    try:
+        summary = merge_runs(list(sources), out, reduced=reduced)
+    except ConfigError as err:
+        fail(str(err))
+        return
+    ks = sorted(summary.sources)
+    out_kind = "reduced " if summary.reduced else ""
+    click.echo(
+        f"{out}: {out_kind}ensemble of {len(ks)} realizations ({format_indices(ks)}) from "
+        f"{len(sources)} directories"
+        + (f"; {len(summary.duplicates)} found twice, identical" if summary.duplicates else "")
+    )
+    if not no_analyze:
+        result = analyze_and_plot(out, plot=False)
+        print_analysis(result)
+
+
+def format_indices(ks: list[int]) -> str:
+    """[0, 1, 2, 5, 6] -> '0..2, 5..6'."""
+    parts: list[str] = []
+    start = prev = None
+    for k in ks + [None]:  # type: ignore[list-item]
+        if start is not None and (k is None or k != prev + 1):
+            parts.append(f"{start}..{prev}" if prev != start else f"{start}")
+            start = None
+        if k is not None and start is None:
+            start = k
+        prev = k
+    return ", ".join(parts)
 
 
 @main.command()

@@ -30,16 +30,18 @@ AUTO_FIRST_SKIN = 0.15
 class ConfigError(ValueError):
     """A configuration key has a bad value; ``str()`` is one line naming the key."""
 
-    def __init__(self, key: str, message: str) -> None:
+    def __init__(self, key: str, message: str, kind: str = "config key") -> None:
         self.key = key
         self.message = message
-        super().__init__(f"config key '{key}': {message}")
+        #: what ``key`` names: "config key", "file", "directory" or "option"
+        self.kind = kind
+        super().__init__(f"{kind} '{key}': {message}")
 
-    def __reduce__(self) -> tuple[type, tuple[str, str]]:
-        # picklable with both arguments: a worker process's error reaches the parent whole
+    def __reduce__(self) -> tuple[type, tuple[str, str, str]]:
+        # picklable with every argument: a worker process's error reaches the parent whole
         # (the default pickle passed only the formatted text, failed to unpickle and broke
         # the whole process pool)
-        return (type(self), (self.key, self.message))
+        return (ConfigError, (self.key, self.message, self.kind))
 
 
 _CHOICES: dict[str, tuple[str, ...]] = {

@@ -390,15 +390,19 @@ def run(
     force: bool = False,
     on_progress: Callable[..., None] | None = None,
     checkpoint_every: int = 20,
+    indices: range | None = None,
 ) -> RunSummary:
     """Run the ensemble of ``config`` (``config.realizations`` realizations) into ``out``.
+    ``indices``: which realizations (default ``range(config.realizations)``); e.g.
+    ``range(8, 16)`` on another machine, pooled later with ``forcechain merge``.
 
     Finished realizations are skipped and unfinished ones resume from their checkpoint,
     so the same call after a crash or Ctrl-C completes the directory. ``on_progress``
     gets ("realization", done, count) as realizations finish and, with the default local
     processes, ("sample:K", samples done, samples) as realization K advances.
     """
-    return run_many([(config, Path(out))], jobs, executor, force, on_progress, checkpoint_every)[0]
+    point: Point = (config, Path(out)) if indices is None else (config, Path(out), indices)
+    return run_many([point], jobs, executor, force, on_progress, checkpoint_every)[0]
 
 
 def _check_complete(out: Path, k: int, summary: RunSummary) -> bool:
@@ -420,8 +424,17 @@ def _check_complete(out: Path, k: int, summary: RunSummary) -> bool:
     return False
 
 
+#: one ensemble of a run: its configuration, directory and, optionally, which
+#: realizations (default ``range(config.realizations)``)
+Point = tuple[Config, Path] | tuple[Config, Path, range]
+
+
+def point_indices(point: Point) -> range:
+    return point[2] if len(point) > 2 else range(point[0].realizations)  # type: ignore[misc]
+
+
 def run_many(
-    points: list[tuple[Config, Path]],
+    points: list[Point],
     jobs: int | None = None,
     executor: Any = None,
     force: bool = False,
@@ -434,12 +447,13 @@ def run_many(
     summaries = []
     tasks: list[tuple[int, int]] = []
     tomls = []
-    for index, (config, out) in enumerate(points):
+    for index, point in enumerate(points):
+        config, out = point[0], point[1]
         prepare_directory(config, out, force)
         summary = RunSummary(out=out, R=config.realizations)
         summaries.append(summary)
         tomls.append(config.to_toml())
-        for k in range(config.realizations):
+        for k in point_indices(point):
             if _check_complete(out, k, summary):
                 summary.skipped.append(k)
             else:
@@ -558,7 +572,8 @@ def run_many(
             manager.shutdown()  # type: ignore[union-attr]
     wall = time.perf_counter() - start
     workers = min(executor_workers(pool, jobs), max(1, total))
-    for summary, (config, out) in zip(summaries, points, strict=True):
+    for summary, point in zip(summaries, points, strict=True):
+        config, out = point[0], point[1]
         summary.wall_seconds = wall
         summary.workers = workers
         summary.completed.sort()
@@ -568,9 +583,9 @@ def run_many(
         if summary.io_errors:
             continue  # the disk refuses writes; the files say where the run stands
         # the manifest says what the files say (another run may have added some)
-        complete = [k for k in range(config.realizations) if realization_path(out, k).exists()]
+        complete = sorted(int(p.stem.split("_")[1]) for p in out.glob("realization_*.h5"))
         failed = {}
-        for k in range(config.realizations):
+        for k in point_indices(point):
             path = realization_path(out, k, "failed.json")
             if k not in complete and path.exists():
                 failed[str(k)] = summary.failed.get(k) or json.loads(path.read_text())["reason"]
@@ -578,6 +593,7 @@ def run_many(
             "version": __version__,
             "identity_hash": identity_hash(config),
             "R": config.realizations,
+            "requested": [point_indices(point).start, point_indices(point).stop - 1],
             "complete": complete,
             "failed": failed,
             "last_wall_seconds": wall,

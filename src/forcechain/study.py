@@ -55,8 +55,8 @@ FIGURE_KINDS = {
 }
 _TOP = {"title", "description", "scales", "ensemble", "figure"}
 _ENSEMBLE = {"name", "preset", "file", "sweep", "base", "set", "point", "scales", "description"}
-_SCALE = {"set", "speedup", "confirm", "description"}
-_ENSEMBLE_SCALE = {"set", "sweep"}
+_SCALE = {"set", "speedup", "confirm", "description", "ensembles"}
+_ENSEMBLE_SCALE = {"set", "sweep", "points"}
 _FIGURE = {"kind", "ensemble", "ensembles", "rho_network", "title"}
 
 
@@ -218,7 +218,18 @@ def parse_study(name: str, text: str, where: Path, scale: str, source: str = "")
     sc = scales[scale]
     points: list[StudyPoint] = []
     names = set()
-    for entry in data.get("ensemble", []):
+    entries = data.get("ensemble", [])
+    # a scale may run only some ensembles (the reference scale: Table I's)
+    chosen = sc.get("ensembles")
+    if chosen is not None:
+        known = {e.get("name") for e in entries}
+        for ens in chosen:
+            if ens not in known:
+                raise ConfigError(
+                    "ensembles", f"[scales.{scale}] names ensemble {ens!r}, which the study lacks"
+                )
+        entries = [e for e in entries if e.get("name") in chosen]
+    for entry in entries:
         if "name" not in entry:
             raise ConfigError("ensemble", "every [[ensemble]] needs a name")
         ens = entry["name"]
@@ -228,7 +239,18 @@ def parse_study(name: str, text: str, where: Path, scale: str, source: str = "")
         names.add(ens)
         own = entry.get("scales", {}).get(scale, {})
         _check(own, _ENSEMBLE_SCALE, f"[ensemble.scales.{scale}] of {ens!r}")
-        for point, cfg in _points(entry, where, own.get("sweep", {})):
+        expanded = _points(entry, where, own.get("sweep", {}))
+        if "points" in own:  # this scale keeps only some of the ensemble's points
+            have = [p for p, _ in expanded]
+            for keep in own["points"]:
+                if keep not in have:
+                    raise ConfigError(
+                        "points",
+                        f"[ensemble.scales.{scale}] of {ens!r} names point {keep!r}; its "
+                        f"points: {', '.join(have)}",
+                    )
+            expanded = [(p, c) for p, c in expanded if p in own["points"]]
+        for point, cfg in expanded:
             cfg = cfg.replace(**{**sc.get("set", {}), **entry.get("set", {}), **own.get("set", {})})
             if "speedup" in sc:
                 cfg = cfg.replace(v_c=cfg.v_c * float(sc["speedup"]))
@@ -237,6 +259,19 @@ def parse_study(name: str, text: str, where: Path, scale: str, source: str = "")
     if not points:
         raise ConfigError("ensemble", f"study {name!r} names no [[ensemble]]")
     figures = data.get("figure", [])
+    if chosen is not None:  # figures of ensembles this scale does not run are left out
+        present = {p.ensemble for p in points} | {p.address for p in points}
+
+        kept = []
+        for fig in figures:
+            if "ensemble" in fig and fig["ensemble"] not in present:
+                continue
+            if "ensembles" in fig:
+                fig = {**fig, "ensembles": [r for r in fig["ensembles"] if r in present]}
+                if not fig["ensembles"]:
+                    continue
+            kept.append(fig)
+        figures = kept
     study = Study(
         name=name,
         title=data.get("title", name),

@@ -15,7 +15,13 @@ import numpy as np
 from .. import observables as _obs
 from ..io.atomic import atomic_path
 from ..io.rundir import Ensemble, identity_hash, open_run
+from .bootstrap import BOOTSTRAP_SEED, Interval, bootstrap, mean_interval
 from .transitions import inflection_point, kink_point, percolation_point
+
+#: Z below which a packing is not rigid: a jammed packing of frictional disks has at
+#: least D + 1 = 3 contacts per disk in 2D (the isostatic count at infinite friction),
+#: so an ensemble whose mean Z never reaches 3 has not jammed in the compressed range
+Z_RIGID_MIN = 3.0
 
 #: Sample fields summarised as mean and standard error at every rho, and those files
 #: written before they existed lack: from the observables table (observables.py).
@@ -93,11 +99,46 @@ class Analysis:
     skipped_damaged: dict[str, str] = field(default_factory=dict)
     #: persistence of the force network at the snapshots (topology_report)
     topology: dict[str, Any] = field(default_factory=dict)
+    #: realization indices, in the order of the per-realization arrays
+    indices: list[int] = field(default_factory=list)
+    #: per realization: the first sampled rho whose contact network spans, and the rho
+    #: of its largest force-percolation threshold F* (shape (R,), NaN: never)
+    rho_percolating_realizations: np.ndarray | None = None
+    rho_F_star_max_realizations: np.ndarray | None = None
+    #: bootstrap intervals over realizations (analysis/bootstrap.py)
+    rho_J_interval: Interval | None = None
+    rho_p_interval: Interval | None = None
+    #: results that are not what they seem (no jamming in range, ...), one line each
+    warnings: list[str] = field(default_factory=list)
 
     def summary(self) -> dict[str, Any]:
+        boot: dict[str, Any] = {}
+        if self.rho_J_interval is not None and self.rho_p_interval is not None:
+            boot = {
+                "level": self.rho_J_interval.level,
+                "resamples": self.rho_J_interval.resamples,
+                "seed": BOOTSTRAP_SEED,
+                "method": "percentile bootstrap over realizations",
+                "rho_J": self.rho_J_interval.as_list(),
+                "rho_J_sd": self.rho_J_interval.sd,
+                "rho_p": self.rho_p_interval.as_list(),
+                "rho_p_sd": self.rho_p_interval.sd,
+                "rho_p_undefined_resamples": self.rho_p_interval.undefined,
+            }
+        per: dict[str, Any] = {"index": list(self.indices)}
+        per["rho_J"] = [float(v) for v in self.rho_J_realizations]
+        for key, arr in (
+            ("rho_first_percolating", self.rho_percolating_realizations),
+            ("rho_F_star_max", self.rho_F_star_max_realizations),
+            ("rho_p_quasistatic", self.rho_p_realizations),
+        ):
+            if arr is not None:
+                per[key] = [float(v) for v in arr]
         return {
             "rho_J": self.rho_J,
             "rho_J_err": self.rho_J_err,
+            "bootstrap": boot,
+            "warnings": list(self.warnings),
             "rho_J_ensemble": self.rho_J_ensemble,
             "rho_p": self.rho_p,
             "rho_p_range": list(self.rho_p_range),
@@ -111,6 +152,7 @@ class Analysis:
             **self.stability,
             "skipped_damaged": self.skipped_damaged,
             **self.topology,
+            "per_realization": per,
         }
 
 
@@ -247,6 +289,18 @@ def analyze_ensemble(ens: Ensemble) -> Analysis:
         skipped_damaged=dict(ens.skipped_damaged),
         topology=topology_report(ens),
     )
+    result.indices = sorted(ens.realizations)
+    result.rho_percolating_realizations = np.array(
+        [float(rho[np.argmax(f >= 0)]) if np.any(f >= 0) else math.nan for f in F_star]
+    )
+    result.rho_F_star_max_realizations = np.array(
+        [float(rho[np.argmax(f)]) if np.any(f >= 0) else math.nan for f in F_star]
+    )
+    result.rho_J_interval = mean_interval(per)
+    result.rho_p_interval = bootstrap(
+        lambda idx: percolation_point(rho, percolation_probability(F_star[idx], 0.0))[0], ens.R
+    )
+    result.warnings = _flags(result, cfg.realizations, Z, ens)
     if qs is not None:
         result.rho_p_realizations = qs
         result.rho_p_mean = float(found.mean()) if found.size else math.nan
@@ -254,6 +308,56 @@ def analyze_ensemble(ens: Ensemble) -> Analysis:
             float(found.std(ddof=1) / math.sqrt(found.size)) if found.size > 1 else math.nan
         )
     return result
+
+
+def _flags(result: Analysis, asked: int, Z: np.ndarray, ens: Ensemble) -> list[str]:
+    """Why a result is not what it seems, one line each; a value that is no result
+    (rho_J without jamming in the compressed range) is set to NaN here."""
+    flags = []
+    rho = result.curves.rho
+    z_end = float(Z[:, -1].mean())
+    if result.jamming_method == "inflection" and z_end < Z_RIGID_MIN:
+        flags.append(
+            f"no jamming inside the compressed range: mean Z = {z_end:.2f} < "
+            f"{Z_RIGID_MIN:g} at rho_end = {rho[-1]:.3f}; rho_J is not reported "
+            "(compress further)"
+        )
+        result.rho_J = result.rho_J_err = result.rho_J_ensemble = math.nan
+    if not math.isfinite(result.rho_p):
+        flags.append(
+            f"no percolation point: P_c stays below 0.5 up to rho_end = {rho[-1]:.3f}"
+        )
+    elif not all(math.isfinite(v) for v in result.rho_p_range):
+        flags.append(
+            "the percolation range [0.4, 0.6] leaves the data (P_c does not reach 0.6 "
+            f"by rho_end = {rho[-1]:.3f}); its open end is null"
+        )
+    if ens.R < asked:
+        flags.append(f"{ens.R} complete realizations of the {asked} asked")
+    if ens.R == 1:
+        flags.append("one realization: no error bar or interval")
+    if "relax_reason" in ens.realizations[result.indices[0]]["samples"]:
+        reasons = ens.samples("relax_reason")
+        limited = int((reasons == 3).sum())
+        if limited:
+            flags.append(
+                f"{limited} quasi-static relaxations (in {int(np.any(reasons == 3, axis=1).sum())}"
+                " realizations) ended at max_relax_time, not at rest"
+            )
+    return flags
+
+
+def _json_safe(value: Any) -> Any:
+    """NaN and infinities as null (summary.json is strict JSON)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, np.floating | np.integer):
+        return _json_safe(value.item())
+    return value
 
 
 def save_analysis(result: Analysis) -> None:
@@ -273,7 +377,7 @@ def save_analysis(result: Analysis) -> None:
             h5.create_dataset(f"curves/sem/{name}", data=c.sem[name])
         h5.create_dataset("rho_J_realizations", data=result.rho_J_realizations)
     with atomic_path(out / "summary.json") as tmp:
-        tmp.write_text(json.dumps(result.summary(), indent=1, allow_nan=True))
+        tmp.write_text(json.dumps(_json_safe(result.summary()), indent=1, allow_nan=False))
 
 
 def analyze(out: str | Path, save: bool = True, skip_damaged: bool = False) -> Analysis:

@@ -17,6 +17,7 @@ import numpy as np
 from ..config import Config, ConfigError
 from .hdf5 import read_realization
 from .integrity import DamagedFileError, damage
+from .reduced import read_reduced, reduced_path
 
 
 class RunDirectoryError(ConfigError):
@@ -75,14 +76,22 @@ def read_verified(path: Path) -> dict[str, Any]:
 def open_run(out: str | Path, skip_damaged: bool = False) -> Ensemble:
     """Read a run directory (complete realizations only), each file verified against its
     checksum (io/integrity.py). A damaged file raises DamagedFileError, or with
-    ``skip_damaged`` is left out and listed in ``Ensemble.skipped_damaged``."""
+    ``skip_damaged`` is left out and listed in ``Ensemble.skipped_damaged``. A reduced
+    directory (io/reduced.py) is read from its ``reduced.h5``: curves, no snapshots."""
     out = Path(out)
     cfg_path = out / "config.toml"
     if not cfg_path.exists():
         raise RunDirectoryError(f"{out} is not a forcechain run directory (no config.toml)")
     config = Config.from_toml(cfg_path)
-    reals = {}
-    skipped = {}
+    reals: dict[int, dict[str, Any]] = {}
+    skipped: dict[str, str] = {}
+    if reduced_path(out).exists():
+        try:
+            reals.update(read_reduced(reduced_path(out)))
+        except DamagedFileError as err:
+            if not skip_damaged:
+                raise
+            skipped[reduced_path(out).name] = err.reason
     paths = sorted(out.glob("realization_*.h5"))
     # The next file is read and hashed while this one is parsed (hashlib releases the
     # GIL), so on two cores the check adds almost no wall time; one file ahead at most.

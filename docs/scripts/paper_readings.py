@@ -1,0 +1,124 @@
+"""Readings of the paper's text that change no dynamics: the packing fraction's areas
+and the analysis's definitions (docs/validation/paper.md, "What the offset is").
+
+Every reading here is a function of the stored samples of a run (whole or reduced), so
+one ensemble answers them all with its own seeds:
+
+- area readings (reading 1): the packing fraction rho = A_p / A with
+  ``inner`` A = (L - 1)^2 (forcechain's default), ``centerline`` A = L^2, ``contact``
+  A = (L - 2 h)^2 where h = sqrt(1 - (s/2)^2) / 2 is the height above the wall disks'
+  centre line of the contact point of a mean disk resting in the valley between two
+  wall disks spaced s = L / L0 apart (homothetic walls: spacing 1 at L0), and the
+  disks' area as N <d>^2 pi/4 instead of sum d_i^2 pi/4 (``N<d>^2``); each maps the
+  sampled rho one to one, so rho_J and rho_p are mapped through it (interpolated on the
+  samples), which is exact for rho_p and, the map being linear to 1e-4 over the
+  transition, for rho_J to better than 1e-5;
+- analysis readings (reading 6): rho_J on the ensemble-mean Z(rho), the Savitzky-Golay
+  window 0.007 and 0.021 instead of 0.011, rho_p where the raw P_c first reaches 0.5
+  instead of its isotonic fit.
+
+    python docs/scripts/paper_readings.py LABEL=DIR [LABEL=DIR ...] [--json OUT.json]
+
+prints one Markdown table (rows: readings; columns: each directory's rho_J and rho_p).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from forcechain.analysis import transitions as tr
+from forcechain.analysis.ensemble import analyze_ensemble, percolation_probability
+from forcechain.initial import draw_diameters
+from forcechain.io.rundir import open_run
+
+
+def contact_height(L: np.ndarray, L0: float) -> np.ndarray:
+    """Height [d] above the wall's centre line of the contact point of a unit disk in
+    the valley between two unit wall disks spaced L / L0."""
+    s = np.asarray(L) / L0
+    return np.sqrt(1.0 - (s / 2) ** 2) / 2
+
+
+def area_maps(ens) -> dict[str, np.ndarray]:  # type: ignore[no-untyped-def]
+    """Per reading, rho_alt / rho at every sample, shape (R, S)."""
+    reals = [r for _, r in sorted(ens.realizations.items())]
+    L = np.stack([r["samples"]["L"] for r in reals])
+    inner = (L - 1.0) ** 2
+    L0 = L[:, :1]
+    h = contact_height(L, L0)  # type: ignore[arg-type]
+    disk_factor = []
+    for r in reals:
+        d = draw_diameters(ens.config, np.random.default_rng(int(r["attrs"]["seed"])))
+        disk_factor.append(d.mean() ** 2 / np.mean(d**2))
+    f = np.array(disk_factor)[:, None]
+    return {
+        "inner (forcechain)": np.ones_like(L),
+        "centerline L^2": inner / L**2,
+        "contact points (L - 2h)^2": inner / (L - 2 * h) ** 2,
+        "disk area N<d>^2": np.broadcast_to(f, L.shape).copy(),
+        "contact points and N<d>^2": f * inner / (L - 2 * h) ** 2,
+    }
+
+
+def mapped(rho: np.ndarray, factor: np.ndarray, value: float) -> float:
+    """``value`` on the sample grid ``rho`` mapped to rho * factor (interpolated)."""
+    if not math.isfinite(value):
+        return math.nan
+    return float(np.interp(value, rho, rho * factor))
+
+
+def readings(directory: Path) -> dict[str, tuple[float, float]]:
+    ens = open_run(directory)
+    base = analyze_ensemble(ens)
+    rho = base.curves.rho
+    Z = ens.samples("Z")
+    F_star = ens.samples("F_star")
+    out: dict[str, tuple[float, float]] = {}
+    for name, factor in area_maps(ens).items():
+        # rho_J: each realization's value mapped with its own factor; rho_p: the
+        # ensemble's, mapped with the mean factor (the factors differ by < 1e-4)
+        rj = np.nanmean([mapped(rho, f, v) for f, v in zip(factor, base.rho_J_realizations)])
+        out[f"area: {name}"] = (float(rj), mapped(rho, factor.mean(axis=0), base.rho_p))
+    out["analysis: rho_J of the ensemble-mean Z"] = (base.rho_J_ensemble, base.rho_p)
+    for window in (0.007, 0.021):
+        old = tr.SAVGOL_WINDOW_RHO
+        tr.SAVGOL_WINDOW_RHO = window
+        try:
+            per = np.array([tr.inflection_point(rho, z) for z in Z])
+        finally:
+            tr.SAVGOL_WINDOW_RHO = old
+        out[f"analysis: smoothing window {window}"] = (float(np.nanmean(per)), base.rho_p)
+    P_c = percolation_probability(F_star, 0.0)
+    raw = float(rho[np.argmax(P_c >= 0.5)]) if np.any(P_c >= 0.5) else math.nan
+    out["analysis: rho_p from the raw P_c"] = (base.rho_J, raw)
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("runs", nargs="+", metavar="LABEL=DIR")
+    parser.add_argument("--json", type=Path, default=None)
+    args = parser.parse_args()
+    table: dict[str, dict[str, tuple[float, float]]] = {}
+    for item in args.runs:
+        label, _, d = item.partition("=")
+        table[label] = readings(Path(d))
+    labels = list(table)
+    rows = list(next(iter(table.values())))
+    head = "| reading | " + " | ".join(f"{lb} rho_J | {lb} rho_p" for lb in labels) + " |"
+    print(head)
+    print("|" + "---|" * (1 + 2 * len(labels)))
+    for row in rows:
+        cells = " | ".join(f"{table[lb][row][0]:.4f} | {table[lb][row][1]:.4f}" for lb in labels)
+        print(f"| {row} | {cells} |")
+    if args.json:
+        args.json.write_text(json.dumps(table, indent=1))
+
+
+if __name__ == "__main__":
+    main()
