@@ -206,6 +206,19 @@ def analyze_and_plot(
     from .io.rundir import open_run
 
     ens = open_run(directory, skip_damaged=skip_damaged)
+    if rho_network and ens.R:
+        first = ens.realizations[min(ens.realizations)]
+        have = [float(sn["rho"]) for sn in first["snapshots"]]
+        tol = 0.5 * ens.config.d_rho_sample + 1e-9
+        for rho in rho_network:
+            if not have or min(abs(h - rho) for h in have) > tol:
+                raise ConfigError(
+                    "--rho",
+                    f"{directory} has no snapshot at rho = {rho} (snapshots at "
+                    + ", ".join(f"{h:.3f}" for h in have)
+                    + "; add it to snapshot_rho and rerun)",
+                    kind="option",
+                )
     result = analyze_ensemble(ens)
     save_analysis(result)
     if plot:
@@ -215,15 +228,29 @@ def analyze_and_plot(
     return result
 
 
+def _f4(x: float) -> str:
+    return f"{x:.4f}" if math.isfinite(x) else "-"
+
+
 def print_analysis(result: Any) -> None:
     lo, hi = result.rho_p_range
     out.print(
-        f"  rho_J = {result.rho_J:.4f} ± {result.rho_J_err:.4f} ({result.jamming_method}; "
-        f"ensemble-mean curve {result.rho_J_ensemble:.4f}), rho_p = {result.rho_p:.4f} "
-        f"[{lo:.4f}, {hi:.4f}], max of F_p at rho = {result.rho_Fp_max:.3f}; "
+        f"  rho_J = {_f4(result.rho_J)} ± {_f4(result.rho_J_err)} ({result.jamming_method}; "
+        f"ensemble-mean curve {_f4(result.rho_J_ensemble)}), rho_p = {_f4(result.rho_p)} "
+        f"[{_f4(lo)}, {_f4(hi)}], max of F_p at rho = {result.rho_Fp_max:.3f}; "
         f"R = {result.R}"
         + (f" ({result.unfinished} unfinished not used)" if result.unfinished else "")
     )
+    ij, ip = result.rho_J_interval, result.rho_p_interval
+    if ij is not None and ip is not None and result.R > 1:
+        out.print(
+            f"  {100 * ij.level:.0f} % bootstrap intervals over realizations: rho_J "
+            f"[{_f4(ij.low)}, {_f4(ij.high)}], rho_p [{_f4(ip.low)}, {_f4(ip.high)}] "
+            "(the rho_p range [0.4, 0.6] is the paper's width of the transition, not an "
+            "uncertainty)"
+        )
+    for warning in result.warnings:
+        console.print(f"  [bold yellow]warning:[/] {warning}", highlight=False)
     st = result.stability
     if st.get("damping_samples_over_bound"):
         out.print(
@@ -365,6 +392,8 @@ def run(
             cfg = cfg.replace(realizations=len(indices))
         if jobs is not None and jobs < 1:
             raise ConfigError("jobs", f"must be >= 1, got {jobs}")
+        if not (math.isfinite(every) and every > 0):
+            raise ConfigError("--every", f"must be > 0 (a step in rho), got {every}", kind="option")
         if checkpoint_every < 1:
             raise ConfigError("checkpoint-every", f"must be >= 1, got {checkpoint_every}")
         target = out or Path("runs") / Path(source).stem
@@ -431,6 +460,15 @@ def sweep(
     with user_errors(where):
         name, points = load_sweep(source)
         changes = parse_overrides(overrides)
+        swept = sorted({k for p in points for k in p.changes} & set(changes))
+        if swept:
+            raise ConfigError(
+                swept[0],
+                f"is swept by {name!r} ({', '.join(str(p.changes[swept[0]]) for p in points if swept[0] in p.changes)}); "
+                "--set would run every point at one value: copy the sweep file and edit "
+                "its values instead",
+                kind="option --set",
+            )
         if realizations is not None:
             changes["realizations"] = realizations
         target = out or Path("runs") / f"sweep-{name}"
@@ -468,13 +506,23 @@ def export(directory: Path, realization: int, out: Path | None, fmt: str | None)
     from .io.hdf5 import read_realization
     from .io.rundir import realization_path
 
+    if not (directory / "config.toml").is_file():
+        fail(f"directory '{directory}': not a forcechain run directory (no config.toml)")
     path = realization_path(directory, realization)
     if not path.is_file():
-        fail(f"config key 'file': no complete realization {realization} in {directory}")
+        have = sorted(int(p.stem.split("_")[1]) for p in directory.glob("realization_*.h5"))
+        fail(
+            f"option --realization: no complete realization {realization} in {directory} "
+            f"(complete: {', '.join(map(str, have)) or 'none'})"
+        )
+    if out is not None and fmt is None and out.suffix not in (".gsd", ".xyz"):
+        fail(f"option --out: {out} ends in neither .gsd nor .xyz; name the format with --format")
+    if out is not None and not out.parent.is_dir():
+        fail(f"option --out: no such directory: {out.parent}")
     try:
         data = read_realization(path)
     except (OSError, ValueError) as err:
-        fail(f"config key 'file': cannot read {path}: {err}")
+        fail(f"file '{path}': cannot read it: {err}")
         return
     fmt = fmt or (out.suffix.lstrip(".") if out and out.suffix in (".gsd", ".xyz") else "gsd")
     target = out or directory / f"realization_{realization:04d}.{fmt}"
@@ -578,7 +626,7 @@ def analyze(directories: tuple[Path, ...], skip_damaged: bool) -> None:
             fail(str(err))
             return
         except ValueError as err:
-            fail(f"config key 'file': {err}")
+            fail(f"file: {err}")
             return
         out.print(str(d))
         for name, why in result.skipped_damaged.items():
@@ -599,11 +647,13 @@ def table(directories: tuple[Path, ...], csv_path: Path | None) -> None:
     """A table of rho_J ± err and rho_p [range] per configuration, Markdown and CSV."""
     from .analysis.table import make_table
 
+    if csv_path is not None and not csv_path.parent.is_dir():
+        fail(f"option --csv: no such directory: {csv_path.parent}")
     dirs = run_directories(directories)
     try:
         markdown, csv_text = make_table(dirs)
     except ValueError as err:
-        fail(f"config key 'file': {err}")
+        fail(f"file: {err}")
         return
     target = csv_path or directories[0] / "table.csv"
     target.write_text(csv_text)
@@ -636,6 +686,11 @@ def plot(
     from .plot import plot_sweep_sizes
 
     formats = ("png", "pdf") if pdf else ("png",)
+    if not (math.isfinite(threshold) and threshold >= 0):
+        fail(f"option --threshold: must be a force threshold >= 0 [<f>], got {threshold}")
+    for rho in rho_network:
+        if not 0 < rho < 1:
+            fail(f"option --rho: must be a packing fraction in (0, 1), got {rho}")
     sizes = []
     for d in run_directories(directories):
         try:
@@ -644,7 +699,7 @@ def plot(
             fail(str(err))
             return
         except ValueError as err:
-            fail(f"config key 'file': {err}")
+            fail(f"file: {err}")
             return
         out.print(f"{d}/figures/")
         cfg = Config.from_toml(d / "config.toml")  # the files were just read for the figures
@@ -713,7 +768,7 @@ def presets_show(name: str) -> None:
         )
     else:
         fail(
-            f"config key 'preset': unknown preset '{name}'; available: "
+            f"preset: unknown preset '{name}'; available: "
             f"{', '.join(preset_names() + sweep_preset_names())}"
         )
 

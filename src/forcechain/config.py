@@ -27,15 +27,40 @@ V_0 = 2.5e-5
 AUTO_FIRST_SKIN = 0.15
 
 
+#: ConfigError "keys" that are no configuration keys, and how a message names them
+NOT_CONFIG_KEYS = {
+    "file": "file",
+    "directory": "directory",
+    "out": "directory",
+    "preset": "preset",
+    "sweep": "sweep",
+    "ensemble": "study file",
+    "figure": "study file",
+    "kind": "study file",
+    "points": "study file",
+    "ensembles": "study file",
+    "scale": "option --scale",
+    "scheduler": "option --scheduler",
+    "compare": "option --compare",
+    "jobs": "option --jobs",
+    "checkpoint-every": "option --checkpoint-every",
+    "sources": "arguments",
+}
+
+
 class ConfigError(ValueError):
     """A configuration key has a bad value; ``str()`` is one line naming the key."""
 
     def __init__(self, key: str, message: str, kind: str = "config key") -> None:
         self.key = key
         self.message = message
-        #: what ``key`` names: "config key", "file", "directory" or "option"
+        #: what ``key`` names: "config key", "file", "directory", "option", ...
         self.kind = kind
-        super().__init__(f"{kind} '{key}': {message}")
+        if kind == "config key" and key in NOT_CONFIG_KEYS:
+            # not a configuration key: the message names the file, directory or option
+            super().__init__(f"{NOT_CONFIG_KEYS[key]}: {message}")
+        else:
+            super().__init__(f"{kind} '{key}': {message}")
 
     def __reduce__(self) -> tuple[type, tuple[str, str, str]]:
         # picklable with every argument: a worker process's error reaches the parent whole
@@ -196,8 +221,13 @@ class Config:
                 hint = difflib.get_close_matches(key, known, n=1)
                 extra = f" (did you mean '{hint[0]}'?)" if hint else ""
                 raise ConfigError(key, f"unknown key{extra}")
-        if "snapshot_rho" in changes and isinstance(changes["snapshot_rho"], list):
-            changes["snapshot_rho"] = tuple(changes["snapshot_rho"])
+        if "snapshot_rho" in changes:
+            value = changes["snapshot_rho"]
+            if not isinstance(value, list | tuple):
+                raise ConfigError(
+                    "snapshot_rho", f"must be a list of numbers, e.g. [0.8, 0.85], got {value!r}"
+                )
+            changes["snapshot_rho"] = tuple(value)
         return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict[str, Any]:

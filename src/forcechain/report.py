@@ -129,9 +129,19 @@ def table_rows(study: Study, results: dict[str, Analysis], refs: list[str]) -> l
                     "rho_p_lo": lo,
                     "rho_p_hi": hi,
                     "rho_J_minus_rho_p": res.rho_J - res.rho_p,
+                    **_intervals(res),
+                    "flags": "; ".join(res.warnings),
                 }
             )
     return rows
+
+
+def _intervals(res: Analysis) -> dict[str, float]:
+    """The bootstrap intervals (analysis/bootstrap.py) as four columns."""
+    nan = (math.nan, math.nan)
+    j = res.rho_J_interval.as_list() if res.rho_J_interval else nan
+    p = res.rho_p_interval.as_list() if res.rho_p_interval else nan
+    return {"rho_J_ci_lo": j[0], "rho_J_ci_hi": j[1], "rho_p_ci_lo": p[0], "rho_p_ci_hi": p[1]}
 
 
 def read_compare(path: Path) -> dict[str, dict[str, float]]:
@@ -167,13 +177,22 @@ def table_text(
 ) -> tuple[str, str, str]:
     """Table I as Markdown, CSV and LaTeX."""
     cmp_cols = compare is not None
-    head = ["ensemble", "R", "rho_J ± err", "rho_p [range]", "rho_J - rho_p"]
+    head = [
+        "ensemble",
+        "R",
+        "rho_J ± err",
+        "rho_J 95 % CI",
+        "rho_p [range]",
+        "rho_p 95 % CI",
+        "rho_J - rho_p",
+    ]
     if cmp_cols:
         head += ["rho_J (ref)", "Δ rho_J", "rho_p (ref)", "Δ rho_p"]
+    head += ["flags"]
     md = [f"Table I ({scale})", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     tex = [
         f"% Table I ({scale}), forcechain {__version__}",
-        "\\begin{tabular}{l r c c r" + (" r r r r" if cmp_cols else "") + "}",
+        "\\begin{tabular}{l r c c c c r" + (" r r r r" if cmp_cols else "") + " l}",
         "\\hline",
         " & ".join(
             h.replace("rho", "$\\rho$").replace("±", "$\\pm$").replace("Δ", "$\\Delta$")
@@ -193,7 +212,9 @@ def table_text(
             r["ensemble"],
             str(r["R"]),
             f"{_fmt(r['rho_J'])} ± {_fmt(r['rho_J_err'])}",
+            f"[{_fmt(r['rho_J_ci_lo'])}, {_fmt(r['rho_J_ci_hi'])}]",
             f"{_fmt(r['rho_p'])} [{_fmt(r['rho_p_lo'])}, {_fmt(r['rho_p_hi'])}]",
+            f"[{_fmt(r['rho_p_ci_lo'])}, {_fmt(r['rho_p_ci_hi'])}]",
             _fmt(r["rho_J_minus_rho_p"]),
         ]
         extra: list[float] = []
@@ -202,6 +223,7 @@ def table_text(
             rj, rp = ref.get("rho_J", math.nan), ref.get("rho_p", math.nan)
             extra = [rj, r["rho_J"] - rj, rp, r["rho_p"] - rp]
             cells += [_fmt(x) for x in extra]
+        cells.append(f"⚠ {r['flags']}" if r["flags"] else "")
         md.append("| " + " | ".join(cells) + " |")
         tex.append(
             " & ".join(c.replace("±", "$\\pm$").replace("_", "\\_") for c in cells) + " \\\\"

@@ -354,6 +354,23 @@ def prepare_directory(config: Config, out: Path, force: bool = False) -> None:
     _atomic_write_text(cfg_path, header + config.to_toml())
 
 
+def preflight(config: Config, indices: range) -> None:
+    """What can be checked before a run, checked before it (ConfigError): walls that
+    move, and an initial state (SPEC §6) that every requested realization can build —
+    the lattice of its disks must fit the walls at rho_start. Building one costs about a
+    millisecond per thousand disks and needs no engine."""
+    from .initial import initial_state
+
+    if config.protocol in ("continuous", "quasistatic") and not config.wall_speed > 0:
+        raise ConfigError(
+            "v_c",
+            f"must be > 0 to compress (got {config.v_c}); a wall-free set-up is "
+            "Simulation.from_state",
+        )
+    for k in indices:
+        initial_state(config, realization_seed(config.seed, k))
+
+
 def executor_workers(pool: Executor, jobs: int | None) -> int:
     return int(getattr(pool, "_max_workers", 0) or jobs or 1)
 
@@ -372,9 +389,13 @@ def make_executor(jobs: int | None, executor: Any) -> tuple[Executor, bool]:
             from dask.distributed import Client
         except ImportError:
             raise ConfigError("scheduler", "needs Dask: pip install 'forcechain[dask]'") from None
+        if "://" not in executor or not executor.rsplit(":", 1)[-1].isdigit():
+            raise ConfigError(
+                "scheduler", f"{executor!r} is no scheduler address; give one like tcp://host:8786"
+            )
         try:
             client = Client(executor, timeout=10)
-        except OSError as err:
+        except (OSError, ValueError, TypeError) as err:
             raise ConfigError("scheduler", f"cannot reach {executor}: {err}") from None
         return client.get_executor(), True
     if hasattr(executor, "get_executor"):  # a dask.distributed.Client
@@ -447,25 +468,34 @@ def run_many(
     summaries = []
     tasks: list[tuple[int, int]] = []
     tomls = []
-    for index, point in enumerate(points):
-        config, out = point[0], point[1]
-        prepare_directory(config, out, force)
-        summary = RunSummary(out=out, R=config.realizations)
-        summaries.append(summary)
-        tomls.append(config.to_toml())
-        for k in point_indices(point):
-            if _check_complete(out, k, summary):
-                summary.skipped.append(k)
-            else:
-                tasks.append((index, k))
-    # Workers and the progress manager are spawned with SIGINT ignored (a child inherits
-    # that through exec), so Ctrl-C reaches only this process, which stops them cleanly.
+    for point in points:  # bad input is refused before anything is created
+        preflight(point[0], point_indices(point))
+    # a scheduler that cannot be reached is refused before any directory is made
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         pool, owned = make_executor(jobs, executor)
     except BaseException:
         signal.signal(signal.SIGINT, previous)
         raise
+    try:
+        for index, point in enumerate(points):
+            config, out = point[0], point[1]
+            prepare_directory(config, out, force)
+            summary = RunSummary(out=out, R=config.realizations)
+            summaries.append(summary)
+            tomls.append(config.to_toml())
+            for k in point_indices(point):
+                if _check_complete(out, k, summary):
+                    summary.skipped.append(k)
+                else:
+                    tasks.append((index, k))
+    except BaseException:
+        signal.signal(signal.SIGINT, previous)
+        if owned:
+            pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    # Workers and the progress manager are spawned with SIGINT ignored (a child inherits
+    # that through exec), so Ctrl-C reaches only this process, which stops them cleanly.
     total = len(tasks)
     # per-sample progress from local worker processes through a managed queue
     manager = queue = drain = None
@@ -587,8 +617,12 @@ def run_many(
         failed = {}
         for k in point_indices(point):
             path = realization_path(out, k, "failed.json")
-            if k not in complete and path.exists():
-                failed[str(k)] = summary.failed.get(k) or json.loads(path.read_text())["reason"]
+            if k in complete:
+                continue
+            if k in summary.failed:  # a worker that crashed writes no failed.json
+                failed[str(k)] = summary.failed[k]
+            elif path.exists():
+                failed[str(k)] = json.loads(path.read_text())["reason"]
         manifest = {
             "version": __version__,
             "identity_hash": identity_hash(config),

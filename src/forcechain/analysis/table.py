@@ -4,12 +4,35 @@ from __future__ import annotations
 
 import csv
 import io
+import math
+import os
 from pathlib import Path
 
 from ..io.rundir import open_run
 from .ensemble import analyze
 
-COLUMNS = ["R", "rho_J", "rho_J_err", "rho_p", "rho_p_lo", "rho_p_hi", "rho_J_minus_rho_p"]
+COLUMNS = [
+    "R",
+    "rho_J",
+    "rho_J_err",
+    "rho_J_ci_lo",
+    "rho_J_ci_hi",
+    "rho_p",
+    "rho_p_lo",
+    "rho_p_hi",
+    "rho_p_ci_lo",
+    "rho_p_ci_hi",
+    "rho_J_minus_rho_p",
+    "flags",
+]
+
+
+def _ci(interval: object) -> tuple[float, float]:
+    return tuple(interval.as_list()) if interval is not None else (math.nan, math.nan)  # type: ignore[attr-defined, return-value]
+
+
+def _f(x: float) -> str:
+    return f"{x:.4f}" if math.isfinite(x) else "-"
 
 
 def make_table(dirs: list[Path]) -> tuple[str, str]:
@@ -22,19 +45,25 @@ def make_table(dirs: list[Path]) -> tuple[str, str]:
     swept = [k for k in keys if len({repr(d.get(k)) for d in dicts}) > 1]
     header = ["directory", *swept, *COLUMNS]
     rows = []
+    # names relative to the directories' common parent (a study nests them two deep)
+    common = Path(os.path.commonpath([str(d.resolve()) for d in dirs]))
     for d, cfg, res in zip(dirs, dicts, results, strict=True):
+        name = str(d.resolve().relative_to(common)) if len(dirs) > 1 else d.name
         lo, hi = res.rho_p_range
         rows.append(
             [
-                d.name,
+                name,
                 *[cfg.get(k, "") for k in swept],
                 res.R,
                 res.rho_J,
                 res.rho_J_err,
+                *_ci(res.rho_J_interval),
                 res.rho_p,
                 lo,
                 hi,
+                *_ci(res.rho_p_interval),
                 res.rho_J - res.rho_p,
+                "; ".join(res.warnings),
             ]
         )
     buf = io.StringIO()
@@ -43,13 +72,25 @@ def make_table(dirs: list[Path]) -> tuple[str, str]:
     writer.writerows(rows)
     md = [
         "| "
-        + " | ".join(["directory", *swept, "R", "rho_J ± err", "rho_p [lo, hi]", "rho_J - rho_p"])
+        + " | ".join(
+            [
+                "directory",
+                *swept,
+                "R",
+                "rho_J ± err",
+                "rho_J 95 % CI",
+                "rho_p [lo, hi]",
+                "rho_p 95 % CI",
+                "rho_J - rho_p",
+                "flags",
+            ]
+        )
         + " |"
     ]
-    md.append("|" + "---|" * (len(swept) + 5))
+    md.append("|" + "---|" * (len(swept) + 8))
     for r in rows:
         name, params = r[0], r[1 : 1 + len(swept)]
-        R, rj, rje, rp, lo, hi, diff = r[1 + len(swept) :]
+        R, rj, rje, jlo, jhi, rp, lo, hi, plo, phi, diff, flags = r[1 + len(swept) :]
         md.append(
             "| "
             + " | ".join(
@@ -57,9 +98,12 @@ def make_table(dirs: list[Path]) -> tuple[str, str]:
                     str(name),
                     *map(str, params),
                     str(R),
-                    f"{rj:.4f} ± {rje:.4f}",
-                    f"{rp:.4f} [{lo:.4f}, {hi:.4f}]",
-                    f"{diff:+.4f}",
+                    f"{_f(rj)} ± {_f(rje)}",
+                    f"[{_f(jlo)}, {_f(jhi)}]",
+                    f"{_f(rp)} [{_f(lo)}, {_f(hi)}]",
+                    f"[{_f(plo)}, {_f(phi)}]",
+                    f"{diff:+.4f}" if math.isfinite(diff) else "-",
+                    f"⚠ {flags}" if flags else "",
                 ]
             )
             + " |"
