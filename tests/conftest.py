@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -68,3 +70,12 @@ def two_disks(
     pos = np.array([[0.0, 0.0], [r, 0.0]])
     vel = np.array([[0.5 * v_rel, 0.5 * v_t], [-0.5 * v_rel, -0.5 * v_t]])
     return fc.Simulation.from_state(config, pos, np.array(d), vel)
+
+
+@pytest.fixture(autouse=True)
+def _scratch_in_tmp_path(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Scratch files a test does not place itself (a numerical failure's saved state,
+    any tempfile) go to its tmp_path, never to the machine's /tmp."""
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))

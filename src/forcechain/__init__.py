@@ -23,7 +23,8 @@ from .samples import Contacts, Sample, Snapshot  # noqa: E402
 
 if TYPE_CHECKING:  # the lazy names below, for type checkers
     from .analysis import Analysis, analyze
-    from .runner import RunSummary, run
+    from .io.merge import merge
+    from .runner import RealizationsFailed, RunSummary, WorkerStartError, run
     from .simulation import NumericalFailure, Simulation, StabilityWarning, damping_bound
 
 open = open_run  # noqa: A001 - forcechain.open(out), as the API promises
@@ -34,6 +35,9 @@ open = open_run  # noqa: A001 - forcechain.open(out), as the API promises
 _LAZY = {
     "run": "runner",
     "RunSummary": "runner",
+    "RealizationsFailed": "runner",
+    "WorkerStartError": "runner",
+    "merge": "io.merge",
     "Simulation": "simulation",
     "NumericalFailure": "simulation",
     "StabilityWarning": "simulation",
@@ -57,6 +61,9 @@ __all__ = [
     "Config",
     "Ensemble",
     "RunSummary",
+    "RealizationsFailed",
+    "WorkerStartError",
+    "merge",
     "open",
     "open_run",
     "run",

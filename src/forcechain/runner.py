@@ -20,6 +20,7 @@ import math
 import multiprocessing
 import os
 import signal
+import sys
 import threading
 import time
 import tomllib
@@ -31,6 +32,7 @@ from concurrent.futures import (
     ProcessPoolExecutor,
     wait,
 )
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from multiprocessing.managers import SyncManager
 from pathlib import Path
@@ -168,6 +170,7 @@ def _compute_realization(
         sim = Simulation(config, realization_seed(config.seed, k))
         records = {name: [] for name in Sample.field_names()}
         n_snapshots, seconds_before = 0, 0.0
+    sim.failure_dir = outdir  # a numerical failure's state is kept beside the run
     total = len(sim.rho_grid())
     start = last = time.perf_counter()
     # the last stored snapshot's diagrams, for the topology distances of the next one
@@ -422,8 +425,50 @@ def run(
     gets ("realization", done, count) as realizations finish and, with the default local
     processes, ("sample:K", samples done, samples) as realization K advances.
     """
+    _refuse_in_a_starting_worker()
     point: Point = (config, Path(out)) if indices is None else (config, Path(out), indices)
-    return run_many([point], jobs, executor, force, on_progress, checkpoint_every)[0]
+    summary = run_many([point], jobs, executor, force, on_progress, checkpoint_every)[0]
+    if summary.failed:
+        raise RealizationsFailed(summary)
+    return summary
+
+
+class RealizationsFailed(RuntimeError):
+    """``run`` finished with failed realizations (their reasons in ``summary.failed``);
+    the complete ones are on disk and rerunning retries the others."""
+
+    def __init__(self, summary: RunSummary) -> None:
+        self.summary = summary
+        k, reason = next(iter(sorted(summary.failed.items())))
+        super().__init__(
+            f"{len(summary.failed)} realization(s) of {summary.out} failed (realization {k}: "
+            f"{reason}); the {len(summary.completed) + len(summary.skipped)} complete ones "
+            "are kept; the exception's .summary has them all"
+        )
+
+
+class WorkerStartError(RuntimeError):
+    """The worker processes died before any realization finished."""
+
+    def __init__(self, detail: str) -> None:
+        super().__init__(
+            f"the worker processes died before any realization finished ({detail}); if "
+            "forcechain.run is called from a script, put the call under "
+            "'if __name__ == \"__main__\":' (each worker process imports the script again)"
+        )
+
+
+def _refuse_in_a_starting_worker() -> None:
+    """A spawned worker imports the user's main script again while it starts; a script
+    without the ``__main__`` guard then calls ``run`` in every worker. Such a worker
+    says so in one line and exits, which the parent reports as WorkerStartError."""
+    if getattr(multiprocessing.current_process(), "_inheriting", False):
+        sys.stderr.write(
+            "forcechain: a worker process is starting and its import of the main script "
+            "called forcechain.run: guard that call with if __name__ == '__main__':\n"
+        )
+        sys.stderr.flush()
+        os._exit(3)
 
 
 def _check_complete(out: Path, k: int, summary: RunSummary) -> bool:
@@ -548,6 +593,10 @@ def run_many(
                 summary = summaries[index]
                 try:
                     result = fut.result()
+                except BrokenProcessPool as err:
+                    if owned and not any(x.completed for x in summaries):
+                        raise WorkerStartError(str(err)) from None
+                    result = {"status": "failed", "reason": f"its worker process died: {err}"}
                 except OSError as err:  # the file system (a full disk): stop, resumable
                     summary.io_errors[k] = f"{type(err).__name__}: {err}"
                     finished()

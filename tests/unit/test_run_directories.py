@@ -310,3 +310,31 @@ def test_failed_realizations_leave_the_complete_ones_analysed(tmp_path: Path) ->
     assert summary["R"] == 1 and summary["unfinished"] == 3
     manifest = json.loads((tmp_path / "run" / "run.json").read_text())
     assert manifest["complete"] == [0] and sorted(manifest["failed"]) == ["1", "2", "3"]
+
+
+def test_api_run_raises_when_realizations_failed(tmp_path: Path) -> None:
+    """fc.run never returns normally with failed realizations: it raises, and the
+    exception carries the summary (the complete ones are on disk)."""
+    cfg = small_ensemble(realizations=4, max_overlap=0.08)  # as the test above: 3 fail
+    with pytest.raises(fc.RealizationsFailed, match="3 realization") as err:
+        fc.run(cfg, tmp_path / "run", jobs=1)
+    assert sorted(err.value.summary.failed) == [1, 2, 3]
+    assert err.value.summary.completed == [0]
+    assert sorted(p.name for p in (tmp_path / "run").glob("*failure*.npz"))  # kept beside
+
+
+def test_a_script_without_the_main_guard_is_told_so(tmp_path: Path) -> None:
+    """The README's example without its guard: each worker says in one line why it
+    stops, and the script's fc.run raises WorkerStartError naming the remedy."""
+    script = tmp_path / "noguard.py"
+    script.write_text(
+        "import forcechain as fc\n"
+        f"cfg = fc.Config().replace(**{dict(N=60, v_c=0.01, rho_start=0.6, realizations=2)!r})\n"
+        f"fc.run(cfg, {str(tmp_path / 'out')!r}, jobs=2)\n"
+    )
+    res = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 1
+    # one line per worker that got that far (the pool stops the other once one dies)
+    assert 1 <= res.stderr.count("guard that call with if __name__ == '__main__'") <= 2
+    assert res.stderr.count("Traceback") == 1  # the script's own, not one per worker
+    assert "WorkerStartError" in res.stderr and "__main__" in res.stderr.splitlines()[-1]

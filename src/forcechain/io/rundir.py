@@ -7,6 +7,7 @@ cluster's results; ``tests/unit/test_no_engine.py``).
 
 from __future__ import annotations
 
+import difflib
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -56,7 +57,19 @@ class Ensemble:
 
     def samples(self, name: str) -> np.ndarray:
         """One sample field of every complete realization, shape (R, S, ...)."""
-        return np.stack([r["samples"][name] for _, r in sorted(self.realizations.items())])
+        reals = [r for _, r in sorted(self.realizations.items())]
+        if not reals:
+            raise ConfigError("directory", f"{self.out} holds no complete realization")
+        if name not in reals[0]["samples"]:
+            have = sorted(reals[0]["samples"])
+            hint = difflib.get_close_matches(name, have, n=1)
+            extra = f"did you mean '{hint[0]}'? " if hint else ""
+            raise ConfigError(
+                name,
+                f"no such sample field; {extra}forcechain.observables.OBSERVABLES lists them",
+                kind="sample field",
+            )
+        return np.stack([r["samples"][name] for r in reals])
 
 
 def read_and_check(path: Path) -> tuple[bytes, str | None]:
