@@ -209,6 +209,9 @@ def _compute_realization(
                 n_snapshots += 1
             done = len(records["t"])
             now = time.perf_counter()
+            if _STOP.is_set():  # the run is being stopped: leave a checkpoint, return
+                save_progress()
+                return {**_zero_result(k, "stopped"), "notes": notes}
             if done % checkpoint_every == 0 or now - last > checkpoint_seconds:
                 save_progress()
                 last = now
@@ -291,6 +294,38 @@ def _ignore_sigint() -> None:
     """Worker and manager processes leave Ctrl-C to the main process, which stops them
     (their last checkpoints stand) and exits cleanly."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+#: set in a worker process by SIGTERM: its realization checkpoints at the next sample
+#: and returns "stopped" (the main process sends it on Ctrl-C or its own SIGTERM)
+_STOP = threading.Event()
+#: seconds the main process waits for its workers' last checkpoints before killing them
+STOP_GRACE_SECONDS = 30.0
+
+
+def _worker_init() -> None:
+    _ignore_sigint()
+    signal.signal(signal.SIGTERM, lambda *_: _STOP.set())
+
+
+def _raise_interrupt(*_: Any) -> None:
+    raise KeyboardInterrupt
+
+
+def _stop_workers(pool: Any) -> None:
+    """Ask every worker process to checkpoint and stop (SIGTERM, see _worker_init), wait
+    up to STOP_GRACE_SECONDS for them, then kill what is left."""
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in processes:
+        if proc.is_alive():
+            proc.terminate()
+    end = time.monotonic() + STOP_GRACE_SECONDS
+    for proc in processes:
+        proc.join(max(0.0, end - time.monotonic()))
+        if proc.is_alive():
+            proc.kill()
+            proc.join(5)
 
 
 @dataclass
@@ -385,7 +420,7 @@ def make_executor(jobs: int | None, executor: Any) -> tuple[Executor, bool]:
     if executor is None:
         workers = jobs or os.cpu_count() or 1
         ctx = multiprocessing.get_context("spawn")  # no fork after OpenMP initialised
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_ignore_sigint)
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init)
         return pool, True
     if isinstance(executor, str):
         try:
@@ -576,6 +611,10 @@ def run_many(
         if on_progress is not None:
             on_progress("realization", done, total)
 
+    # SIGTERM (a batch system's stop, kill PID) stops the run as Ctrl-C does
+    previous_term = None
+    if threading.current_thread() is threading.main_thread():
+        previous_term = signal.signal(signal.SIGTERM, _raise_interrupt)
     try:
         futures = {submit(index, k): (index, k) for index, k in tasks}
         signal.signal(signal.SIGINT, previous)
@@ -604,6 +643,12 @@ def run_many(
                 except Exception as err:  # a crashed worker: report it, keep the others
                     result = {"status": "failed", "reason": f"{type(err).__name__}: {err}"}
                 summary.notes.extend(result.get("notes", []))
+                if result["status"] == "stopped":  # its worker was sent SIGTERM alone
+                    summary.notes.append(
+                        f"realization {k}: its worker was stopped; rerun to resume it"
+                    )
+                    finished()
+                    continue
                 if result["status"] == "claimed":
                     waiting.add((index, k))
                     continue
@@ -635,14 +680,14 @@ def run_many(
                     waiting.discard((index, k))  # its run stopped or died: take it over
                     futures[submit(index, k)] = (index, k)
     except KeyboardInterrupt:
-        if owned:  # stop the workers now; their last checkpoints stand
-            for proc in list(getattr(pool, "_processes", {}).values()):
-                proc.kill()
-            pool.shutdown(wait=False, cancel_futures=True)
+        if owned:  # each worker checkpoints at its next sample and stops (SIGTERM)
+            _stop_workers(pool)
             owned = False
         raise
     finally:
         signal.signal(signal.SIGINT, previous)
+        if previous_term is not None:
+            signal.signal(signal.SIGTERM, previous_term)
         if owned:
             pool.shutdown(wait=True, cancel_futures=True)
         if queue is not None:
