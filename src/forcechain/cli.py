@@ -288,6 +288,13 @@ def report(summaries: list[Any], every: float, show_table: bool = True) -> bool:
         for k, reason in s.failed.items():
             out.print(f"  realization {k} failed: {reason}")
             failed = True
+        if s.lost:
+            ks = ", ".join(map(str, sorted(s.lost)))
+            out.print(
+                f"  realizations {ks}: {next(iter(s.lost.values()))} before they finished "
+                "(its workers may still complete them); rerun the same command to resume"
+            )
+            failed = True
         if s.over_damping_bound:
             out.print(
                 f"  stability: {len(s.over_damping_bound)} realization(s) exceeded the "

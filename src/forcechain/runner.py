@@ -16,6 +16,7 @@ which executor ran it, in which order, or how often it was interrupted.
 from __future__ import annotations
 
 import json
+import logging
 import math
 import multiprocessing
 import os
@@ -308,6 +309,24 @@ def _worker_init() -> None:
     signal.signal(signal.SIGTERM, lambda *_: _STOP.set())
 
 
+#: loggers of a Dask client that print tracebacks while it tries to reach a lost scheduler
+_DASK_CLIENT_LOGGERS = ("distributed.client", "distributed.comm", "distributed.core")
+
+
+def _shutdown(pool: Any, wait: bool) -> None:
+    """Shut an owned executor down, pending work cancelled; a Dask ClientExecutor (whose
+    shutdown takes no cancel_futures) also closes the Client ``make_executor`` opened."""
+    try:
+        pool.shutdown(wait=wait, cancel_futures=True)
+    except TypeError:
+        pool.shutdown(wait=wait)
+    client = getattr(pool, "forcechain_client", None)
+    if client is not None:
+        client.close()
+    for name, level in getattr(pool, "forcechain_loggers", {}).items():
+        logging.getLogger(name).setLevel(level)
+
+
 def _raise_interrupt(*_: Any) -> None:
     raise KeyboardInterrupt
 
@@ -316,7 +335,7 @@ def _stop_workers(pool: Any) -> None:
     """Ask every worker process to checkpoint and stop (SIGTERM, see _worker_init), wait
     up to STOP_GRACE_SECONDS for them, then kill what is left."""
     processes = list(getattr(pool, "_processes", {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
+    _shutdown(pool, wait=False)
     for proc in processes:
         if proc.is_alive():
             proc.terminate()
@@ -349,6 +368,9 @@ class RunSummary:
     notes: list[str] = field(default_factory=list)
     #: realization -> the file-system error that stopped it (a full disk); rerun resumes
     io_errors: dict[int, str] = field(default_factory=dict)
+    #: realization -> why its result never came back (the Dask scheduler was lost); its
+    #: checkpoint stands, rerun resumes
+    lost: dict[int, str] = field(default_factory=dict)
 
     @property
     def overhead(self) -> float:
@@ -435,7 +457,16 @@ def make_executor(jobs: int | None, executor: Any) -> tuple[Executor, bool]:
             client = Client(executor, timeout=10)
         except (OSError, ValueError, TypeError) as err:
             raise ConfigError("scheduler", f"cannot reach {executor}: {err}") from None
-        return client.get_executor(), True
+        pool = client.get_executor()
+        pool.forcechain_client = client  # closed with the executor (_shutdown)
+        # a lost scheduler is reported by the run, in one line; the client's own log of
+        # its reconnection attempts (tracebacks at ERROR) is kept quiet meanwhile
+        pool.forcechain_loggers = {
+            name: logging.getLogger(name).level for name in _DASK_CLIENT_LOGGERS
+        }
+        for name in _DASK_CLIENT_LOGGERS:
+            logging.getLogger(name).setLevel(logging.CRITICAL)
+        return pool, True
     if hasattr(executor, "get_executor"):  # a dask.distributed.Client
         return executor.get_executor(), False
     return executor, False
@@ -463,7 +494,7 @@ def run(
     _refuse_in_a_starting_worker()
     point: Point = (config, Path(out)) if indices is None else (config, Path(out), indices)
     summary = run_many([point], jobs, executor, force, on_progress, checkpoint_every)[0]
-    if summary.failed:
+    if summary.failed or summary.lost:
         raise RealizationsFailed(summary)
     return summary
 
@@ -474,9 +505,10 @@ class RealizationsFailed(RuntimeError):
 
     def __init__(self, summary: RunSummary) -> None:
         self.summary = summary
-        k, reason = next(iter(sorted(summary.failed.items())))
+        bad = {**summary.lost, **summary.failed}
+        k, reason = next(iter(sorted(bad.items())))
         super().__init__(
-            f"{len(summary.failed)} realization(s) of {summary.out} failed (realization {k}: "
+            f"{len(bad)} realization(s) of {summary.out} failed (realization {k}: "
             f"{reason}); the {len(summary.completed) + len(summary.skipped)} complete ones "
             "are kept; the exception's .summary has them all"
         )
@@ -572,11 +604,12 @@ def run_many(
     except BaseException:
         signal.signal(signal.SIGINT, previous)
         if owned:
-            pool.shutdown(wait=False, cancel_futures=True)
+            _shutdown(pool, wait=False)
         raise
     # Workers and the progress manager are spawned with SIGINT ignored (a child inherits
     # that through exec), so Ctrl-C reaches only this process, which stops them cleanly.
     total = len(tasks)
+    owned_local = owned and isinstance(pool, ProcessPoolExecutor)
     # per-sample progress from local worker processes through a managed queue
     manager = queue = drain = None
     if on_progress is not None and owned and isinstance(pool, ProcessPoolExecutor):
@@ -641,6 +674,11 @@ def run_many(
                     finished()
                     continue
                 except Exception as err:  # a crashed worker: report it, keep the others
+                    if type(err).__name__ == "CancelledError" and not owned_local:
+                        # the Dask scheduler went away: its workers may still finish it
+                        summary.lost[k] = "the Dask scheduler was lost"
+                        finished()
+                        continue
                     result = {"status": "failed", "reason": f"{type(err).__name__}: {err}"}
                 summary.notes.extend(result.get("notes", []))
                 if result["status"] == "stopped":  # its worker was sent SIGTERM alone
@@ -689,7 +727,7 @@ def run_many(
         if previous_term is not None:
             signal.signal(signal.SIGTERM, previous_term)
         if owned:
-            pool.shutdown(wait=True, cancel_futures=True)
+            _shutdown(pool, wait=True)
         if queue is not None:
             queue.put(None)
             drain.join(timeout=5)  # type: ignore[union-attr]

@@ -31,15 +31,22 @@ def pid_alive(pid: int) -> bool:
     return True
 
 
+def host_name() -> str:
+    """This host's name in claims and temporary names: ``FORCECHAIN_HOST`` if set (so
+    that a test, or two containers sharing one kernel's process table, can act as two
+    hosts), else the machine's. Only files of this host are judged by their pid."""
+    return os.environ.get("FORCECHAIN_HOST") or socket.gethostname()
+
+
 def _owner_tag() -> str:
     """``PID-HOST`` in temporary names, so a later run can tell a dead writer's leftovers."""
-    return f"{os.getpid()}-{socket.gethostname().replace('.', '_')}"
+    return f"{os.getpid()}-{host_name().replace('.', '_').replace('-', '_')}"
 
 
 def stale_temporaries(directory: Path) -> list[Path]:
     """Temporaries in ``directory`` whose writer is gone: same host and the pid does not
     exist, or (another host, or a name without an owner) older than STALE_TEMPORARY."""
-    host = socket.gethostname().replace(".", "_")
+    host = host_name().replace(".", "_").replace("-", "_")
     stale = []
     for tmp in directory.glob("*.tmp"):
         parts = tmp.name.split(".")

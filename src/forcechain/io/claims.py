@@ -14,13 +14,12 @@ from __future__ import annotations
 
 import json
 import os
-import socket
 import threading
 import time
 import uuid
 from pathlib import Path
 
-from .atomic import pid_alive
+from .atomic import host_name, pid_alive
 
 #: seconds between heartbeats of a live claim
 HEARTBEAT = float(os.environ.get("FORCECHAIN_CLAIM_HEARTBEAT", "10"))
@@ -42,7 +41,7 @@ def _stale_token(path: Path, stale_after: float | None = None) -> str | None:
         return None
     try:
         holder = json.loads(text)
-        if holder["host"] == socket.gethostname() and not pid_alive(int(holder["pid"])):
+        if holder["host"] == host_name() and not pid_alive(int(holder["pid"])):
             return text
     except (ValueError, KeyError, TypeError):
         pass  # being written (empty) or foreign: judge by the heartbeat alone
@@ -98,7 +97,7 @@ def _create(path: Path) -> Claim | None:
     with os.fdopen(fd, "w") as fh:
         json.dump(
             {
-                "host": socket.gethostname(),
+                "host": host_name(),
                 "pid": os.getpid(),
                 "token": token,
                 "since": time.time(),
