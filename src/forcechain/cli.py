@@ -78,6 +78,8 @@ def load_config(source: str, overrides: tuple[str, ...]) -> Config:
     if source in preset_names():
         cfg = Config.preset(source)
     elif source.endswith(".toml") or Path(source).exists():
+        if Path(source).is_dir():
+            raise ConfigError("file", f"{source} is a directory; name a preset or a TOML file")
         if not Path(source).is_file():
             raise ConfigError("file", f"no such file: {source}")
         cfg = Config.from_toml(source)
@@ -659,6 +661,9 @@ def table(directories: tuple[Path, ...], csv_path: Path | None) -> None:
     dirs = run_directories(directories)
     try:
         markdown, csv_text = make_table(dirs)
+    except ConfigError as err:
+        fail(str(err))
+        return
     except ValueError as err:
         fail(f"file: {err}")
         return

@@ -105,3 +105,28 @@ def test_bootstrap_is_deterministic() -> None:
     values = np.random.default_rng(7).normal(size=10)
     assert mean_interval(values) == mean_interval(values)
     assert np.isnan(bootstrap(lambda idx: 1.0, 1).low)
+
+
+def test_no_jamming_in_range_is_flagged_not_reported(tmp_path: Path) -> None:
+    """A run that ends before jamming (rho_end = 0.70) used to report rho_J = 0.67 plainly:
+    its rho_J is now null with a warning, in the CLI and in summary.json, and the open
+    end of its percolation range is flagged."""
+    import json
+    import subprocess
+    import sys
+
+    from .test_runner import small_ensemble
+
+    cfg = tmp_path / "short.toml"
+    cfg.write_text(small_ensemble(rho_end=0.70).to_toml())
+    res = subprocess.run(
+        [sys.executable, "-m", "forcechain.cli", "run", str(cfg), "-o", str(tmp_path / "r"),
+         "-j", "1"],
+        capture_output=True, text=True,
+    )
+    assert res.returncode == 0, res.stderr
+    assert "warning: no jamming inside the compressed range" in res.stderr
+    summary = json.loads((tmp_path / "r" / "summary.json").read_text())
+    assert summary["rho_J"] is None and summary["rho_J_err"] is None
+    assert any("no jamming" in w for w in summary["warnings"])
+    assert summary["per_realization"]["rho_J"]  # the raw per-realization values stay
