@@ -17,9 +17,13 @@ one ensemble answers them all with its own seeds:
   window 0.007 and 0.021 instead of 0.011, rho_p where the raw P_c first reaches 0.5
   instead of its isotonic fit.
 
-    python docs/scripts/paper_readings.py LABEL=DIR [LABEL=DIR ...] [--json OUT.json]
+    python docs/scripts/paper_readings.py LABEL@DIR [LABEL@DIR ...]
+        [--summary LABEL@SUMMARY.json@LIKE_DIR] [--json OUT.json]
 
-prints one Markdown table (rows: readings; columns: each directory's rho_J and rho_p).
+prints a Markdown table (rows: readings; columns: each directory's rho_J and rho_p) and,
+for the rows whose LABEL names one of the paper's (reference, quasistatic, r_p=0, mu=0;
+docs/scripts/paper_table.py), their differences from the paper and whether one reading
+brings every row within the tolerance.
 """
 
 from __future__ import annotations
@@ -96,26 +100,87 @@ def readings(directory: Path) -> dict[str, tuple[float, float]]:
     P_c = percolation_probability(F_star, 0.0)
     raw = float(rho[np.argmax(P_c >= 0.5)]) if np.any(P_c >= 0.5) else math.nan
     out["analysis: rho_p from the raw P_c"] = (base.rho_J, raw)
+    both = area_maps(ens)["contact points and N<d>^2"].mean(axis=0)
+    out["contact points and N<d>^2, rho_p from the raw P_c"] = (
+        out["area: contact points and N<d>^2"][0],
+        mapped(rho, both, raw),
+    )
+    return out
+
+
+def summary_readings(summary: Path, like: Path) -> dict[str, tuple[float, float]]:
+    """The area readings of an ensemble known only by its summary.json (the quasi-static
+    row of docs/validation/quasistatic), mapped with the area maps of the run ``like``
+    (the same N, r_p and rho_start, so the same L(rho) to 1e-4); analysis readings need
+    its curves and are NaN."""
+    data = json.loads(summary.read_text())
+    ens = open_run(like)
+    rho = ens.samples("rho")[0]
+    out: dict[str, tuple[float, float]] = {}
+    for name, factor in area_maps(ens).items():
+        f = factor.mean(axis=0)
+        out[f"area: {name}"] = (mapped(rho, f, data["rho_J"]), mapped(rho, f, data["rho_p"]))
+    for name in (
+        "analysis: rho_J of the ensemble-mean Z",
+        "analysis: smoothing window 0.007",
+        "analysis: smoothing window 0.021",
+        "analysis: rho_p from the raw P_c",
+        "contact points and N<d>^2, rho_p from the raw P_c",
+    ):
+        out[name] = (math.nan, math.nan)
     return out
 
 
 def main() -> None:
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from paper_table import PAPER, TOLERANCE  # docs/scripts, beside this file
+
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("runs", nargs="+", metavar="LABEL=DIR")
+    parser.add_argument("runs", nargs="*", metavar="LABEL@DIR")
+    parser.add_argument(
+        "--summary", action="append", default=[], metavar="LABEL@SUMMARY.json@LIKE_DIR",
+        help="a row known by its summary.json only, mapped like the run LIKE_DIR",
+    )
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args()
     table: dict[str, dict[str, tuple[float, float]]] = {}
     for item in args.runs:
-        label, _, d = item.partition("=")
+        label, _, d = item.rpartition("@")
         table[label] = readings(Path(d))
+    for item in args.summary:
+        label, summary, like = item.split("@")
+        table[label] = summary_readings(Path(summary), Path(like))
     labels = list(table)
     rows = list(next(iter(table.values())))
+
+    def f(x: float) -> str:
+        return f"{x:.4f}" if math.isfinite(x) else "-"
+
     head = "| reading | " + " | ".join(f"{lb} rho_J | {lb} rho_p" for lb in labels) + " |"
     print(head)
     print("|" + "---|" * (1 + 2 * len(labels)))
     for row in rows:
-        cells = " | ".join(f"{table[lb][row][0]:.4f} | {table[lb][row][1]:.4f}" for lb in labels)
+        cells = " | ".join(f"{f(table[lb][row][0])} | {f(table[lb][row][1])}" for lb in labels)
         print(f"| {row} | {cells} |")
+    known = [lb for lb in labels if lb in PAPER]
+    if known:
+        print()
+        print(
+            "| reading | "
+            + " | ".join(f"{lb} Δ rho_J | {lb} Δ rho_p" for lb in known)
+            + f" | every Δ within {TOLERANCE} |"
+        )
+        print("|" + "---|" * (2 + 2 * len(known)))
+        for row in rows:
+            deltas = []
+            for lb in known:
+                deltas += [table[lb][row][0] - PAPER[lb][0], table[lb][row][1] - PAPER[lb][1]]
+            finite = [x for x in deltas if math.isfinite(x)]
+            ok = all(abs(x) <= TOLERANCE for x in finite) and len(finite) == len(deltas)
+            cells = " | ".join(f"{x:+.4f}" if math.isfinite(x) else "-" for x in deltas)
+            print(f"| {row} | {cells} | {'yes' if ok else 'no'} |")
     if args.json:
         args.json.write_text(json.dumps(table, indent=1))
 

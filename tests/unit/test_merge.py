@@ -139,3 +139,22 @@ def test_cli_merge_of_ranges(halves: tuple[Path, Path], single: Path, tmp_path: 
     assert summary["per_realization"]["index"] == [0, 1, 2, 3]
     with h5py.File(tmp_path / "m" / "reduced.h5") as h5:
         assert h5.attrs["format"] == "forcechain-reduced-1"
+
+
+def test_analyze_and_table_walk_a_study_directory(single: Path, tmp_path: Path) -> None:
+    """A study nests its run directories two deep (OUT/ENSEMBLE/POINT): analyze and
+    table find every one of them, not only the first level."""
+    study = tmp_path / "study"
+    for where in ("friction/mu=0.1", "friction/mu=0.3", "rate/v_c=0.004"):
+        shutil.copytree(single, study / where)
+    r = cli("analyze", study)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.count("rho_J =") == 3
+    r = cli("table", study, "--csv", tmp_path / "t.csv")
+    assert r.returncode == 0, r.stderr
+    rows = (tmp_path / "t.csv").read_text().strip().splitlines()[1:]
+    assert sorted(row.split(",")[0] for row in rows) == [
+        "friction/mu=0.1",
+        "friction/mu=0.3",
+        "rate/v_c=0.004",
+    ]
