@@ -198,7 +198,38 @@ def _api_cases(place: Path, new: Path) -> list[tuple[str, object]]:
         ("merge(into a source)", lambda: fc.merge([place / "run"], place / "run")),
         ("samples(Zz)", lambda: fc.open(place / "run").samples("Zz")),
         ("Simulation(N=0)", lambda: fc.Simulation(cfg.replace(N=0), 0)),
+        ("topology.add_to_run(nowhere)", lambda: _topology().add_to_run(place / "nowhere")),
+        ("topology.add_to_run(empty)", lambda: _topology().add_to_run(place / "empty")),
+        ("write_gsd(no such directory)", lambda: _export_gsd(place, place / "nowhere" / "x.gsd")),
+        ("load_study(nosuch)", lambda: _study().load_study("nosuch")),
+        ("load_study(paper, nosuch scale)", lambda: _study().load_study("paper", "nosuch")),
+        ("make_report(not a study)", lambda: _report().make_report(place / "run")),
     ]
+
+
+def _topology():  # type: ignore[no-untyped-def]
+    from forcechain import topology
+
+    return topology
+
+
+def _study():  # type: ignore[no-untyped-def]
+    from forcechain import study
+
+    return study
+
+
+def _report():  # type: ignore[no-untyped-def]
+    from forcechain import report
+
+    return report
+
+
+def _export_gsd(place: Path, target: Path) -> int:
+    from forcechain.io.export import write_gsd
+
+    snaps = fc.open(place / "run").realizations[0]["snapshots"]
+    return write_gsd(target, snaps)
 
 
 API_NAMES = [name for name, _ in _api_cases(Path("."), Path("."))]

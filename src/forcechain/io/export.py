@@ -26,8 +26,20 @@ import numpy as np
 PROPERTIES = "species:S:1:pos:R:3:radius:R:1:velo:R:3:force:R:1"
 
 
+def _check_target(path: Path, snapshots: list[dict[str, Any]]) -> None:
+    """ConfigError, before anything is written, for a target in no directory or
+    nothing to write."""
+    from ..config import ConfigError
+
+    if not Path(path).parent.is_dir():
+        raise ConfigError(str(path), f"no such directory: {Path(path).parent}", kind="file")
+    if not snapshots:
+        raise ConfigError(str(path), "no snapshots to export", kind="file")
+
+
 def write_xyz(path: Path, snapshots: list[dict[str, Any]]) -> int:
     """Write every snapshot as a frame; returns the number of frames."""
+    _check_target(path, snapshots)
     lines: list[str] = []
     for snap in snapshots:
         pos, d = snap["positions"], snap["diameters"]
@@ -90,6 +102,7 @@ def write_gsd(path: Path, snapshots: list[dict[str, Any]]) -> int:
     number of frames."""
     import gsd.hoomd
 
+    _check_target(path, snapshots)
     frames = []
     for snap in snapshots:
         pos, d = snap["positions"], snap["diameters"]
