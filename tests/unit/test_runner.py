@@ -271,9 +271,9 @@ def test_export_force_network_to_gsd_reads_back_in_ovito(
         (["run", "nope-preset"], "preset"),
         (["run", "demo", "--set", "colour=3"], "'colour'"),
         (["run", "demo", "--set", "e_n=2"], "'e_n'"),
-        (["run", "demo", "--jobs", "0"], "'jobs'"),
+        (["run", "demo", "--jobs", "0"], "--jobs"),
         (["sweep", "no-such-sweep"], "sweep"),
-        (["export", "/nonexistent-dir"], "realization"),
+        (["export", "/nonexistent-dir"], "no config.toml"),
     ],
 )
 def test_cli_bad_input_exits_2(args: list[str], needle: str) -> None:
