@@ -35,17 +35,18 @@ from pathlib import Path
 
 import numpy as np
 
+from forcechain import packing
 from forcechain.analysis import transitions as tr
 from forcechain.analysis.ensemble import analyze_ensemble, percolation_probability
 from forcechain.initial import draw_diameters
 from forcechain.io.rundir import open_run
 
 
-def contact_height(L: np.ndarray, L0: float) -> np.ndarray:
+def contact_height(L: np.ndarray, L0: np.ndarray) -> np.ndarray:
     """Height [d] above the wall's centre line of the contact point of a unit disk in
-    the valley between two unit wall disks spaced L / L0."""
-    s = np.asarray(L) / L0
-    return np.sqrt(1.0 - (s / 2) ** 2) / 2
+    the valley between two unit wall disks spaced L / L0 (packing.contact_height, the
+    definition of ``area = "contact"``)."""
+    return np.vectorize(packing.contact_height)(np.asarray(L) / L0)
 
 
 def area_maps(ens) -> dict[str, np.ndarray]:  # type: ignore[no-untyped-def]

@@ -34,11 +34,11 @@ NOT_CONFIG_KEYS = {
     "out": "directory",
     "preset": "preset",
     "sweep": "sweep",
-    "ensemble": "study file",
-    "figure": "study file",
-    "kind": "study file",
-    "points": "study file",
-    "ensembles": "study file",
+    "ensemble": "study file key 'ensemble'",
+    "figure": "study file key 'figure'",
+    "kind": "study file key 'kind'",
+    "points": "study file key 'points'",
+    "ensembles": "study file key 'ensembles'",
     "scale": "option --scale",
     "scheduler": "option --scheduler",
     "compare": "option --compare",
@@ -74,7 +74,7 @@ _CHOICES: dict[str, tuple[str, ...]] = {
     "lever_arm": ("radius", "contact"),
     "protocol": ("continuous", "quasistatic"),
     "wall_motion": ("homothetic", "rigid"),
-    "area": ("inner", "centerline"),
+    "area": ("inner", "centerline", "contact"),
     "bridge_radius": ("paper", "willett"),
     "size_scaling": ("fixed_speed", "fixed_rate"),
     "jamming_method": ("inflection", "kink"),
@@ -102,7 +102,10 @@ class Config:
         rho_start, rho_end: packing fractions where compression starts and stops.
         protocol: ``continuous`` or ``quasistatic`` (SPEC §7).
         wall_motion: ``homothetic`` or ``rigid``. wall_mass: wall-disk mass [m] (inf ok).
-        area: packing-fraction area, ``inner`` ``(L-1)^2`` or ``centerline`` ``L^2``.
+        area: packing-fraction area, ``inner`` ``(L-1)^2``, ``centerline`` ``L^2`` or
+            ``contact`` ``(L - 2h)^2`` through the wall disks' contact points (packing.py).
+        disk_area: the disks' area, unset (= ``sum``, sum of pi d_i^2/4) or
+            ``mean_diameter`` (N pi <d>^2/4); unset keeps older runs' identity.
         clip_normal: clip tensile normal forces to zero.
         v_init: initial velocity components uniform in ``[-v_init, v_init]`` [d / tau_c].
         d_rho_sample: sample spacing in rho. d_rho_snapshot: snapshot spacing in rho.
@@ -133,6 +136,7 @@ class Config:
     wall_motion: str = "homothetic"
     wall_mass: float = 1.0
     area: str = "inner"
+    disk_area: str | None = None
     clip_normal: bool = False
     v_init: float = 0.1
     d_rho_sample: float = 0.001
@@ -415,6 +419,12 @@ def _validate(cfg: Config) -> None:
             raise ConfigError(key, f"must be one of {', '.join(allowed)}; got {value!r}")
     if not isinstance(cfg.clip_normal, bool):
         raise ConfigError("clip_normal", f"must be true or false, got {cfg.clip_normal!r}")
+    if cfg.disk_area == "sum":  # the default, spelled out: the same identity as unset
+        object.__setattr__(cfg, "disk_area", None)
+    if cfg.disk_area not in (None, "mean_diameter"):
+        raise ConfigError(
+            "disk_area", f"must be one of sum, mean_diameter; got {cfg.disk_area!r}"
+        )
     for value in cfg.snapshot_rho:
         if isinstance(value, bool) or not isinstance(value, int | float) or not 0 < value < 1:
             raise ConfigError("snapshot_rho", f"entries must be numbers in (0, 1), got {value!r}")

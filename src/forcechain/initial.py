@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import packing
 from .config import Config, ConfigError
 
 
@@ -34,9 +35,9 @@ class InitialState:
 
 
 def side_for_density(config: Config, disk_area: float, rho: float) -> float:
-    """Wall side L (centre line to centre line) [d] at packing fraction ``rho`` (SPEC §3)."""
-    inner = math.sqrt(disk_area / rho)
-    return inner + 1.0 if config.area == "inner" else inner
+    """Wall side L (centre line to centre line) [d] at packing fraction ``rho`` (SPEC §3;
+    the area definitions: packing.py)."""
+    return packing.side_for_density(config, disk_area, rho)
 
 
 def draw_diameters(config: Config, rng: np.random.Generator) -> np.ndarray:
@@ -112,7 +113,7 @@ def initial_state(config: Config, seed: int) -> InitialState:
     rng = np.random.default_rng(seed)
     n = config.n_disks
     diameters = draw_diameters(config, rng)
-    disk_area = float(np.sum(math.pi * diameters**2 / 4.0))
+    disk_area = packing.disk_area(config, diameters)
     L0 = side_for_density(config, disk_area, config.rho_start)
     inner = L0 - 1.0
     sites, kind = lattice_sites(n, float(diameters.max()), inner)

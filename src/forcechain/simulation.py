@@ -14,6 +14,7 @@ import numpy as np
 
 from . import _core
 from .config import K_N_SIM, Config
+from . import packing
 from .initial import initial_state, masses, side_for_density
 from .io.atomic import atomic_path
 from .observables import from_engine
@@ -196,7 +197,7 @@ class Simulation:
         L0 = None
         center = (0.0, 0.0)
         if walls:
-            area = float(np.sum(math.pi * d**2 / 4.0))
+            area = packing.disk_area(config, d)
             L0 = side_for_density(config, area, config.rho_start)
             lo = (pos - d[:, None] / 2).min(axis=0)
             hi = (pos + d[:, None] / 2).max(axis=0)
@@ -247,7 +248,7 @@ class Simulation:
             np.ascontiguousarray(velocities[:, 1]),
             np.ascontiguousarray(omega),
         )
-        self._disk_area = float(np.sum(math.pi * diameters**2 / 4.0))
+        self._disk_area = packing.disk_area(config, diameters)
 
     # ------------------------------------------------------------------ state
     @property
@@ -365,7 +366,7 @@ class Simulation:
     def rho_at_step(self, step: int) -> float:
         """Packing fraction (configured area definition) the walls give at a step."""
         L = self._sys.side_at(step * self.config.dt)
-        return self._disk_area / ((L - 1.0) ** 2 if self.config.area == "inner" else L * L)
+        return self._disk_area / packing.container_area(self.config, L, self._L0)
 
     # ------------------------------------------------------------------ stepping
     def step(self, n: int = 1) -> None:
@@ -405,13 +406,23 @@ class Simulation:
     def _make_sample(self, raw: dict[str, Any], rho: float | None) -> Sample:
         """The engine's sample (simulation units) as a Sample: the observables table
         converts it (observables.from_engine)."""
-        actual = raw["rho_inner"] if self.config.area == "inner" else raw["rho_centerline"]
+        actual = self._rho_now(raw)
         return Sample(**from_engine(raw, self.config.force_unit, actual if rho is None else rho))
+
+    def _rho_now(self, raw: dict[str, Any]) -> float:
+        """The sampled state's packing fraction in the configured definitions: the
+        engine's for the defaults, else from its wall side (packing.py)."""
+        cfg = self.config
+        if cfg.disk_area is None and cfg.area == "inner":
+            return float(raw["rho_inner"])
+        if cfg.disk_area is None and cfg.area == "centerline":
+            return float(raw["rho_centerline"])
+        return self._disk_area / packing.container_area(cfg, float(raw["L"]), self._L0)
 
     def snapshot(self, rho: float | None = None, raw: dict[str, Any] | None = None) -> Snapshot:
         """Full state now: disks, walls, per-disk forces and every contact."""
         raw = self._raw_sample() if raw is None else raw
-        actual = raw["rho_inner"] if self.config.area == "inner" else raw["rho_centerline"]
+        actual = self._rho_now(raw)
         return Snapshot(
             rho=actual if rho is None else rho,
             t=self.time,

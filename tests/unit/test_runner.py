@@ -289,7 +289,7 @@ def test_cli_unwritable_out_and_bad_toml(tmp_path: Path) -> None:
     res = subprocess.run(
         [*CLI, "run", "demo", "--out", str(blocker / "sub")], capture_output=True, text=True
     )
-    assert res.returncode == 2 and "'out'" in res.stderr
+    assert res.returncode == 2 and "directory" in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1
     bad = tmp_path / "bad.toml"
     bad.write_text("N = = 3\n")

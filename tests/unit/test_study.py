@@ -99,7 +99,7 @@ def test_compare_adds_reference_columns(smoke: Path, tmp_path: Path) -> None:
     bad = tmp_path / "bad.csv"
     bad.write_text("ensemble,rho_J\nfriction/mu=0.5,high\n")
     res = run_cli("study", "report", str(smoke), "--compare", str(bad))
-    assert res.returncode == 2 and "'compare'" in res.stderr and len(res.stderr.splitlines()) == 1
+    assert res.returncode == 2 and "--compare" in res.stderr and len(res.stderr.splitlines()) == 1
 
 
 def test_full_scale_prints_its_cost_and_asks_for_yes(tmp_path: Path) -> None:
@@ -116,7 +116,7 @@ ONE = "[scales.quick]\n[[ensemble]]\nname = 'a'\npreset = 'reference'\n"
     "text,needle",
     [
         (f"title = 't'\n{ONE}colour = 1\n", "'colour'"),
-        ("[scales.quick]\n[[ensemble]]\nname = 'a'\npreset = 'nope'\n", "'preset'"),
+        ("[scales.quick]\n[[ensemble]]\nname = 'a'\npreset = 'nope'\n", "preset 'nope'"),
         (f"{ONE}[[figure]]\nkind = 'pie'\n", "'kind'"),
         (f"{ONE}[[figure]]\nkind = 'pc_z'\nensembles = ['b']\n", "no ensemble 'b'"),
         (ONE.replace("quick", "smoke"), "no scale 'quick'"),
