@@ -42,11 +42,15 @@ from forcechain.initial import draw_diameters
 from forcechain.io.rundir import open_run
 
 
-def contact_height(L: np.ndarray, L0: np.ndarray) -> np.ndarray:
+def contact_height(config, L: np.ndarray, L0: np.ndarray) -> np.ndarray:  # type: ignore[no-untyped-def]
     """Height [d] above the wall's centre line of the contact point of a unit disk in
-    the valley between two unit wall disks spaced L / L0 (packing.contact_height, the
-    definition of ``area = "contact"``)."""
-    return np.vectorize(packing.contact_height)(np.asarray(L) / L0)
+    the valley between two wall disks of the run's walls (packing.py, the definition of
+    ``area = "contact"``), at each sampled side L; L0 the run's initial side."""
+    h = [
+        [packing.contact_height(packing.wall_spacing(config, x, float(l0))) for x in row]
+        for row, l0 in zip(np.asarray(L), np.asarray(L0).ravel(), strict=True)
+    ]
+    return np.array(h)
 
 
 def area_maps(ens) -> dict[str, np.ndarray]:  # type: ignore[no-untyped-def]
@@ -55,7 +59,7 @@ def area_maps(ens) -> dict[str, np.ndarray]:  # type: ignore[no-untyped-def]
     L = np.stack([r["samples"]["L"] for r in reals])
     inner = (L - 1.0) ** 2
     L0 = L[:, :1]
-    h = contact_height(L, L0)  # type: ignore[arg-type]
+    h = contact_height(ens.config, L, L0)
     disk_factor = []
     for r in reals:
         d = draw_diameters(ens.config, np.random.default_rng(int(r["attrs"]["seed"])))

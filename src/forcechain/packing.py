@@ -7,7 +7,8 @@ is theirs (docs/model.md#packing-fraction). Pure functions; no engine.
 - ``contact``: ``A = (L - 2 h)^2``, the square through the contact points of a mean disk
   resting in the valley between two neighbouring wall disks:
   ``h = sqrt(1 - (s/2)^2) / 2`` above the centre line, ``s`` the wall disks' spacing
-  (``L / L0`` for homothetic walls, which start 1 apart; 1 for rigid ones). A reading of
+  (``L / ceil(L0)`` for homothetic walls, which start ``L0 / ceil(L0) <= 1`` apart;
+  ``L0 / ceil(L0)`` for rigid ones). A reading of
   the paper's "area of the domain" that the walls' bumpiness allows
   (docs/validation/paper.md); it is 0.433 d at the start and about 0.45 d at jamming.
 
@@ -45,11 +46,13 @@ CONTACT_HEIGHT_AT_START = contact_height(1.0)
 
 
 def wall_spacing(config: Any, L: float, L0: float | None) -> float:
-    """Spacing [d] of neighbouring wall disks at side L [d]: homothetic walls scale it
-    from 1 at L0; rigid walls keep 1."""
-    if config.wall_motion == "homothetic" and L0:
-        return float(L) / float(L0)
-    return 1.0
+    """Spacing [d] of neighbouring wall disks at side L [d]: a wall of initial side L0
+    has ceil(L0) segments (docs/model.md#walls), so its disks start L0 / ceil(L0) <= 1
+    apart; homothetic walls scale that with L, rigid ones keep it."""
+    if not L0:
+        return 1.0
+    segments = math.ceil(L0 - 1e-9)  # as the engine builds the walls (Walls.cc)
+    return (float(L) if config.wall_motion == "homothetic" else float(L0)) / segments
 
 
 def container_area(config: Any, L: float, L0: float | None = None) -> float:
@@ -76,11 +79,21 @@ def side_for_density(config: Any, area_p: float, rho: float) -> float:
         return inner + 1.0
     if config.area == "centerline":
         return inner
-    L0 = math.sqrt(area_p / config.rho_start) + 2.0 * CONTACT_HEIGHT_AT_START
-    L = inner + 2.0 * contact_height(wall_spacing(config, inner + 0.9, L0))
-    for _ in range(60):  # a contraction: dh/dL ~ 0.1 / L0
-        L_next = inner + 2.0 * contact_height(wall_spacing(config, L, L0))
-        if L_next == L:
+    start = math.sqrt(area_p / config.rho_start)
+    L0 = _fixed_point(
+        lambda L: start + 2.0 * contact_height(L / math.ceil(L - 1e-9)), start + 0.87
+    )
+    if rho == config.rho_start:
+        return L0
+    return _fixed_point(lambda L: inner + 2.0 * contact_height(wall_spacing(config, L, L0)), L0)
+
+
+def _fixed_point(f: Any, x: float) -> float:
+    """x = f(x) by iteration: f here moves by |dh/dL| ~ 0.3 / L0 per unit of L, a strong
+    contraction; stops when the iterate repeats (or after 100 steps)."""
+    for _ in range(100):
+        x_next = f(x)
+        if x_next == x:
             break
-        L = L_next
-    return L
+        x = x_next
+    return x
