@@ -14,29 +14,14 @@ from click.testing import CliRunner
 
 import forcechain as fc
 from forcechain.cli import main
-from tests.unit.test_bad_input import CLI_CASES, TINY, _api_cases
-from tests.unit.test_runner import small_ensemble
-
-
-def place(base: Path) -> Path:
-    """The same files as the test's fixture."""
-    import shutil
-
-    fc.run(small_ensemble(**TINY), base / "run", jobs=1)
-    (base / "tiny.toml").write_text(small_ensemble(**TINY).to_toml())
-    (base / "empty").mkdir()
-    (base / "notes.txt").write_text("not toml = [\n")
-    shutil.copytree(base / "run", base / "damaged")
-    h5 = base / "damaged" / "realization_0000.h5"
-    data = bytearray(h5.read_bytes())
-    data[len(data) // 3] ^= 0xFF
-    h5.write_bytes(bytes(data))
-    return base
+from tests.unit.test_bad_input import CLI_CASES, _api_cases, make_place
 
 
 def main_() -> None:
     with tempfile.TemporaryDirectory() as tmp:
-        base = place(Path(tmp) / "p")
+        base = Path(tmp) / "p"
+        base.mkdir()
+        make_place(base)
         rows = []
         for args, _ in CLI_CASES:
             new = Path(tmp) / "new"

@@ -22,8 +22,9 @@ one ensemble answers them all with its own seeds:
 
 prints a Markdown table (rows: readings; columns: each directory's rho_J and rho_p) and,
 for the rows whose LABEL names one of the paper's (reference, quasistatic, r_p=0, mu=0;
-docs/scripts/paper_table.py), their differences from the paper and whether one reading
-brings every row within the tolerance.
+docs/scripts/paper_table.py), their differences from the paper, marked ✗ unless within
+the tolerance of paper_table.py or the paper's value lies in our 95 % bootstrap
+interval (mapped like the value), and whether one reading brings every row there.
 """
 
 from __future__ import annotations
@@ -40,6 +41,11 @@ from forcechain.analysis import transitions as tr
 from forcechain.analysis.ensemble import analyze_ensemble, percolation_probability
 from forcechain.initial import draw_diameters
 from forcechain.io.rundir import open_run
+
+
+#: (directory, reading) -> the 95 % bootstrap intervals of rho_J and rho_p, mapped like
+#: the values (area readings; the analysis readings keep the default's)
+INTERVALS: dict[tuple[str, str], tuple[list[float], list[float]]] = {}
 
 
 def contact_height(config, L: np.ndarray, L0: np.ndarray) -> np.ndarray:  # type: ignore[no-untyped-def]
@@ -88,11 +94,18 @@ def readings(directory: Path) -> dict[str, tuple[float, float]]:
     Z = ens.samples("Z")
     F_star = ens.samples("F_star")
     out: dict[str, tuple[float, float]] = {}
+    assert base.rho_J_interval is not None and base.rho_p_interval is not None
+    ij, ip = base.rho_J_interval.as_list(), base.rho_p_interval.as_list()
     for name, factor in area_maps(ens).items():
         # rho_J: each realization's value mapped with its own factor; rho_p: the
         # ensemble's, mapped with the mean factor (the factors differ by < 1e-4)
         rj = np.nanmean([mapped(rho, f, v) for f, v in zip(factor, base.rho_J_realizations)])
-        out[f"area: {name}"] = (float(rj), mapped(rho, factor.mean(axis=0), base.rho_p))
+        f = factor.mean(axis=0)
+        out[f"area: {name}"] = (float(rj), mapped(rho, f, base.rho_p))
+        INTERVALS[(str(directory), f"area: {name}")] = (
+            [mapped(rho, f, x) for x in ij],
+            [mapped(rho, f, x) for x in ip],
+        )
     out["analysis: rho_J of the ensemble-mean Z"] = (base.rho_J_ensemble, base.rho_p)
     for window in (0.007, 0.021):
         old = tr.SAVGOL_WINDOW_RHO
@@ -151,9 +164,11 @@ def main() -> None:
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args()
     table: dict[str, dict[str, tuple[float, float]]] = {}
+    dirs: dict[str, str] = {}
     for item in args.runs:
         label, _, d = item.rpartition("@")
         table[label] = readings(Path(d))
+        dirs[label] = str(Path(d))
     for item in args.summary:
         label, summary, like = item.split("@")
         table[label] = summary_readings(Path(summary), Path(like))
@@ -175,17 +190,31 @@ def main() -> None:
         print(
             "| reading | "
             + " | ".join(f"{lb} Δ rho_J | {lb} Δ rho_p" for lb in known)
-            + f" | every Δ within {TOLERANCE} |"
+            + " | every row agrees |"
         )
         print("|" + "---|" * (2 + 2 * len(known)))
         for row in rows:
-            deltas = []
+            cells, ok = [], True
             for lb in known:
-                deltas += [table[lb][row][0] - PAPER[lb][0], table[lb][row][1] - PAPER[lb][1]]
-            finite = [x for x in deltas if math.isfinite(x)]
-            ok = all(abs(x) <= TOLERANCE for x in finite) and len(finite) == len(deltas)
-            cells = " | ".join(f"{x:+.4f}" if math.isfinite(x) else "-" for x in deltas)
-            print(f"| {row} | {cells} | {'yes' if ok else 'no'} |")
+                where = dirs.get(lb, "")
+                ivs = INTERVALS.get((where, row))
+                base = table[lb]["area: inner (forcechain)"]
+                if ivs is None and (where, "area: inner (forcechain)") in INTERVALS:
+                    # an analysis reading: the default's interval, moved with the value
+                    j, p = INTERVALS[(where, "area: inner (forcechain)")]
+                    dj, dp = table[lb][row][0] - base[0], table[lb][row][1] - base[1]
+                    ivs = ([x + dj for x in j], [x + dp for x in p])
+                for q in (0, 1):
+                    ours, paper = table[lb][row][q], PAPER[lb][q]
+                    if not math.isfinite(ours):
+                        cells.append("-")
+                        ok = False
+                        continue
+                    inside = bool(ivs) and ivs[q][0] <= paper <= ivs[q][1]
+                    agrees = abs(ours - paper) <= TOLERANCE or inside
+                    ok = ok and agrees
+                    cells.append(f"{ours - paper:+.4f}" + ("" if agrees else " ✗"))
+            print(f"| {row} | {' | '.join(cells)} | {'yes' if ok else 'no'} |")
     if args.json:
         args.json.write_text(json.dumps(table, indent=1))
 

@@ -39,7 +39,8 @@ def row(label: str, directory: Path) -> str:
     res = analyze(directory, save=False)
     ij = res.rho_J_interval.as_list() if res.rho_J_interval else [math.nan] * 2
     ip = res.rho_p_interval.as_list() if res.rho_p_interval else [math.nan] * 2
-    pj, pp = PAPER.get(label, (math.nan, math.nan))
+    # "reference, v_c = 2 pi v_0" compares with the paper's "reference" row
+    pj, pp = PAPER.get(label.split(",")[0].strip(), (math.nan, math.nan))
 
     def f(x: float) -> str:
         return f"{x:.4f}" if math.isfinite(x) else "-"

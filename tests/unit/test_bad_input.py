@@ -23,9 +23,12 @@ TINY = dict(N=60, v_c=0.01, rho_start=0.6, rho_end=0.86, d_rho_sample=0.005, rea
 
 @pytest.fixture(scope="module")
 def place(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return make_place(tmp_path_factory.mktemp("bad"))
+
+
+def make_place(base: Path) -> Path:
     """A directory with a complete tiny run ``run/``, a TOML file, an empty directory,
     a file that is not TOML and a damaged copy of the run."""
-    base = tmp_path_factory.mktemp("bad")
     fc.run(small_ensemble(**TINY), base / "run", jobs=1)
     (base / "tiny.toml").write_text(small_ensemble(**TINY).to_toml())
     (base / "empty").mkdir()
