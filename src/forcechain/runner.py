@@ -432,6 +432,12 @@ def preflight(config: Config, indices: range) -> None:
 
 
 def executor_workers(pool: Executor, jobs: int | None) -> int:
+    client = getattr(pool, "forcechain_client", None)
+    if client is not None:  # a Dask cluster: its worker threads now
+        try:
+            return max(1, sum(w["nthreads"] for w in client.scheduler_info()["workers"].values()))
+        except Exception:  # the scheduler is gone: the count is only for the report
+            return 1
     return int(getattr(pool, "_max_workers", 0) or jobs or 1)
 
 
@@ -589,6 +595,7 @@ def run_many(
     except BaseException:
         signal.signal(signal.SIGINT, previous)
         raise
+    n_workers = executor_workers(pool, jobs)  # before a Dask client closes
     try:
         for index, point in enumerate(points):
             config, out = point[0], point[1]
@@ -733,7 +740,7 @@ def run_many(
             drain.join(timeout=5)  # type: ignore[union-attr]
             manager.shutdown()  # type: ignore[union-attr]
     wall = time.perf_counter() - start
-    workers = min(executor_workers(pool, jobs), max(1, total))
+    workers = min(n_workers, max(1, total))
     for summary, point in zip(summaries, points, strict=True):
         config, out = point[0], point[1]
         summary.wall_seconds = wall

@@ -49,11 +49,15 @@ def _free_port() -> int:
 
 
 def _dask(*args: str, log: Path) -> subprocess.Popen[bytes]:
-    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    # scratch space in the test's directory, not the machine's /tmp
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "DASK_TEMPORARY_DIRECTORY": str(log.parent)}
     exe = Path(sys.executable).with_name("dask")
-    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "distributed.cli.dask_spec"]
+    if exe.exists():
+        cmd = [str(exe), *args]
+    else:  # the same commands as modules: distributed.cli.dask_scheduler / dask_worker
+        cmd = [sys.executable, "-m", f"distributed.cli.dask_{args[0]}", *args[1:]]
     with log.open("wb") as fh:  # the child keeps its own descriptor
-        return subprocess.Popen([*cmd, *args], stdout=fh, stderr=subprocess.STDOUT, env=env)
+        return subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT, env=env)
 
 
 class Cluster:
