@@ -35,8 +35,8 @@ class InitialState:
 
 
 def side_for_density(config: Config, disk_area: float, rho: float) -> float:
-    """Wall side L (centre line to centre line) [d] at packing fraction ``rho`` (SPEC §3;
-    the area definitions: packing.py)."""
+    """Wall side L (centre line to centre line) [d] at packing fraction ``rho`` (the
+    area definitions: packing.py, docs/model.md#packing-fraction)."""
     return packing.side_for_density(config, disk_area, rho)
 
 
