@@ -463,7 +463,9 @@ def make_executor(jobs: int | None, executor: Any) -> tuple[Executor, bool]:
             client = Client(executor, timeout=10)
         except (OSError, ValueError, TypeError) as err:
             raise ConfigError("scheduler", f"cannot reach {executor}: {err}") from None
-        pool = client.get_executor()
+        # pure=False: a resubmitted realization (taken over from a dead claim) is a new
+        # task, not the cached result of the earlier one under the same key
+        pool = client.get_executor(pure=False)
         pool.forcechain_client = client  # closed with the executor (_shutdown)
         # a lost scheduler is reported by the run, in one line; the client's own log of
         # its reconnection attempts (tracebacks at ERROR) is kept quiet meanwhile
@@ -474,7 +476,7 @@ def make_executor(jobs: int | None, executor: Any) -> tuple[Executor, bool]:
             logging.getLogger(name).setLevel(logging.CRITICAL)
         return pool, True
     if hasattr(executor, "get_executor"):  # a dask.distributed.Client
-        return executor.get_executor(), False
+        return executor.get_executor(pure=False), False
     return executor, False
 
 

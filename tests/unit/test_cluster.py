@@ -112,6 +112,16 @@ def cluster(tmp_path: Path) -> Iterator[Cluster]:
     c.stop()
 
 
+def _finish(proc: subprocess.Popen[str], timeout: float = 300) -> tuple[str, str]:
+    """The command's output; killed (and its pipes closed) if it overruns."""
+    try:
+        return proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.communicate()
+        raise
+
+
 def _config(tmp_path: Path) -> Path:
     path = tmp_path / "slow.toml"
     path.write_text(small_ensemble(**SLOW).to_toml())
@@ -145,8 +155,8 @@ def test_worker_killed_mid_realization(cluster: Cluster, reference: Path, tmp_pa
         for k, pid in _claimed_by(out).items()
     ), timeout=120)
     k, victim = next((k, p) for k, p in _claimed_by(out).items() if p in worker_pids)
-    os.kill(victim, signal.SIGKILL)
-    stdout, stderr = run.communicate(timeout=300)
+    os.kill(victim, signal.SIGKILL)  # a zombie until the fixture reaps it: dead all the same
+    stdout, stderr = _finish(run)
     assert run.returncode == 0, stderr
     assert "4 realizations run" in stdout or "0 failed" in stdout
     assert not realization_path(out, k, "claim").exists()
@@ -163,7 +173,7 @@ def test_scheduler_killed_then_restarted(
     assert cluster.scheduler is not None
     cluster.scheduler.kill()
     cluster.scheduler.wait(10)
-    stdout, stderr = run.communicate(timeout=300)
+    stdout, stderr = _finish(run)
     assert run.returncode == 1 and "Traceback" not in stderr
     assert "rerun the same command to resume" in stdout
     # workers stop when their scheduler goes (distributed >= 2023): the cluster comes
@@ -207,7 +217,7 @@ def test_two_hosts_share_a_directory_and_take_over_a_dead_ones_claims(
     a.communicate()
     for k in held_by_a:  # A's claims outlive it: only their age can tell B
         assert json.loads(realization_path(out, k, "claim").read_text())["host"] == "host-a"
-    stdout, stderr = b.communicate(timeout=300)
+    stdout, stderr = _finish(b)
     assert b.returncode == 0, stderr
     assert_same_results(reference, out)
     assert not list(out.glob("*.claim"))

@@ -21,14 +21,20 @@ STALE_TEMPORARY = 600.0
 
 
 def pid_alive(pid: int) -> bool:
-    """Whether process ``pid`` exists on this host (one of another user's counts)."""
+    """Whether process ``pid`` runs on this host (one of another user's counts). A
+    zombie (exited, not yet reaped by its parent: a killed worker whose parent has not
+    waited) is not alive: its claims must be taken over at once."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:
         return True
-    return True
+    try:  # Linux: the state letter follows the parenthesised command name
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return True
+    return state not in ("Z", "X")
 
 
 def host_name() -> str:
