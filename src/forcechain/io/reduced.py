@@ -26,7 +26,7 @@ import numpy as np
 
 from ..observables import SAMPLE_UNITS
 from .atomic import atomic_path
-from .integrity import DamagedFileError, checksum_path, record_checksum, sha256
+from .integrity import DamagedFileError, checksum_path, damage, record_checksum
 
 REDUCED_NAME = "reduced.h5"
 REDUCED_FORMAT = "forcechain-reduced-1"
@@ -79,15 +79,11 @@ def read_reduced(path: Path) -> dict[int, dict[str, Any]]:
     ``{"attrs", "samples", "snapshots": []}`` (DamagedFileError if it is not sound)."""
     data = path.read_bytes()
     sums = checksum_path(path)
-    if not sums.exists():
+    if not sums.exists():  # unlike a realization file, never written without one
         raise DamagedFileError(path, f"its checksum file {sums.name} is missing")
-    try:
-        want = json.loads(sums.read_text())
-        ok = int(want["size"]) == len(data) and str(want["sha256"]) == sha256(path, data)
-    except (OSError, ValueError, KeyError, TypeError):
-        raise DamagedFileError(path, f"its checksum file {sums.name} is unreadable") from None
-    if not ok:
-        raise DamagedFileError(path, "size or SHA-256 differs from the one recorded")
+    why = damage(path, data)  # the realization files' check: size and SHA-256
+    if why is not None:
+        raise DamagedFileError(path, why)
     with h5py.File(io.BytesIO(data), "r") as h5:
         if h5.attrs.get("format") != REDUCED_FORMAT:
             raise DamagedFileError(path, "not a forcechain reduced file")
