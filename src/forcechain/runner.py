@@ -1,4 +1,4 @@
-"""Ensembles on disk: realizations in parallel, checkpointed, resumable (SPEC §11-§12).
+"""Ensembles on disk: realizations in parallel, checkpointed, resumable (docs/guide.md, docs/guide.md#guarantees).
 
 Directory layout (docs/file-format.md)::
 
@@ -248,7 +248,7 @@ def _compute_realization(
         "lattice": sim.lattice,
     }
     samples = {name: np.asarray(values) for name, values in records.items()}
-    # the stability guard (SPEC §5): the integrator's bound and the samples past it
+    # the stability guard (docs/model.md#time-integration): the integrator's bound and the samples past it
     over = int(np.count_nonzero(samples["damping_number"] > sim.damping_bound))
     attrs["integrator"] = config.integrator
     attrs["damping_bound"] = sim.damping_bound
@@ -295,6 +295,21 @@ def _ignore_sigint() -> None:
     """Worker and manager processes leave Ctrl-C to the main process, which stops them
     (their last checkpoints stand) and exits cleanly."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _manager_init() -> None:
+    """The progress manager outlives a SIGTERM sent to the whole process group (a batch
+    system's stop, ``timeout``, ``kill -TERM -PGID``): the main process is stopping its
+    workers, which still report through it, and shuts it down last. An orphaned manager
+    (its main process gone) exits on SIGTERM."""
+    _ignore_sigint()
+    parent = os.getppid()
+
+    def on_term(*_: object) -> None:
+        if os.getppid() != parent:
+            os._exit(0)
+
+    signal.signal(signal.SIGTERM, on_term)
 
 
 #: set in a worker process by SIGTERM: its realization checkpoints at the next sample
@@ -359,7 +374,7 @@ class RunSummary:
     wall_seconds: float = 0.0
     engine_seconds: float = 0.0
     workers: int = 1
-    #: realization -> its samples past the integrator's damping bound (SPEC §5), for
+    #: realization -> its samples past the integrator's damping bound (docs/model.md#time-integration), for
     #: the realizations completed by this call that had any
     over_damping_bound: dict[int, int] = field(default_factory=dict)
     #: realizations another run sharing the directory completed meanwhile
@@ -623,12 +638,15 @@ def run_many(
     manager = queue = drain = None
     if on_progress is not None and owned and isinstance(pool, ProcessPoolExecutor):
         manager = SyncManager(ctx=multiprocessing.get_context("spawn"))
-        manager.start(_ignore_sigint)
+        manager.start(_manager_init)
         queue = manager.Queue()
 
         def pump() -> None:
             while True:
-                item = queue.get()
+                try:
+                    item = queue.get()
+                except (EOFError, OSError):  # the manager is gone: no more progress
+                    return
                 if item is None:
                     return
                 k, done_samples, count, status = item

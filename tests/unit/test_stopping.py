@@ -78,3 +78,29 @@ def test_study_run_stops_its_workers(tmp_path: Path) -> None:
     assert proc.returncode == 130
     assert not list(out.glob("**/*.claim"))
     assert json.loads((out / "study.json").read_text())["name"] == "paper"
+
+
+@pytest.mark.parametrize("command", ["run", "study"])
+def test_sigterm_to_the_whole_process_group_stops_cleanly(command: str, tmp_path: Path) -> None:
+    """A batch system's stop (SLURM's scancel, ``timeout``, ``kill -TERM -PGID``) reaches
+    the command, its workers and its progress manager at once: the run still stops with
+    exit 130, no traceback, every claim released (the manager used to die first, and
+    the workers and the progress thread failed on its socket)."""
+    import os
+
+    out = tmp_path / "out"
+    if command == "run":
+        proc = start_cli(
+            "run", config_file(tmp_path), "--out", out, "-j", "2", "--no-analyze"
+        )
+    else:
+        proc = start_cli("study", "run", "paper", "--scale", "smoke", "--out", out, "-j", "2")
+    poll(lambda: any(out.glob("**/realization_*.snap_0001.npz")), timeout=120)
+    children = psutil.Process(proc.pid).children(recursive=True)
+    os.killpg(proc.pid, signal.SIGTERM)  # start_cli gave the command its own group
+    _, err = proc.communicate(timeout=60)
+    gone, alive = psutil.wait_procs(children, timeout=10)
+    assert not alive, f"left running: {[p.pid for p in alive]}"
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err, err
+    assert not list(out.glob("**/*.claim"))
