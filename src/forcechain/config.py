@@ -1,6 +1,8 @@
-"""Validated, frozen configuration (SPEC §10-§11).
+"""Validated, frozen configuration (docs/guide.md#configuration-keys).
 
-Every key of ``SPEC.md`` is a field here with the spec's default. TOML files may group
+Every key of the model (docs/model.md) is a field here with its default; ``KEY_DOCS``,
+``_RANGES`` and ``_CHOICES`` state each key's meaning and valid values once, for the
+validation and for the generated table of docs/config-keys.md. TOML files may group
 keys in tables (``[contact]``, ``[protocol]`` ...), but every key is unique, so
 ``config.replace(mu=0.3)`` and ``--set mu=0.3`` address it directly.
 """
@@ -19,9 +21,9 @@ from typing import Any
 
 import tomli_w
 
-#: Normal stiffness in simulation units, K_n = 2 pi^2 m / tau_c^2 (SPEC §1).
+#: Normal stiffness in simulation units, K_n = 2 pi^2 m / tau_c^2 (docs/model.md#units).
 K_N_SIM = 2.0 * math.pi**2
-#: Reference wall speed v_0 [d / tau_c] (SPEC §7).
+#: Reference wall speed v_0 [d / tau_c] (docs/model.md#protocols).
 V_0 = 2.5e-5
 #: The first Verlet list's skin with ``neighbor_skin = "auto"`` [d]; later ones adapt.
 AUTO_FIRST_SKIN = 0.15
@@ -80,14 +82,234 @@ _CHOICES: dict[str, tuple[str, ...]] = {
     "jamming_method": ("inflection", "kink"),
 }
 
+#: Numeric keys' valid ranges: key -> (kind, lo, hi, lo_open, hi_open); ``None`` is no
+#: bound. Validation and the configuration-key table of the docs both read this.
+_RANGES: dict[str, tuple[str, float | None, float | None, bool, bool]] = {
+    "N": ("int", 1, None, False, False),
+    "L": ("float", 0, None, True, False),
+    "r_p": ("float", 0, 1, False, True),
+    "k_n": ("float", 0, None, True, False),
+    "e_n": ("float", 0, 1, True, False),
+    "mu": ("float", 0, None, False, False),
+    "kt_ratio": ("float", 0, None, True, False),
+    "gammat_ratio": ("float", 0, None, False, False),
+    "dt": ("float", 0, None, True, False),
+    "gear_c0": ("float", 0, 1, True, True),
+    "v_c": ("float", 0, None, False, False),
+    "rho_start": ("float", 0, 1, True, True),
+    "rho_end": ("float", 0, 1, True, True),
+    "wall_mass": ("float", 0, None, True, False),
+    "v_init": ("float", 0, None, False, False),
+    "d_rho_sample": ("float", 0, None, True, False),
+    "d_rho_snapshot": ("float", 0, None, True, False),
+    "realizations": ("int", 1, None, False, False),
+    "seed": ("int", 0, None, False, False),
+    "surface_tension": ("float", 0, None, False, False),
+    "contact_angle": ("float", 0, 90, False, True),
+    "bridge_volume": ("float", 0, None, True, False),
+    "rupture_distance": ("float", 0, None, True, False),
+    "rest_ratio": ("float", 0, None, False, False),
+    "rest_energy": ("float", 0, None, False, False),
+    "stationary_time": ("float", 0, None, False, False),
+    "stationary_tolerance": ("float", 0, None, False, False),
+    "max_relax_time": ("float", 0, None, True, False),
+    "relax_check_every": ("int", 1, None, False, False),
+    "max_overlap": ("float", 0, None, True, False),
+}
+#: keys that may be unset (``None``: not in the TOML file)
+_OPTIONAL = frozenset({"L", "bridge_volume", "rupture_distance"})
+#: keys that accept ``inf`` (a wall disk of infinite mass)
+_ALLOW_INF = frozenset({"wall_mass"})
+
+#: Every key: (group, unit, meaning, where the model defines it). The configuration-key
+#: table of the documentation (``docs/config-keys.md``) is generated from this,
+#: ``_RANGES`` and ``_CHOICES`` (``forcechain.config.key_table_markdown``).
+KEY_DOCS: dict[str, tuple[str, str, str, str]] = {
+    "N": ("model", "", "number of interior disks (ignored when `L` is set)", "particles"),
+    "L": ("model", "d", "system size: sets `N = round(2000 (L/50)^2)`", "system-size"),
+    "r_p": (
+        "model",
+        "",
+        "polydispersity: diameters uniform in `[1 - r_p/2, 1 + r_p/2]`",
+        "particles",
+    ),
+    "k_n": (
+        "model",
+        "m g / d",
+        "normal stiffness as the literature quotes it; fixes the force unit `m g`",
+        "units",
+    ),
+    "e_n": ("model", "", "coefficient of normal restitution of two mean disks", "normal-force"),
+    "mu": ("model", "", "Coulomb friction coefficient", "tangential-force"),
+    "kt_ratio": ("model", "", "`k_t / k_n`", "tangential-force"),
+    "gammat_ratio": ("model", "", "`gamma_t / gamma_n`", "tangential-force"),
+    "dt": (
+        "engine",
+        "tau_c",
+        "time step (at least 10 steps per contact of the two lightest disks)",
+        "time-integration",
+    ),
+    "integrator": (
+        "engine",
+        "",
+        "`verlet` (velocity Verlet), `gear` (5-value Gear) or `gear4` (4-value Gear)",
+        "time-integration",
+    ),
+    "gear_c0": (
+        "engine",
+        "",
+        "first Gear corrector coefficient (19/90 or 19/120)",
+        "time-integration",
+    ),
+    "lever_arm": ("model", "", "`radius` (`d_i/2`) or `contact` (`d_i/2 - x/2`)", "contact-law"),
+    "v_c": ("protocol", "d / tau_c", "wall speed (`v_0 = 2.5e-5`)", "protocols"),
+    "rho_start": ("protocol", "", "packing fraction where compression starts", "initial-state"),
+    "rho_end": ("protocol", "", "packing fraction where compression stops", "protocols"),
+    "protocol": ("protocol", "", "`continuous` or `quasistatic`", "protocols"),
+    "wall_motion": (
+        "model",
+        "",
+        "`homothetic` (affine contraction) or `rigid` (translation along the normal)",
+        "walls",
+    ),
+    "wall_mass": (
+        "model",
+        "m",
+        "wall-disk mass in a contact's reduced mass (`inf` allowed)",
+        "walls",
+    ),
+    "area": (
+        "analysis",
+        "",
+        "packing-fraction area: `inner` `(L-1)^2`, `centerline` `L^2`, `contact` `(L-2h)^2`",
+        "packing-fraction",
+    ),
+    "disk_area": (
+        "analysis",
+        "",
+        "the disks' area: unset (`sum`, the sum of `pi d_i^2/4`) "
+        "or `mean_diameter` (`N pi <d>^2/4`)",
+        "packing-fraction",
+    ),
+    "clip_normal": ("model", "", "clip tensile normal forces to zero", "normal-force"),
+    "v_init": (
+        "model",
+        "d / tau_c",
+        "initial velocity components uniform in `[-v_init, v_init]`",
+        "initial-state",
+    ),
+    "d_rho_sample": (
+        "protocol",
+        "",
+        "spacing of the sampled packing fractions",
+        "continuous-compression",
+    ),
+    "d_rho_snapshot": ("protocol", "", "spacing of the full snapshots", "snapshots"),
+    "snapshot_rho": ("protocol", "", "extra packing fractions of full snapshots", "snapshots"),
+    "realizations": ("ensemble", "", "ensemble size `R`", "initial-state"),
+    "seed": ("ensemble", "", "base seed of the ensemble", "initial-state"),
+    "surface_tension": (
+        "model",
+        "m g / d",
+        "capillary bridges' surface tension",
+        "capillary-bridges",
+    ),
+    "contact_angle": ("model", "deg", "the liquid's contact angle", "capillary-bridges"),
+    "bridge_volume": (
+        "model",
+        "d^3",
+        "bridge volume `V`; setting it turns cohesion on",
+        "capillary-bridges",
+    ),
+    "rupture_distance": (
+        "model",
+        "d",
+        "rupture distance `s_c` (unset: Willett's from `V`)",
+        "capillary-bridges",
+    ),
+    "bridge_radius": (
+        "model",
+        "",
+        "`paper` (`1/R = (1/d_i + 1/d_j)/2`) or `willett`",
+        "capillary-bridges",
+    ),
+    "rest_ratio": (
+        "protocol",
+        "",
+        "at rest: the non-rattlers' kinetic energy below this times the elastic energy",
+        "quasi-static-compression",
+    ),
+    "rest_energy": (
+        "protocol",
+        "m d^2 / tau_c^2",
+        "at rest (if > 0): kinetic energy per disk below this",
+        "quasi-static-compression",
+    ),
+    "stationary_time": (
+        "protocol",
+        "tau_c",
+        "time between two tests of a stationary contact network (0: off)",
+        "quasi-static-compression",
+    ),
+    "stationary_tolerance": (
+        "protocol",
+        "",
+        "relative change of the elastic energy allowed between the two tests",
+        "quasi-static-compression",
+    ),
+    "max_relax_time": (
+        "protocol",
+        "tau_c",
+        "longest relaxation of one increment",
+        "quasi-static-compression",
+    ),
+    "relax_check_every": (
+        "protocol",
+        "steps",
+        "steps between the relaxation's tests",
+        "quasi-static-compression",
+    ),
+    "size_scaling": (
+        "protocol",
+        "",
+        "with `L` set: `fixed_speed` (`v_c` as given) or `fixed_rate` (`v_c L/50`)",
+        "system-size",
+    ),
+    "jamming_method": (
+        "analysis",
+        "",
+        "`inflection` of `Z(rho)` or `kink` (cohesive systems)",
+        "analysis.md#ensemble-analysis",
+    ),
+    "neighbor_skin": (
+        "engine",
+        "d",
+        "Verlet-list skin, or `auto`; changes speed, never results",
+        "engine-settings-that-never-change-results",
+    ),
+    "max_overlap": (
+        "engine",
+        "d",
+        "an overlap beyond this stops the run as a numerical failure",
+        "engine-settings-that-never-change-results",
+    ),
+}
+#: valid values of the keys that are neither ranges nor choices
+_OTHER_VALUES = {
+    "disk_area": "unset, `sum` or `mean_diameter`",
+    "clip_normal": "`true` or `false`",
+    "snapshot_rho": "list of numbers in (0, 1)",
+    "neighbor_skin": "`auto` or > 0",
+}
+
 
 @dataclass(frozen=True)
 class Config:
-    """One configuration of the model. Units: d, m, tau_c (SPEC §1) unless stated.
+    """One configuration of the model. Units: d, m, tau_c (docs/model.md#units) unless stated.
 
     Attributes:
         N: number of interior disks (ignored when ``L`` is set).
-        L: system size; sets ``N = round(2000 (L/50)^2)`` (SPEC §7) [d].
+        L: system size; sets ``N = round(2000 (L/50)^2)`` (docs/model.md#protocols) [d].
         r_p: polydispersity, diameters uniform in ``[1 - r_p/2, 1 + r_p/2]``.
         k_n: normal stiffness quoted in ``m g / d``; fixes the force unit ``m g``.
         e_n: coefficient of normal restitution of two mean disks, in (0, 1].
@@ -95,12 +317,12 @@ class Config:
         kt_ratio: ``k_t / k_n``. gammat_ratio: ``gamma_t / gamma_n``.
         dt: time step [tau_c].
         integrator: ``verlet`` (velocity Verlet, default), ``gear`` (5-value Gear
-            predictor-corrector) or ``gear4`` (4-value); SPEC §5.
+            predictor-corrector) or ``gear4`` (4-value); docs/model.md#time-integration.
         gear_c0: first Gear corrector coefficient (19/90 or 19/120).
         lever_arm: ``radius`` or ``contact``.
         v_c: wall speed [d / tau_c].
         rho_start, rho_end: packing fractions where compression starts and stops.
-        protocol: ``continuous`` or ``quasistatic`` (SPEC §7).
+        protocol: ``continuous`` or ``quasistatic`` (docs/model.md#protocols).
         wall_motion: ``homothetic`` or ``rigid``. wall_mass: wall-disk mass [m] (inf ok).
         area: packing-fraction area, ``inner`` ``(L-1)^2``, ``centerline`` ``L^2`` or
             ``contact`` ``(L - 2h)^2`` through the wall disks' contact points (packing.py).
@@ -144,14 +366,15 @@ class Config:
     snapshot_rho: tuple[float, ...] = field(default_factory=tuple)
     realizations: int = 20
     seed: int = 20260101
-    # cohesion (SPEC §4): on when bridge_volume is set; surface_tension [m g / d],
+    # cohesion (docs/model.md#contact-law): on when bridge_volume is set; surface_tension [m g / d],
     # contact_angle [deg], bridge_volume [d^3], rupture_distance [d]
     surface_tension: float = 0.25
     contact_angle: float = 12.0
     bridge_volume: float | None = None
     rupture_distance: float | None = None
     bridge_radius: str = "paper"
-    # quasi-static protocol (SPEC §7; rest criterion chosen from measurement, docs/model.md):
+    # quasi-static protocol (docs/model.md#protocols; rest criterion chosen from measurement,
+    # docs/model.md):
     # at rest when the non-rattlers' kinetic energy < rest_ratio x the elastic energy, or
     # (if > 0) the kinetic energy per disk < rest_energy [m d^2 / tau_c^2];
     # or the contact network is stationary: the same set of touching pairs and the
@@ -273,28 +496,30 @@ class Config:
 
     @property
     def force_unit(self) -> float:
-        """Multiply a force in ``m d / tau_c^2`` by this to get ``m g`` (SPEC §1)."""
+        """Multiply a force in ``m d / tau_c^2`` by this to get ``m g`` (docs/model.md#units)."""
         return self.k_n / K_N_SIM
 
     @property
     def gamma_n(self) -> float:
-        """Normal damping rate [1 / tau_c] from e_n for two mean disks (SPEC §4)."""
+        """Normal damping rate [1 / tau_c] from e_n for two mean disks
+        (docs/model.md#contact-law)."""
         omega0 = math.sqrt(K_N_SIM / 0.5)
         log_e = math.log(self.e_n)
         return -2.0 * omega0 * log_e / math.sqrt(math.pi**2 + log_e**2)
 
     @property
     def mean_mass_factor(self) -> float:
-        """``m_i = d_i^2 / (1 + r_p^2/12)`` (SPEC §2)."""
+        """``m_i = d_i^2 / (1 + r_p^2/12)`` (docs/model.md#particles)."""
         return 1.0 + self.r_p**2 / 12.0
 
     @property
     def cohesive(self) -> bool:
-        """Capillary bridges are on when a bridge volume is configured (SPEC §4)."""
+        """Capillary bridges are on when a bridge volume is configured
+        (docs/model.md#contact-law)."""
         return self.bridge_volume is not None
 
     def bridge_radius_of(self, d_i: float, d_j: float) -> float:
-        """R [d] of the bridge between disks of diameters d_i, d_j (SPEC §4)."""
+        """R [d] of the bridge between disks of diameters d_i, d_j (docs/model.md#contact-law)."""
         if self.bridge_radius == "willett":
             r_i, r_j = d_i / 2, d_j / 2
             return 2 * r_i * r_j / (r_i + r_j)
@@ -324,6 +549,57 @@ class Config:
         omega0_sq = K_N_SIM / mbar
         damped_sq = omega0_sq - 0.25 * self.gamma_n**2
         return math.pi / math.sqrt(damped_sq) if damped_sq > 0 else math.inf
+
+
+def valid_values(key: str) -> str:
+    """The valid values of ``key`` as a short text (``"> 0"``, ``"[0, 1)"``, ``"one of
+    a, b"``), from the tables validation uses."""
+    if key in _CHOICES:
+        return ", ".join(f"`{c}`" for c in _CHOICES[key])
+    if key in _OTHER_VALUES:
+        return _OTHER_VALUES[key]
+    kind, lo, hi, lo_open, hi_open = _RANGES[key]
+    noun = "integer" if kind == "int" else ""
+    if hi is None:
+        text = f"{'>' if lo_open else '>='} {lo:g}"
+        text = f"{noun} {text}".strip()
+    else:
+        text = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+    if key in _ALLOW_INF:
+        text += ", `inf`"
+    if key in _OPTIONAL:
+        text += "; or unset"
+    return text
+
+
+def key_table_markdown() -> str:
+    """The configuration-key table of the documentation (Markdown): every key with its
+    group, unit, default, valid values and meaning, linking to the model's section."""
+    defaults = Config()
+    lines = [
+        "| key | group | unit | default | valid values | meaning |",
+        "|---|---|---|---|---|---|",
+    ]
+    for key in Config.keys():
+        group, unit, meaning, where = KEY_DOCS[key]
+        page, _, anchor = where.rpartition("#") if "#" in where else ("", "", where)
+        page = page or "model.md"
+        value = getattr(defaults, key)
+        if value is None:
+            default = "unset"
+        elif isinstance(value, bool):
+            default = "`true`" if value else "`false`"
+        elif isinstance(value, tuple):
+            default = "`[]`" if not value else f"`{list(value)}`"
+        elif isinstance(value, str):
+            default = f"`{value}`"
+        else:
+            default = f"`{value:.6g}`" if isinstance(value, float) else f"`{value}`"
+        lines.append(
+            f"| [`{key}`]({page}#{anchor}) | {group} | {unit or '-'} | {default} | "
+            f"{valid_values(key)} | {meaning} |"
+        )
+    return "\n".join(lines) + "\n"
 
 
 def preset_names() -> list[str]:
@@ -376,36 +652,23 @@ def _integer(cfg: Config, key: str, lo: int) -> int:
 
 
 def _validate(cfg: Config) -> None:
-    _integer(cfg, "N", 1)
-    if cfg.L is not None:
-        _number(cfg, "L", lo=0, lo_open=True)
-        if cfg.n_disks < 1:
-            raise ConfigError("L", f"gives N = {cfg.n_disks} disks; it must give at least 1")
-    _number(cfg, "r_p", lo=0, hi=1, hi_open=True)
-    _number(cfg, "k_n", lo=0, lo_open=True)
-    _number(cfg, "e_n", lo=0, hi=1, lo_open=True)
-    _number(cfg, "mu", lo=0)
-    _number(cfg, "kt_ratio", lo=0, lo_open=True)
-    _number(cfg, "gammat_ratio", lo=0)
-    _number(cfg, "dt", lo=0, lo_open=True)
-    _number(cfg, "gear_c0", lo=0, hi=1, lo_open=True, hi_open=True)
-    _number(cfg, "v_c", lo=0)
-    _number(cfg, "rho_start", lo=0, hi=1, lo_open=True, hi_open=True)
-    _number(cfg, "rho_end", lo=0, hi=1, lo_open=True, hi_open=True)
-    _number(cfg, "wall_mass", lo=0, lo_open=True, allow_inf=True)
-    _number(cfg, "v_init", lo=0)
-    _number(cfg, "d_rho_sample", lo=0, lo_open=True)
-    _number(cfg, "d_rho_snapshot", lo=0, lo_open=True)
-    _integer(cfg, "realizations", 1)
-    _integer(cfg, "seed", 0)
-    _number(cfg, "surface_tension", lo=0)
-    _number(cfg, "contact_angle", lo=0, hi=90, hi_open=True)
-    _number(cfg, "rest_ratio", lo=0)
-    _number(cfg, "rest_energy", lo=0)
-    _number(cfg, "stationary_time", lo=0)
-    _number(cfg, "stationary_tolerance", lo=0)
-    _number(cfg, "max_relax_time", lo=0, lo_open=True)
-    _integer(cfg, "relax_check_every", 1)
+    for key, (kind, lo, hi, lo_open, hi_open) in _RANGES.items():
+        if key in _OPTIONAL and getattr(cfg, key) is None:
+            continue
+        if kind == "int":
+            _integer(cfg, key, int(lo))
+        else:
+            _number(
+                cfg,
+                key,
+                lo=lo,
+                hi=hi,
+                lo_open=lo_open,
+                hi_open=hi_open,
+                allow_inf=key in _ALLOW_INF,
+            )
+    if cfg.L is not None and cfg.n_disks < 1:
+        raise ConfigError("L", f"gives N = {cfg.n_disks} disks; it must give at least 1")
     if cfg.neighbor_skin != "auto":
         if isinstance(cfg.neighbor_skin, str):
             raise ConfigError(
@@ -422,9 +685,7 @@ def _validate(cfg: Config) -> None:
     if cfg.disk_area == "sum":  # the default, spelled out: the same identity as unset
         object.__setattr__(cfg, "disk_area", None)
     if cfg.disk_area not in (None, "mean_diameter"):
-        raise ConfigError(
-            "disk_area", f"must be one of sum, mean_diameter; got {cfg.disk_area!r}"
-        )
+        raise ConfigError("disk_area", f"must be one of sum, mean_diameter; got {cfg.disk_area!r}")
     for value in cfg.snapshot_rho:
         if isinstance(value, bool) or not isinstance(value, int | float) or not 0 < value < 1:
             raise ConfigError("snapshot_rho", f"entries must be numbers in (0, 1), got {value!r}")
@@ -435,10 +696,7 @@ def _validate(cfg: Config) -> None:
         )
     if cfg.d_rho_sample > cfg.rho_end - cfg.rho_start:
         raise ConfigError("d_rho_sample", "is larger than the range rho_end - rho_start")
-    if cfg.bridge_volume is not None:
-        _number(cfg, "bridge_volume", lo=0, lo_open=True)
     if cfg.rupture_distance is not None:
-        _number(cfg, "rupture_distance", lo=0, lo_open=True)
         if cfg.bridge_volume is None:
             raise ConfigError(
                 "rupture_distance",

@@ -1,4 +1,5 @@
-"""Result objects of one realization: samples (SPEC §8), contacts and snapshots."""
+"""Result objects of one realization: samples (docs/model.md#observables), contacts and
+snapshots."""
 
 from __future__ import annotations
 
@@ -35,7 +36,7 @@ class Contacts:
 
 @dataclass
 class Snapshot:
-    """Full state at one packing fraction (SPEC §8).
+    """Full state at one packing fraction (docs/model.md#observables).
 
     positions (N, 2) [d], diameters (N,) [d], velocities (N, 2) [d / tau_c],
     angular_velocities (N,) [1 / tau_c], wall_positions (W, 2) [d], wall_ids (W,) in
@@ -55,11 +56,12 @@ class Snapshot:
 
 
 class Sample:
-    """The observables of SPEC §8 at one instant (interior disks unless stated), one
+    """The observables of docs/model.md#observables at one instant (interior disks unless stated),
+    one
     attribute per row of ``forcechain.observables.OBSERVABLES`` (units in brackets), and
-    ``snapshot``: the full state where one is due, else None.
+    ``snapshot``: the full state where one is due, else None. The fields::
 
-    {table}
+        {table}
     """
 
     __slots__ = (*(o.name for o in OBSERVABLES), "snapshot")
@@ -92,4 +94,4 @@ class Sample:
         return [o.name for o in OBSERVABLES]
 
 
-Sample.__doc__ = (Sample.__doc__ or "").format(table=describe(4).lstrip())
+Sample.__doc__ = (Sample.__doc__ or "").format(table=describe(8).lstrip())
