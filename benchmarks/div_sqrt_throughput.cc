@@ -1,5 +1,5 @@
 // Vector throughput of double division and square root on this CPU: the floor of the
-// SPEC §4 contact law (4 divisions and 2 square roots per pair evaluation).
+// contact law (docs/model.md#contact-law: 4 divisions and 2 square roots per evaluation).
 //   g++ -O3 -fno-math-errno -mavx512f -mprefer-vector-width=512 \
 //       benchmarks/div_sqrt_throughput.cc -o /tmp/divsqrt && /tmp/divsqrt
 // (or -mavx2, -msse2). Prints ns per element; the arrays stay in L1.

@@ -1,5 +1,5 @@
 """Step cost of one state in several disk orders, interleaved (the probe behind the
-engine's strip order, benchmarks/README.md "The disks in strip order").
+engine's strip order, benchmarks/HISTORY.md "The disks in strip order").
 
 Each order runs in a worker of its own: the checkpoint restored, its disks permuted
 (every per-disk array, the integrator's arrays and the contact history re-indexed; a pair

@@ -2,14 +2,14 @@
 
 Usage (``benchmarks/step_rate.py`` and ``forcechain bench`` run this):
     forcechain bench [--steps 20000] [--reps 3] [--sizes 500,2000,8000,18000]
-                     [--thread-sizes 2000,18000] [--lammps PATH | --no-lammps]
+                     [--thread-sizes 2000,18000] [--lammps DIR | --no-lammps]
 
 Three tables, all from one invocation (the machine is noisy: compare within a run):
 1. One thread, N = 2000 reference disks, the three integrators, beside LAMMPS
-   (``../shared/bench/lammps/run.sh``: Debian's LAMMPS, ``gran/hooke/history``, one rank,
-   one thread); ratio = LAMMPS / forcechain.
+   (``benchmarks/lammps/run.sh`` of the checkout: Debian's LAMMPS, ``gran/hooke/history``,
+   one rank, one thread; ``--lammps DIR`` points elsewhere); ratio = LAMMPS / forcechain.
    - dilute: the initial state (rho = 0.63);
-   - dense: the state of the anchor's ``in.prep_dense`` (see ``dense_state``);
+   - dense: the state of ``in.prep_dense`` of those inputs (see ``dense_state``);
    - cohesive: the same preparation of the ``cohesive`` preset (capillary bridges,
      Verlet), which LAMMPS's ``gran/hooke/history`` has no counterpart for.
    The timed loop samples every observable at the protocol's rate (every d_rho_sample
@@ -55,8 +55,8 @@ def cpu_model() -> str:
 
 
 def dense_state(n: int = 2000, preset: str = "reference"):
-    """The dense state of the LAMMPS anchor's ``in.prep_dense`` for ``n`` disks (of
-    ``preset``'s packing: ``cohesive`` gives the wet one of benchmarks/README.md, with
+    """The dense state of ``benchmarks/lammps/in.prep_dense`` for ``n`` disks (of
+    ``preset``'s packing: ``cohesive`` gives the wet one of benchmarks/HISTORY.md, with
     no LAMMPS counterpart).
 
     Rigid walls (LAMMPS's ``fix move linear``) at 200 v_0 to rho = 0.82, walls stopped,
@@ -163,26 +163,64 @@ def measure(
 
 
 def run_lammps(script: Path, steps: int, reps: int) -> dict[str, float]:
+    """Run the LAMMPS runner (LIGGGHTS off) and return its ns per atom-step by case."""
     env = dict(os.environ, NSTEPS=str(steps), REPS=str(reps), LIGGGHTS_BIN="")
     res = subprocess.run(["bash", str(script)], env=env, capture_output=True, text=True)
     if res.returncode != 0:
         print(f"LAMMPS run failed:\n{res.stderr[-2000:]}", file=sys.stderr)
         return {}
+    return parse_lammps(res.stdout)
+
+
+def parse_lammps(text: str) -> dict[str, float]:
+    """``{"lammps_dense": ns, ...}`` from the runner's lines
+    ``NAME N=... steps=... seconds=... ns_per_atom_step=...``."""
     out = {}
-    for line in res.stdout.splitlines():
+    for line in text.splitlines():
         m = re.match(r"(lammps_\w+)\s.*ns_per_atom_step=([\d.]+)", line)
         if m:
             out[m.group(1)] = float(m.group(2))
     return out
 
 
+#: Where the LAMMPS inputs and their runner live in a checkout of forcechain.
+LAMMPS_RUNNER = Path("benchmarks") / "lammps" / "run.sh"
+
+
 def default_lammps_script() -> str:
-    """../shared/bench/lammps/run.sh next to the working directory or the checkout."""
-    rel = Path("shared/bench/lammps/run.sh")
-    for base in (Path.cwd().parent, Path.cwd(), Path(__file__).resolve().parents[3]):
-        if (base / rel).is_file():
-            return str(base / rel)
+    """``benchmarks/lammps/run.sh`` of the checkout this package runs from (the first
+    directory above this file that holds it), else of the working directory or one
+    above it; "" when there is none (an installed wheel has no benchmarks/)."""
+    here = Path(__file__).resolve().parent
+    cwd = Path.cwd().resolve()
+    for base in (*here.parents, cwd, *cwd.parents):
+        if (base / LAMMPS_RUNNER).is_file():
+            return str(base / LAMMPS_RUNNER)
     return ""
+
+
+def lammps_script(path: str) -> str:
+    """The runner that ``--lammps PATH`` names: PATH itself, or PATH/run.sh for a
+    directory (such as ``benchmarks/lammps``); "" when neither is a file."""
+    if not path:
+        return ""
+    p = Path(path).expanduser()
+    if p.is_dir():
+        p = p / "run.sh"
+    return str(p) if p.is_file() else ""
+
+
+def lammps_runner(given: str | None) -> tuple[str, str]:
+    """The runner for ``--lammps`` (``None``: the default) and the line that says which,
+    or how to name one ("" and that line when there is none)."""
+    script = default_lammps_script() if given is None else lammps_script(given)
+    if script:
+        return script, f"LAMMPS runner: {script}"
+    where = f"no {LAMMPS_RUNNER} found" if given is None else f"no run.sh at {given}"
+    return "", (
+        f"LAMMPS runner not found ({where}): pass --lammps DIR (the directory with run.sh) "
+        "or --no-lammps; timing forcechain only"
+    )
 
 
 def _steps_for(n: int, steps: int) -> int:
@@ -198,8 +236,14 @@ def main(argv: list[str] | None = None) -> None:
         "--steps", type=int, default=20000, help="steps at N = 2000 (same work at any N)"
     )
     ap.add_argument("--reps", type=int, default=3)
-    ap.add_argument("--lammps", default=default_lammps_script(), help="LAMMPS runner script")
-    ap.add_argument("--no-lammps", action="store_true")
+    ap.add_argument(
+        "--lammps",
+        default=None,
+        metavar="DIR",
+        help="the LAMMPS inputs: a directory with run.sh, or the run.sh itself\n"
+        "(default: benchmarks/lammps of this checkout)",
+    )
+    ap.add_argument("--no-lammps", action="store_true", help="time forcechain only")
     ap.add_argument(
         "--sizes", default="500,2000,8000,18000", help="N of the scaling table ('' skips)"
     )
@@ -216,6 +260,10 @@ def main(argv: list[str] | None = None) -> None:
         f"contact kernel: {_core.kernel_instruction_set()}; {args.steps} steps at N = 2000, "
         f"median of {args.reps}"
     )
+    script = ""
+    if not args.no_lammps:
+        script, note = lammps_runner(args.lammps)
+        print(note)
     cfg = fc.Config.preset("reference")
     ours: dict[tuple[str, str], dict[str, Any]] = {}
     states = {}
@@ -228,10 +276,7 @@ def main(argv: list[str] | None = None) -> None:
     wet = dense_state(2000, preset="cohesive")
     ours["cohesive", "verlet"] = measure(wet, args.steps, args.reps)[1]
     states["cohesive"] = wet.sample()
-    if not args.no_lammps and not args.lammps:
-        print("LAMMPS runner not found (../shared/bench/lammps/run.sh); use --lammps PATH")
-    use_lammps = not args.no_lammps and bool(args.lammps)
-    peer = run_lammps(Path(args.lammps), args.steps, args.reps) if use_lammps else {}
+    peer = run_lammps(Path(script), args.steps, args.reps) if script else {}
 
     print("\n1. one thread, N = 2000 (ratio = LAMMPS / forcechain)")
     print(
