@@ -282,19 +282,21 @@ def make_report(
     figdir.mkdir(exist_ok=True)
     figures.SCALE_LABEL["text"] = scale
     sections: list[tuple[str, list[Path], str]] = []  # (title, image files, note)
-    table_md = ""
+    table_md = table_paper = ""
     try:
         for n, fig in enumerate(study.figures):
             kind = fig["kind"]
             refs = fig.get("ensembles", [fig["ensemble"]] if "ensemble" in fig else [])
             name = figdir / f"{n:02d}_{kind}"
             if kind == "table":
+                table_paper = fig.get("paper", "")
                 rows = table_rows(study, results, refs)
                 table_md, table_csv, table_tex = table_text(rows, compare, scale)
                 for ext, text in (("md", table_md), ("csv", table_csv), ("tex", table_tex)):
                     with atomic_path(out / f"table1.{ext}") as tmp:
                         tmp.write_text(text)
                 continue
+            n_before = len(sections)
             pts = [q for r in refs for q in study.ensemble_points(r)]
             runs = [(q.address, results[q.address]) for q in pts]
             if kind == "pc_z":
@@ -340,9 +342,15 @@ def make_report(
                     files = figures.force_network(ens, res, snap, 1.0, name, formats)
                     title = f"Force networks at rho = {snap['rho']:.3f}, F = 0 and 1 <f>"
                     sections.append((title, files, q.address))
+            if fig.get("paper") and len(sections) > n_before:
+                title, files, note = sections[-1]
+                what = f"In the paper: {fig['paper']}."
+                sections[-1] = (title, files, f"{what} {note}".strip())
     finally:
         figures.SCALE_LABEL["text"] = ""
-    page = _html(study, manifest, results, where, ensembles, out, table_md, sections, scale)
+    page = _html(
+        study, manifest, results, where, ensembles, out, table_md, sections, scale, table_paper
+    )
     page_path = out / "report.html"
     with atomic_path(page_path) as tmp:
         tmp.write_text(page)
@@ -364,6 +372,7 @@ def _html(
     table_md: str,
     sections: list[tuple[str, list[Path], str]],
     scale: str,
+    table_paper: str = "",
 ) -> str:
     e = html.escape
     parts = [
@@ -380,9 +389,14 @@ def _html(
         f"Python {e(platform.python_version())}; machine: {e(_machine())}; "
         f"report written {e(time.strftime('%Y-%m-%d %H:%M'))}.</p>",
     ]
+    if study.reference:
+        parts.append(f"<p>Reproduces: {e(study.reference)} (see How to cite).</p>")
     if table_md:
         lines = [ln for ln in table_md.splitlines() if ln.startswith("|")]
-        parts.append("<h2>Table I</h2><table>")
+        parts.append("<h2>Table I</h2>")
+        if table_paper:
+            parts.append(f"<p>In the paper: {e(table_paper)}.</p>")
+        parts.append("<table>")
         for k, ln in enumerate(lines):
             if k == 1:
                 continue
@@ -397,6 +411,17 @@ def _html(
         for f in files:
             if f.suffix == ".png":
                 parts.append(_img(f))
+    parts.append("<h2>How to cite</h2>")
+    if study.reference:
+        parts.append(
+            f"<p>The model and the protocols are those of {e(study.reference)}: please cite "
+            "that paper for them.</p>"
+        )
+    parts.append(
+        f"<p>The software: forcechain {e(__version__)}, the force-network analysis of slowly "
+        "compressed 2D frictional packings (CITATION.cff in its repository; its "
+        "documentation, docs/cite.md, gives BibTeX entries for both).</p>"
+    )
     # ensembles: configuration, timings, stability guard
     parts.append(
         "<h2>Ensembles</h2><table><tr><th>ensemble</th><th>directory</th><th>R</th>"

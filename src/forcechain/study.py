@@ -53,11 +53,11 @@ FIGURE_KINDS = {
     "angles": "polar contact-angle distributions below and above jamming (ensembles)",
     "cohesive": "P_c and Z, then Pi and Z, with rho_p and rho_J (ensemble)",
 }
-_TOP = {"title", "description", "scales", "ensemble", "figure"}
+_TOP = {"title", "description", "reference", "scales", "ensemble", "figure"}
 _ENSEMBLE = {"name", "preset", "file", "sweep", "base", "set", "point", "scales", "description"}
 _SCALE = {"set", "speedup", "confirm", "description", "ensembles"}
 _ENSEMBLE_SCALE = {"set", "sweep", "points"}
-_FIGURE = {"kind", "ensemble", "ensembles", "rho_network", "title"}
+_FIGURE = {"kind", "ensemble", "ensembles", "rho_network", "title", "paper"}
 
 
 @dataclass(frozen=True)
@@ -82,6 +82,8 @@ class Study:
     confirm: bool = False
     scale_description: str = ""
     text: str = field(default="", repr=False)
+    #: the publication the study reproduces (the report's "How to cite"), or ""
+    reference: str = ""
 
     def point(self, address: str) -> StudyPoint:
         for p in self.points:
@@ -281,6 +283,7 @@ def parse_study(name: str, text: str, where: Path, scale: str, source: str = "")
         confirm=bool(sc.get("confirm", False)),
         scale_description=sc.get("description", ""),
         text=text,
+        reference=str(data.get("reference", "")),
     )
     for fig in figures:
         _check(fig, _FIGURE, "a [[figure]]")

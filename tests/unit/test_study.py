@@ -5,6 +5,7 @@ to compare with, and bad study files."""
 from __future__ import annotations
 
 import csv
+import html
 import json
 import math
 import re
@@ -51,6 +52,12 @@ def test_smoke_study_writes_table_figures_and_report(smoke: Path) -> None:
     assert "study run invocations: started" in page
     assert "smoke scale" in page and page.count("data:image/png;base64,") >= len(kinds)
     assert 'src="http' not in page and "src='http" not in page  # self-contained
+    # the paper is named, cited, and every output says what of the paper it reproduces
+    assert "<h2>How to cite</h2>" in page and "Phys. Rev. E 92, 032204 (2015)" in page
+    assert "Kovalcinova" in page.split("<h2>")[0]  # in the title and the header
+    for fig in study.figures:
+        assert fig.get("paper"), fig  # the bundled study maps every output
+        assert f"In the paper: {html.escape(fig['paper'])}." in page, fig["kind"]
 
 
 def test_report_renders_in_headless_chromium(smoke: Path, tmp_path: Path) -> None:
@@ -135,3 +142,4 @@ def test_study_list_and_show() -> None:
     assert res.returncode == 0 and "paper" in res.stdout
     res = run_cli("study", "show", "paper")
     assert res.returncode == 0 and "[scales.full]" in res.stdout
+    assert "Kovalcinova" in res.stdout and "arXiv:1502.04389" in res.stdout
