@@ -84,7 +84,7 @@ NB_MODULE(_core, m) {
       .value("gear4", Integrator::Gear4)
       .value("verlet", Integrator::Verlet);
   m.def("damping_bound", &dampingBound, "integrator"_a,
-        "The integrator's stability bound on the damping number dt * lambda_max (SPEC §5).");
+        "The integrator's stability bound on the damping number dt * lambda_max (docs/model.md#time-integration).");
   nb::enum_<WallMotion>(m, "WallMotion")
       .value("homothetic", WallMotion::Homothetic)
       .value("rigid", WallMotion::Rigid);

@@ -1,4 +1,4 @@
-"""Stability of the three integrators (SPEC §5) on a damped oscillator.
+"""Stability of the three integrators (docs/model.md#time-integration) on a damped oscillator.
 
 q'' = -gamma q' - omega^2 q, one force evaluation per step, each scheme as the engine
 runs it (forcechain/stability.py builds the amplification matrices). Prints each

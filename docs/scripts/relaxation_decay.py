@@ -31,7 +31,7 @@ def trace_point(sim: Simulation, t: float) -> dict[str, float]:
     N = sim.N
     c = sim.contacts()
     count = np.bincount(c.i, minlength=N) + np.bincount(c.j[c.j >= 0], minlength=N)
-    live = count >= 2  # rattlers: fewer than 2 contacts of any kind (SPEC §8)
+    live = count >= 2  # rattlers: fewer than 2 contacts of any kind (docs/model.md#observables)
     v = sim.velocities
     w = sim.angular_velocities
     m = sim.masses

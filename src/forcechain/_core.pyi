@@ -15,7 +15,8 @@ class Integrator(enum.Enum):
 
 def damping_bound(integrator: Integrator) -> float:
     """
-    The integrator's stability bound on the damping number dt * lambda_max (SPEC §5).
+    The integrator's stability bound on the damping number dt * lambda_max
+    (docs/model.md#time-integration).
     """
 
 class WallMotion(enum.Enum):

@@ -1,4 +1,4 @@
-"""The ``forcechain`` command line (SPEC §11).
+"""The ``forcechain`` command line (docs/guide.md).
 
 User errors (bad key, bad value, unreadable or wrong file) exit with code 2 and one line
 on stderr; a numerical failure exits 1; Ctrl-C exits 130 and leaves a resumable
@@ -123,7 +123,7 @@ def progress_bar() -> Progress:
 
 def summary_table(ensemble: Any, every: float) -> Table:
     """Ensemble means at every ``every`` in rho; "median F*" is the analysis's F_p
-    (SPEC §9: the upper median, NaN where P_c < 0.5)."""
+    (docs/analysis.md: the upper median, NaN where P_c < 0.5)."""
     from .analysis.ensemble import median_threshold
 
     rho = ensemble.samples("rho")[0]
@@ -260,7 +260,8 @@ def print_analysis(result: Any) -> None:
             f"samples ({100 * st['damping_fraction_over_bound']:.1f} %, in "
             f"{st['damping_realizations_over_bound']} realizations) exceed the "
             f"{st['integrator']} integrator's damping bound {st['damping_bound']:g} "
-            f"(largest damping number {st['damping_number_max']:.3g}; SPEC §5)"
+            f"(largest damping number {st['damping_number_max']:.3g}; "
+            "docs/model.md#time-integration)"
         )
 
 
@@ -301,7 +302,8 @@ def report(summaries: list[Any], every: float, show_table: bool = True) -> bool:
             out.print(
                 f"  stability: {len(s.over_damping_bound)} realization(s) exceeded the "
                 f"{ens.config.integrator} integrator's damping bound in "
-                f"{sum(s.over_damping_bound.values())} samples (SPEC §5; see summary.json)"
+                f"{sum(s.over_damping_bound.values())} samples "
+                "(docs/model.md#time-integration; see summary.json)"
             )
         if s.engine_seconds and len(summaries) == 1:
             out.print(
@@ -417,7 +419,8 @@ def run(
 
 
 def analyse_after_run(summary: Any, failed: bool) -> None:
-    """The end of ``run``: SPEC §11's analysis and figures of the complete realizations."""
+    """The end of ``run``: the analysis (docs/analysis.md) and figures of the complete
+    realizations."""
     complete = len(summary.completed) + len(summary.skipped) + len(summary.by_others)
     if complete == 0:
         out.print(f"  no complete realization in {summary.out}: nothing to analyse")
@@ -471,9 +474,10 @@ def sweep(
         changes = parse_overrides(overrides)
         swept = sorted({k for p in points for k in p.changes} & set(changes))
         if swept:
+            values = [str(p.changes[swept[0]]) for p in points if swept[0] in p.changes]
             raise ConfigError(
                 swept[0],
-                f"is swept by {name!r} ({', '.join(str(p.changes[swept[0]]) for p in points if swept[0] in p.changes)}); "
+                f"is swept by {name!r} ({', '.join(values)}); "
                 "--set would run every point at one value: copy the sweep file and edit "
                 "its values instead",
                 kind="option --set",
@@ -626,7 +630,7 @@ def format_indices(ks: list[int]) -> str:
     help="Leave damaged realization files out (listed in summary.json) instead of stopping.",
 )
 def analyze(directories: tuple[Path, ...], skip_damaged: bool) -> None:
-    """Ensemble analysis (SPEC §9) of run or sweep directories: writes ensemble.h5 and
+    """Ensemble analysis (docs/analysis.md) of run or sweep directories: writes ensemble.h5 and
     summary.json in each and prints rho_J and rho_p."""
     for d in run_directories(directories):
         try:

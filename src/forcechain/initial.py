@@ -1,4 +1,5 @@
-"""Initial state of one realization (SPEC §6) and the ensemble seed derivation."""
+"""Initial state of one realization (docs/model.md#initial-state) and the ensemble seed
+derivation."""
 
 from __future__ import annotations
 
@@ -41,12 +42,12 @@ def side_for_density(config: Config, disk_area: float, rho: float) -> float:
 
 
 def draw_diameters(config: Config, rng: np.random.Generator) -> np.ndarray:
-    """``d_i = 1 + r_p (u_i - 1/2)``, ``u_i ~ U(0, 1)`` (SPEC §2)."""
+    """``d_i = 1 + r_p (u_i - 1/2)``, ``u_i ~ U(0, 1)`` (docs/model.md#particles)."""
     return 1.0 + config.r_p * (rng.random(config.n_disks) - 0.5)
 
 
 def masses(config: Config, diameters: np.ndarray) -> np.ndarray:
-    """``m_i = d_i^2 / (1 + r_p^2/12)`` [m] (SPEC §2)."""
+    """``m_i = d_i^2 / (1 + r_p^2/12)`` [m] (docs/model.md#particles)."""
     return diameters**2 / config.mean_mass_factor
 
 
@@ -93,7 +94,8 @@ def _triangular_fit(n: int, d_max: float, side: float) -> tuple[np.ndarray, floa
 
 def lattice_sites(n: int, d_max: float, side: float) -> tuple[np.ndarray, str]:
     """Sites in [0, side]^2 for n disks of largest diameter d_max, no overlaps: the square
-    lattice with the fewest rows and columns, else a triangular one (SPEC §6)."""
+    lattice with the fewest rows and columns, else a triangular one
+    (docs/model.md#initial-state)."""
     sites, spacing = _square_sites(n, side)
     if d_max < spacing:
         return sites, "square"
@@ -108,7 +110,7 @@ def lattice_sites(n: int, d_max: float, side: float) -> tuple[np.ndarray, str]:
 
 
 def initial_state(config: Config, seed: int) -> InitialState:
-    """Build SPEC §6: diameters, then site choice, then velocities, all from one
+    """Build docs/model.md#initial-state: diameters, then site choice, then velocities, all from one
     ``numpy.random.default_rng(seed)`` in that order."""
     rng = np.random.default_rng(seed)
     n = config.n_disks

@@ -1,4 +1,4 @@
-"""The per-sample observables of SPEC §8, declared once.
+"""The per-sample observables of docs/model.md#observables, declared once.
 
 One row per observable: its name, shape, dtype, unit, meaning, where its value comes from
 and whether ensembles summarise it. From this table follow the ``Sample`` record
@@ -131,7 +131,8 @@ OBSERVABLES: tuple[Observable, ...] = (
         "f8",
         "1",
         "dt lambda_max, lambda_max the largest damping rate "
-        "of the disks' motion given the current contacts (SPEC §5, docs/model.md); compare "
+        "of the disks' motion given the current contacts (docs/model.md#time-integration); "
+        "compare "
         "with damping_bound(integrator)",
         mean=True,
         optional=True,
@@ -176,7 +177,7 @@ MEAN_FIELDS = tuple(o.name for o in OBSERVABLES if o.mean and o.shape == ())
 MEAN_VECTORS = tuple(o.name for o in OBSERVABLES if o.mean and o.shape != ())
 #: Fields that files written before they existed lack.
 OPTIONAL_FIELDS = tuple(o.name for o in OBSERVABLES if o.optional)
-#: Codes of relax_reason (quasi-static protocol, SPEC §7).
+#: Codes of relax_reason (quasi-static protocol, docs/model.md#protocols).
 RELAX_REASONS = {0: "none", 1: "unspanned", 2: "rest", 3: "time_limit", 4: "stationary"}
 
 

@@ -66,7 +66,8 @@ def container_area(config: Any, L: float, L0: float | None = None) -> float:
 
 
 def initial_side(config: Any, area_p: float) -> float:
-    """L0 [d]: the wall side at which ``rho = rho_start`` (docs/model.md#initial-state), for disks of area
+    """L0 [d]: the wall side at which ``rho = rho_start`` (docs/model.md#initial-state), for disks
+    of area
     ``area_p`` [d^2]."""
     return side_for_density(config, area_p, config.rho_start)
 

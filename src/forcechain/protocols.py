@@ -1,4 +1,4 @@
-"""The compression protocols of SPEC §7 as step targets and stop conditions.
+"""The compression protocols of docs/model.md#protocols as step targets and stop conditions.
 
 A protocol is a generator over a ``Simulation``: for each point ``k`` of the sample grid
 it names the step the walls must reach, what to do there (nothing, or relax with the
@@ -55,7 +55,8 @@ def continuous(sim: Simulation) -> Iterator[Sample]:
 
 
 def at_rest(sim: Simulation, kinetic: float, elastic: float) -> bool:
-    """SPEC §7 (b), chosen from measurement (docs/model.md, "Rest"): the kinetic energy
+    """docs/model.md#protocols (b), chosen from measurement (docs/model.md, "Rest"): the kinetic
+    energy
     of the non-rattlers (translation + rotation) is below ``rest_ratio`` times the
     elastic energy of the contacts; or, if ``rest_energy`` > 0, the kinetic energy per
     disk of all disks is below it [m d^2 / tau_c^2]. kinetic, elastic: the engine's
@@ -120,7 +121,7 @@ def relax(
 
 
 def quasistatic(sim: Simulation) -> Iterator[Sample]:
-    """SPEC §7 quasi-static: compress by d_rho_sample at v_c; if the contact network
+    """docs/model.md#protocols quasi-static: compress by d_rho_sample at v_c; if the contact network
     spans (or once rho_p is known: always), stop the walls and relax; sample at the end
     of every increment. rho_p: the first increment whose relaxation ends at rest,
     stationary or at the time limit with the network still spanning."""

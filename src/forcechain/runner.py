@@ -1,4 +1,5 @@
-"""Ensembles on disk: realizations in parallel, checkpointed, resumable (docs/guide.md, docs/guide.md#guarantees).
+"""Ensembles on disk: realizations in parallel, checkpointed, resumable (docs/guide.md,
+docs/guide.md#guarantees).
 
 Directory layout (docs/file-format.md)::
 
@@ -248,7 +249,8 @@ def _compute_realization(
         "lattice": sim.lattice,
     }
     samples = {name: np.asarray(values) for name, values in records.items()}
-    # the stability guard (docs/model.md#time-integration): the integrator's bound and the samples past it
+    # the stability guard (docs/model.md#time-integration): the integrator's bound and the samples
+    # past it
     over = int(np.count_nonzero(samples["damping_number"] > sim.damping_bound))
     attrs["integrator"] = config.integrator
     attrs["damping_bound"] = sim.damping_bound
@@ -374,7 +376,8 @@ class RunSummary:
     wall_seconds: float = 0.0
     engine_seconds: float = 0.0
     workers: int = 1
-    #: realization -> its samples past the integrator's damping bound (docs/model.md#time-integration), for
+    #: realization -> its samples past the integrator's damping bound
+    #: (docs/model.md#time-integration), for
     #: the realizations completed by this call that had any
     over_damping_bound: dict[int, int] = field(default_factory=dict)
     #: realizations another run sharing the directory completed meanwhile
@@ -431,7 +434,8 @@ def prepare_directory(config: Config, out: Path, force: bool = False) -> None:
 
 def preflight(config: Config, indices: range) -> None:
     """What can be checked before a run, checked before it (ConfigError): walls that
-    move, and an initial state (docs/model.md#initial-state) that every requested realization can build —
+    move, and an initial state (docs/model.md#initial-state) that every requested realization can
+    build —
     the lattice of its disks must fit the walls at rho_start. Building one costs about a
     millisecond per thousand disks and needs no engine."""
     from .initial import initial_state

@@ -1,4 +1,4 @@
-"""One realization: the engine behind a Python API (SPEC §11)."""
+"""One realization: the engine behind a Python API (docs/guide.md)."""
 
 from __future__ import annotations
 
@@ -25,13 +25,15 @@ EXTRA_PREFIX = "extra__"
 
 
 class StabilityWarning(UserWarning):
-    """A sample's damping number exceeds the integrator's stability bound (SPEC §5): the
+    """A sample's damping number exceeds the integrator's stability bound
+    (docs/model.md#time-integration): the
     stiffest damped modes may grow, and dense packings creep. The run goes on."""
 
 
 def damping_bound(integrator: str) -> float:
     """The integrator's stability bound on the damping number ``dt lambda_max``, as the
-    engine states it (``verlet`` 1.99, ``gear`` 0.295, ``gear4`` 0.54; SPEC §5)."""
+    engine states it (``verlet`` 1.99, ``gear`` 0.295, ``gear4`` 0.54;
+    docs/model.md#time-integration)."""
     return float(_core.damping_bound(getattr(_core.Integrator, integrator)))
 
 
@@ -151,7 +153,8 @@ def _f64(a: Any, shape: tuple[int, ...], name: str) -> np.ndarray:
 class Simulation:
     """One realization of the model.
 
-    ``Simulation(config, seed)`` builds SPEC §6 inside the §3 walls. Units: d, m, tau_c;
+    ``Simulation(config, seed)`` builds docs/model.md#initial-state inside the §3 walls. Units: d,
+    m, tau_c;
     forces reported in m g.
     """
 
@@ -181,7 +184,8 @@ class Simulation:
         walls: bool = False,
     ) -> Simulation:
         """Any set of disks. positions (N, 2) [d], diameters (N,) [d], velocities (N, 2)
-        [d / tau_c], angular_velocities (N,) [1 / tau_c]. Masses follow SPEC §2 with the
+        [d / tau_c], angular_velocities (N,) [1 / tau_c]. Masses follow docs/model.md#particles with
+        the
         config's ``r_p``. ``walls=True`` surrounds the disks with the §3 walls at the
         configured ``rho_start``, centred on the disks' bounding box."""
         d = np.ascontiguousarray(np.asarray(diameters, dtype=np.float64))
@@ -229,7 +233,8 @@ class Simulation:
         self._L0 = L0
         self._center = center
         self._next_sample = 0
-        #: quasi-static protocol: this realization's rho_p (NaN until found), SPEC §7
+        #: quasi-static protocol: this realization's rho_p (NaN until found),
+        #: docs/model.md#protocols
         self.qs_rho_p = math.nan
         #: the integrator's bound on the damping number; compress() warns once past it
         self.damping_bound = damping_bound(config.integrator)
@@ -382,7 +387,7 @@ class Simulation:
 
     # ------------------------------------------------------------------ observables
     def contacts(self) -> Contacts:
-        """Every contact of the current state, each once (SPEC §11), forces in m g."""
+        """Every contact of the current state, each once (docs/guide.md), forces in m g."""
         c = self._sys.contacts()
         u = self.config.force_unit
         return Contacts(
@@ -399,7 +404,7 @@ class Simulation:
         return self._sys.sample()
 
     def sample(self, rho: float | None = None) -> Sample:
-        """The SPEC §8 observables of the current state."""
+        """The docs/model.md#observables observables of the current state."""
         raw = self._raw_sample()
         return self._make_sample(raw, rho)
 
@@ -445,7 +450,8 @@ class Simulation:
 
     def sample_grid(self) -> tuple[np.ndarray, np.ndarray]:
         """The sample packing fractions and, for each, the first step at which the walls
-        of the current constant-speed segment reach it (SPEC §7); -1 for grid points the
+        of the current constant-speed segment reach it (docs/model.md#protocols); -1 for grid points
+        the
         walls never reach because they stand still."""
         cfg = self.config
         grid = self.rho_grid()
@@ -497,7 +503,8 @@ class Simulation:
             self.on_status(status)
 
     def _guard(self, sample: Sample) -> None:
-        """SPEC §5 stability guard: warn once per realization when a protocol sample's
+        """docs/model.md#time-integration stability guard: warn once per realization when a protocol
+        sample's
         damping number passes the integrator's bound. Nothing stops: users may choose
         Gear on purpose; the run's files and analysis count the samples past it."""
         if self._stability_warned or not sample.damping_number > self.damping_bound:
@@ -507,7 +514,7 @@ class Simulation:
             f"damping number {sample.damping_number:.3g} at rho = {sample.rho:.4f} exceeds "
             f"the {self.config.integrator} integrator's stability bound "
             f"{self.damping_bound:g} (dt = {self.config.dt:g}): the stiffest damped modes "
-            "may grow (SPEC §5); use integrator = 'verlet' or a smaller dt",
+            "may grow (docs/model.md#time-integration); use integrator = 'verlet' or a smaller dt",
             StabilityWarning,
             stacklevel=3,
         )

@@ -1,4 +1,5 @@
-"""Linear stability of the three integrators (SPEC §5) on a damped oscillator.
+"""Linear stability of the three integrators (docs/model.md#time-integration) on a damped
+oscillator.
 
 ``q'' = -gamma q' - omega^2 q`` with one force evaluation per step, as the engine does
 it: each scheme's step is linear in its state, so one step is an amplification matrix
@@ -17,11 +18,12 @@ import math
 
 import numpy as np
 
-#: the integrators of SPEC §5
+#: the integrators of docs/model.md#time-integration
 INTEGRATORS = ("verlet", "gear", "gear4")
 
 #: omega dt of the reference contact at dt = 0.02: two mean disks, omega_0 = sqrt(K_n/mbar)
-#: with K_n = 2 pi^2 and mbar = 1/2 (SPEC §1, §4), i.e. omega_0 = 2 pi / tau_c
+#: with K_n = 2 pi^2 and mbar = 1/2 (docs/model.md#units, docs/model.md#contact-law), i.e. omega_0 =
+#: 2 pi / tau_c
 REFERENCE_OMEGA_DT = 2.0 * math.pi * 0.02
 
 

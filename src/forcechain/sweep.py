@@ -1,4 +1,4 @@
-"""Parameter sweeps: a base configuration and lists of values (SPEC §10).
+"""Parameter sweeps: a base configuration and lists of values (docs/guide.md#presets).
 
 A sweep file::
 

@@ -1,9 +1,10 @@
 """Run the same small system in LAMMPS (gran/hooke/history + fix nve/sphere disc).
 
 With ``integrator = "verlet"`` and ``lever_arm = "radius"`` forcechain integrates what
-LAMMPS integrates (SPEC §4). Everything is written in forcechain's simulation units
+LAMMPS integrates (docs/model.md#contact-law). Everything is written in forcechain's simulation
+units
 (d, m, tau_c) with LAMMPS ``units lj``; masses are set per atom, so LAMMPS's disc
-inertia I = m r^2/2 equals SPEC §2's m d^2/8.
+inertia I = m r^2/2 equals the m d^2/8 of docs/model.md#particles.
 """
 
 from __future__ import annotations

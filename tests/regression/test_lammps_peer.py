@@ -1,4 +1,5 @@
-"""Step-for-step comparison with LAMMPS gran/hooke/history (SPEC §4, §13).
+"""Step-for-step comparison with LAMMPS gran/hooke/history (docs/model.md#contact-law,
+docs/validation.md#physics-tests).
 
 Skipped where LAMMPS is not installed (``apt-get install -y lammps``; .ci/run installs it).
 """

@@ -1,4 +1,4 @@
-"""Ensemble analysis (SPEC §9): transition points on synthetic curves with known
+"""Ensemble analysis (docs/analysis.md): transition points on synthetic curves with known
 answers, P(rho, F) against a brute-force scan, tables and figures on a real run."""
 
 from __future__ import annotations
@@ -231,7 +231,7 @@ def test_size_scaling_figure(small_run: Path, tmp_path: Path) -> None:
 
 
 def test_cli_table_median_is_the_analysis_F_p() -> None:
-    """The printed "median F*" is F_p of SPEC §9 (upper median, never averaging in the
+    """The printed "median F*" is F_p of docs/analysis.md (upper median, never averaging in the
     -1 of a non-spanning realization), not np.median."""
     from types import SimpleNamespace
 

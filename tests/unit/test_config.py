@@ -31,7 +31,7 @@ def test_presets_load_and_round_trip(tmp_path: Path) -> None:
         0.63,
         0.90,
         "continuous",
-        "verlet",  # SPEC §5: the default since the Gear stability finding
+        "verlet",  # docs/model.md#time-integration: the default since the Gear stability finding
         20,
     )
     for name in preset_names():  # every preset integrates with the default
@@ -45,7 +45,7 @@ def test_presets_load_and_round_trip(tmp_path: Path) -> None:
 
 def test_derived_quantities() -> None:
     cfg = fc.Config()
-    assert cfg.gamma_n == pytest.approx(2.7075, abs=1e-4)  # SPEC §4
+    assert cfg.gamma_n == pytest.approx(2.7075, abs=1e-4)  # docs/model.md#contact-law
     assert cfg.force_unit == pytest.approx(4000 / (2 * math.pi**2))
     sized = cfg.replace(L=100.0, size_scaling="fixed_rate")
     assert sized.n_disks == 8000 and sized.wall_speed == pytest.approx(2 * cfg.v_c)

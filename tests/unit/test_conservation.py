@@ -1,4 +1,4 @@
-"""Conservation laws and symmetries (SPEC §13)."""
+"""Conservation laws and symmetries (docs/validation.md#physics-tests)."""
 
 from __future__ import annotations
 
@@ -110,7 +110,8 @@ def test_angular_momentum_with_contact_lever_arm(integrator: str) -> None:
 
 def test_two_disk_impact_torques_balance_about_contact() -> None:
     """Each torque equals the moment about the disk's centre of the tangential force at
-    its contact point: tau_i = -a_i (n x F_t) on i and the same with a_j on j (SPEC §4)."""
+    its contact point: tau_i = -a_i (n x F_t) on i and the same with a_j on j
+    (docs/model.md#contact-law)."""
     cfg = free_config(mu=0.3)
     pos = np.array([[0.0, 0.0], [0.98, 0.05]])
     sim = fc.Simulation.from_state(

@@ -1,4 +1,4 @@
-"""The damping number of SPEC §5 (docs/model.md, "Damping number").
+"""The damping number of docs/model.md#time-integration (docs/model.md, "Damping number").
 
 The damping matrix C of the current contacts is built here in NumPy from
 ``contacts()``, independently of the engine; it is checked against the engine's own
@@ -25,13 +25,14 @@ def damping_matrix(sim: fc.Simulation) -> np.ndarray:
     cfg = sim.config
     n = sim.N
     m = sim.masses
-    inertia = m * sim.diameters**2 / 8  # uniform disks (SPEC §2)
+    inertia = m * sim.diameters**2 / 8  # uniform disks (docs/model.md#particles)
     g_n, g_t = cfg.gamma_n, cfg.gammat_ratio * cfg.gamma_n
     shrink = 0.5 if cfg.lever_arm == "contact" else 0.0
     C = np.zeros((3 * n, 3 * n))
     c = sim.contacts()
     for i, j, x, nx, ny in zip(c.i, c.j, c.overlap, c.nx, c.ny, strict=True):
-        # the forms on (v_x, v_y, omega) of i, then of j (SPEC §4: v_t = v_ij . t - a_i
+        # the forms on (v_x, v_y, omega) of i, then of j (docs/model.md#contact-law: v_t = v_ij . t
+        # - a_i
         # omega_i - a_j omega_j, t = (-n_y, n_x))
         a_i = sim.diameters[i] / 2 - shrink * x
         b_n = [nx, ny, 0.0]

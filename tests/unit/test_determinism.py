@@ -1,4 +1,5 @@
-"""Bit-reproducibility: seeds, thread counts, checkpoints, neighbour skin (SPEC §12)."""
+"""Bit-reproducibility: seeds, thread counts, checkpoints, neighbour skin
+(docs/guide.md#guarantees)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""Numerical failure stops the run with a clear error and a saved state (SPEC §12)."""
+"""Numerical failure stops the run with a clear error and a saved state
+(docs/guide.md#guarantees)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""Cundall-Strack friction: Coulomb cap, sliding and sticking impacts (SPEC §4, §13)."""
+"""Cundall-Strack friction: Coulomb cap, sliding and sticking impacts (docs/model.md#contact-law,
+docs/validation.md#physics-tests)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Initial state (SPEC §6)."""
+"""Initial state (docs/model.md#initial-state)."""
 
 from __future__ import annotations
 

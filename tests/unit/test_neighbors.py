@@ -1,4 +1,5 @@
-"""The Verlet list equals brute force, and contacts survive rebuilds (SPEC §13)."""
+"""The Verlet list equals brute force, and contacts survive rebuilds
+(docs/validation.md#physics-tests)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""Per-sample observables of SPEC §8 on hand-built contacts with known answers: the
+"""Per-sample observables of docs/model.md#observables on hand-built contacts with known answers:
+the
 stress tensor (shear sign included), the contact-angle histogram, the elastic energy."""
 
 from __future__ import annotations

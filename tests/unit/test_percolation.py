@@ -1,4 +1,5 @@
-"""Exact percolation thresholds equal brute-force threshold scans (SPEC §8, §13)."""
+"""Exact percolation thresholds equal brute-force threshold scans (docs/model.md#observables,
+docs/validation.md#physics-tests)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The quasi-static protocol (SPEC §7) on a small system."""
+"""The quasi-static protocol (docs/model.md#protocols) on a small system."""
 
 from __future__ import annotations
 

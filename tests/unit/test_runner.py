@@ -1,4 +1,5 @@
-"""Ensembles on disk: executors, resume after SIGKILL, refusal, sweeps, export (SPEC §11-§12)."""
+"""Ensembles on disk: executors, resume after SIGKILL, refusal, sweeps, export (docs/guide.md,
+docs/guide.md#guarantees)."""
 
 from __future__ import annotations
 

@@ -26,7 +26,8 @@ def test_verlet_bound_is_two_at_zero_frequency() -> None:
 
 
 def test_gear_thresholds_at_zero_frequency() -> None:
-    """SPEC §5: about 0.3 for the 5-value scheme (either c0), about 0.55 for the 4-value."""
+    """docs/model.md#time-integration: about 0.3 for the 5-value scheme (either c0), about 0.55 for
+    the 4-value."""
     assert stability.damping_threshold("gear", 0.0) == pytest.approx(0.3, abs=1e-3)
     assert stability.damping_threshold("gear", 0.0, gear_c0=19 / 120) == pytest.approx(
         0.3, abs=1e-3

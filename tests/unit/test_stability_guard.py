@@ -1,4 +1,5 @@
-"""The stability guard of SPEC §5: warn once, record in the file, count in the analysis,
+"""The stability guard of docs/model.md#time-integration: warn once, record in the file, count in
+the analysis,
 never stop the run."""
 
 from __future__ import annotations

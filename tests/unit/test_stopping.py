@@ -90,9 +90,7 @@ def test_sigterm_to_the_whole_process_group_stops_cleanly(command: str, tmp_path
 
     out = tmp_path / "out"
     if command == "run":
-        proc = start_cli(
-            "run", config_file(tmp_path), "--out", out, "-j", "2", "--no-analyze"
-        )
+        proc = start_cli("run", config_file(tmp_path), "--out", out, "-j", "2", "--no-analyze")
     else:
         proc = start_cli("study", "run", "paper", "--scale", "smoke", "--out", out, "-j", "2")
     poll(lambda: any(out.glob("**/realization_*.snap_0001.npz")), timeout=120)

@@ -1,4 +1,5 @@
-"""Wall kinematics: rho(t) exact for both area definitions and wall motions (SPEC §3)."""
+"""Wall kinematics: rho(t) exact for both area definitions and wall motions
+(docs/model.md#walls)."""
 
 from __future__ import annotations
 
@@ -19,7 +20,8 @@ def test_rho_of_t_is_exact(area: str, motion: str) -> None:
     sim = fc.Simulation(cfg, 2)
     a_p = float(np.sum(math.pi * sim.diameters**2 / 4))
     L0 = sim.L0
-    # SPEC §6: the walls start where rho equals rho_start in the configured definition
+    # docs/model.md#initial-state: the walls start where rho equals rho_start in the configured
+    # definition
     start = sim.sample()
     assert start.rho == pytest.approx(cfg.rho_start, rel=1e-14)
     w0 = sim.wall_positions
@@ -68,7 +70,7 @@ def test_wall_velocities_are_exact_derivatives(motion: str) -> None:
 
 
 def test_wall_geometry() -> None:
-    """Rows of unit disks spaced <= 1 along the centre lines, corners once (SPEC §3)."""
+    """Rows of unit disks spaced <= 1 along the centre lines, corners once (docs/model.md#walls)."""
     sim = fc.Simulation(fc.Config().replace(N=50), 0)
     w, ids, L0 = sim.wall_positions, sim.wall_ids, sim.L0
     segments = math.ceil(L0)

@@ -21,7 +21,7 @@ Disks::Disks(std::vector<Real> x_, std::vector<Real> y_, std::vector<Real> d_,
   for (size_t i = 0; i < N; ++i) {
     rad[i] = Real(0.5) * d[i];
     invM[i] = 1 / m[i];
-    invI[i] = 1 / (m[i] * d[i] * d[i] / 8);  // uniform disk, I = m d^2 / 8 (SPEC §2)
+    invI[i] = 1 / (m[i] * d[i] * d[i] / 8);  // uniform disk, I = m d^2 / 8 (docs/model.md#particles)
   }
   fx.assign(N, 0);
   fy.assign(N, 0);

@@ -1,5 +1,5 @@
 #pragma once
-/// SPEC §5 time integration over disk ranges: 5-value Gear, 4-value Gear (the 5-value
+/// docs/model.md#time-integration time integration over disk ranges: 5-value Gear, 4-value Gear (the 5-value
 /// loops with r4 = 0), velocity Verlet. Each range loop is compiled per instruction set.
 #include <vector>
 
@@ -9,10 +9,10 @@
 
 namespace forcechain {
 
-/// SPEC §5: 5-value Gear, 4-value Gear, velocity Verlet.
+/// docs/model.md#time-integration: 5-value Gear, 4-value Gear, velocity Verlet.
 enum class Integrator { Gear, Gear4, Verlet };
 
-/// The integrator's damping bound on dt * lambda_max (SPEC §5 stability guard).
+/// The integrator's damping bound on dt * lambda_max (docs/model.md#time-integration stability guard).
 Real dampingBound(Integrator integrator);
 
 class TimeIntegrator {

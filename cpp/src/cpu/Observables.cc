@@ -1,4 +1,4 @@
-/// Read-only evaluation of the current state and the per-sample observables (SPEC §8).
+/// Read-only evaluation of the current state and the per-sample observables (docs/model.md#observables).
 #include <algorithm>
 #include <cmath>
 
@@ -12,8 +12,8 @@ namespace forcechain {
 
 namespace {
 constexpr Real kPi = 3.14159265358979323846;
-constexpr int kMaxContactNumber = 12;  // histogram bins 0..12 (SPEC §8)
-constexpr int kAngleBins = 36;         // contact angles folded to [0, pi) (SPEC §8)
+constexpr int kMaxContactNumber = 12;  // histogram bins 0..12 (docs/model.md#observables)
+constexpr int kAngleBins = 36;         // contact angles folded to [0, pi) (docs/model.md#observables)
 
 /// Elastic energy of a contact's springs: overlap x [d], tangential spring xi [d].
 inline Real springEnergy(const ContactParams& cp, Real x, Vec2 xi) {
@@ -171,7 +171,7 @@ SampleData System::sample() {
   std::vector<Real> walls(4);
   if (W.enabled) {
     L = side();
-    area = (L - 1) * (L - 1);  // inner area, SPEC §3
+    area = (L - 1) * (L - 1);  // inner area, docs/model.md#walls
     rhoCenterline = Ap / (L * L);
     // wall centre lines: c -/+ L/2 for both motions (a rigid wall's ends cross the
     // corners, but its centre line is where the homothetic wall's is)

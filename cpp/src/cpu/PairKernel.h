@@ -161,7 +161,7 @@ void gatherGroups(int g0, int g1, const NeighborList& list, const SlotResults& s
 /// The SIMD kernel pays off where at least this share of the listed pairs touch (dense
 /// 0.82: ~70 %; the dilute start: ~0): dry 1/4; wet 9/20, where the kernel's law costs
 /// more and the list is longer (the bridges' range; measured crossover of the two
-/// paths on the cohesive preset, N = 2000, one thread: benchmarks/README.md). Only the
+/// paths on the cohesive preset, N = 2000, one thread: benchmarks/HISTORY.md). Only the
 /// cost depends on it, never the bits.
 inline bool isDense(int touching, int listed, bool wet) {
   return (wet ? 20 * touching >= 9 * listed : 4 * touching >= listed) && listed > 0;

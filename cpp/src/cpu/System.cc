@@ -105,7 +105,7 @@ void System::neighborPairs(std::vector<int>& pi, std::vector<int>& pj, std::vect
   }
 }
 
-// ---------------------------------------------------------------- forces (SPEC §4)
+// ---------------------------------------------------------------- forces (docs/model.md#contact-law)
 
 void System::computeForces(bool advance) {
   maybeRebuild();
@@ -211,7 +211,7 @@ void System::currentForces(std::vector<Real>& fx, std::vector<Real>& fy, std::ve
   m_maxOverlapSeen = keepOverlap;
 }
 
-// ---------------------------------------------------------------- time loop (SPEC §5)
+// ---------------------------------------------------------------- time loop (docs/model.md#time-integration)
 
 std::string System::step(std::int64_t n) {
   // runs up to each multiple of reorderEvery, then reorder: a run ends on a whole step,
@@ -232,7 +232,7 @@ std::string System::advance(std::int64_t n) {
   // Threads pay off only with enough disks per thread (a step must outweigh ~2 barriers)
   // and in a dense packing: while dilute, the one-thread pass (the screened slots' forces
   // scattered) is faster than the threaded one (per-slot results, then the sums; N =
-  // 2000: 8.9 against 10.3 ns per particle-step, benchmarks/README.md). So the threads
+  // 2000: 8.9 against 10.3 ns per particle-step, benchmarks/HISTORY.md). So the threads
   // hand a packing that turned dilute back at a health check, and one thread steps it
   // up to each next one, until it is dense again. Same bits either way.
   if (omp_get_max_threads() > 1 && size() >= kMinDisksThreaded) {

@@ -49,7 +49,7 @@ struct ContactList {
   size_t size() const { return i.size(); }
 };
 
-/// The per-sample observables of SPEC §8 in simulation units, by name (the table is
+/// The per-sample observables of docs/model.md#observables in simulation units, by name (the table is
 /// src/forcechain/observables.py; tests/unit/test_observables.py checks the names).
 /// Scalars and fixed-length vectors; f is the per-disk force f_i, shape (N,).
 struct SampleData {
@@ -59,7 +59,7 @@ struct SampleData {
   void put(const char* name, std::vector<Real> v) { vectors.emplace_back(name, std::move(v)); }
 };
 
-/// What the quasi-static protocol's rest test reads (SPEC §7, docs/model.md).
+/// What the quasi-static protocol's rest test reads (docs/model.md#protocols, docs/model.md).
 struct RelaxationState {
   bool spans = false;       ///< the network of touching pairs spans (x or y)
   Real kineticEnergy = 0;   ///< translation + rotation of the non-rattlers [m d^2 / tau_c^2]
@@ -113,7 +113,7 @@ class System {
   ContactList contacts();
   SampleData sample();
   /// Cheap checks for the quasi-static protocol: does the network of touching pairs
-  /// span (x or y, walls as in SPEC §8)? Kinetic energy per disk (translation +
+  /// span (x or y, walls as in docs/model.md#observables)? Kinetic energy per disk (translation +
   /// rotation) [m d^2 / tau_c^2].
   bool contactNetworkSpans();
   Real kineticEnergyPerDisk() const;

@@ -2,7 +2,7 @@
 /// The threaded step's storage: each thread's block of a column (its disks, the slots of
 /// its rows, the terms of its sums) kGap entries apart from the next thread's.
 ///
-/// Why: on the CPUs measured (benchmarks/README.md, "two_cores.cc line 4"), a thread
+/// Why: on the CPUs measured (benchmarks/HISTORY.md, "two_cores.cc line 4"), a thread
 /// streaming its half of an array up to the other thread's half slows the other thread
 /// down by 15-25 % of a tight loop while both work, whatever the line alignment: the
 /// hardware prefetchers run past the end of a stream into the next page, which the other

@@ -1,5 +1,5 @@
 #pragma once
-/// The four walls of unit disks (SPEC §3) of the CPU driver: their disks' reference
+/// The four walls of unit disks (docs/model.md#walls) of the CPU driver: their disks' reference
 /// positions for the current constant-speed segment, and their positions and velocities
 /// at the current evaluation time.
 #include <cstdint>

@@ -1,4 +1,4 @@
-"""Ensemble analysis (SPEC §9): transition points, curves, tables."""
+"""Ensemble analysis (docs/analysis.md): transition points, curves, tables."""
 
 from .ensemble import Analysis, Curves, analyze, percolation_probability
 from .transitions import inflection_point, kink_point, percolation_point

@@ -1,4 +1,4 @@
-"""Ensemble results of a run directory (SPEC §9): curves, transition points, files."""
+"""Ensemble results of a run directory (docs/analysis.md): curves, transition points, files."""
 
 from __future__ import annotations
 
@@ -75,7 +75,7 @@ class Curves:
 
 @dataclass
 class Analysis:
-    """SPEC §9 results of one ensemble. Packing fractions in the run's area definition."""
+    """docs/analysis.md results of one ensemble. Packing fractions in the run's area definition."""
 
     out: Path
     R: int
@@ -93,7 +93,8 @@ class Analysis:
     rho_p_realizations: np.ndarray | None = None  # quasi-static runs only
     rho_p_mean: float | None = None
     rho_p_err: float | None = None
-    #: the stability guard (SPEC §5): integrator, its damping bound, samples past it
+    #: the stability guard (docs/model.md#time-integration): integrator, its damping bound, samples
+    #: past it
     stability: dict[str, Any] = field(default_factory=dict)
     #: damaged realization files left out (``--skip-damaged``): name -> why
     skipped_damaged: dict[str, str] = field(default_factory=dict)
@@ -157,7 +158,8 @@ class Analysis:
 
 
 def stability_report(ens: Ensemble) -> dict[str, Any]:
-    """How many samples passed the integrator's damping bound (SPEC §5), from the
+    """How many samples passed the integrator's damping bound (docs/model.md#time-integration), from
+    the
     realization files (the bound is the one the engine stated when they were written).
     Files from before the guard have neither: their counts are None."""
     reals = [r for _, r in sorted(ens.realizations.items())]
@@ -242,7 +244,7 @@ def _jamming(method: str, rho: np.ndarray, Z: np.ndarray) -> float:
 
 
 def analyze_ensemble(ens: Ensemble) -> Analysis:
-    """SPEC §9 on the complete realizations of a run."""
+    """docs/analysis.md on the complete realizations of a run."""
     cfg = ens.config
     if ens.R == 0:
         raise ValueError(f"{ens.out} has no complete realization yet")

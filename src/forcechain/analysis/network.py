@@ -1,5 +1,6 @@
 """The force network of one snapshot, read from files (no engine): which disks form a
-cluster that spans the box. The one Python statement of SPEC §8's spanning rule (the
+cluster that spans the box. The one Python statement of the spanning rule
+(docs/model.md#observables) (the
 engine's is host/Percolation.h); tests/unit/test_percolation.py checks both agree."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""``forcechain table``: one row per configuration (SPEC §11)."""
+"""``forcechain table``: one row per configuration (docs/guide.md)."""
 
 from __future__ import annotations
 

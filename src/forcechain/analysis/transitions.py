@@ -1,4 +1,4 @@
-"""Transition points from sampled curves (SPEC §9), using SciPy's implementations."""
+"""Transition points from sampled curves (docs/analysis.md), using SciPy's implementations."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 from scipy.optimize import isotonic_regression
 from scipy.signal import savgol_filter
 
-#: Savitzky-Golay window in rho and polynomial order (SPEC §9).
+#: Savitzky-Golay window in rho and polynomial order (docs/analysis.md).
 SAVGOL_WINDOW_RHO = 0.011
 SAVGOL_ORDER = 3
 

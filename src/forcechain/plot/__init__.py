@@ -1,4 +1,4 @@
-"""Figures (SPEC §11); they only read results."""
+"""Figures (docs/guide.md); they only read results."""
 
 from .figures import plot_run, plot_sweep_sizes
 

@@ -1,4 +1,4 @@
-"""Figures of one run directory (SPEC §11), written to DIR/figures/.
+"""Figures of one run directory (docs/guide.md), written to DIR/figures/.
 
 Every figure stands on its own: axes with units, a legend, and a caption line with the
 configuration (N, R, mu, r_p, v_c, protocol).

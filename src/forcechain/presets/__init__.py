@@ -1,1 +1,1 @@
-"""TOML presets shipped with forcechain (SPEC §10)."""
+"""TOML presets shipped with forcechain (docs/guide.md#presets)."""

@@ -1,5 +1,5 @@
 #pragma once
-/// Capillary bridge between two wetted disks, SPEC §4: forms at a touch (x > 0), pulls
+/// Capillary bridge between two wetted disks, docs/model.md#contact-law: forms at a touch (x > 0), pulls
 /// the disks together with F_b = 2 pi R gamma cos(theta) / (1 + 1.05 s_hat + 2.5 s_hat^2),
 /// s_hat = max(s, 0) sqrt(R / V), and ruptures when the separation s exceeds s_c.
 #include "forcechain/contact/Contact.h"

@@ -9,7 +9,7 @@
 namespace forcechain {
 
 /// Parameters of the linear spring-dashpot + Cundall-Strack law, simulation units
-/// (SPEC §1: d = 1, m = 1, tau_c = 1).
+/// (docs/model.md#units: d = 1, m = 1, tau_c = 1).
 struct ContactParams {
   Real kn;          ///< normal stiffness K_n [m / tau_c^2]
   Real kt;          ///< tangential stiffness kt_ratio * K_n [m / tau_c^2]
@@ -39,7 +39,7 @@ inline void setLeverContact(ContactParams& p, bool on) { p.leverShrink = on ? Re
 /// History flags (one byte per pair). Cohesion will add a bridge bit.
 enum ContactFlag : std::uint8_t {
   kTouching = 1u,  ///< overlapped at its last history-advancing evaluation (wet runs: wetSlot)
-  kBridge = 2u,    ///< a capillary bridge joins the pair (SPEC §4)
+  kBridge = 2u,    ///< a capillary bridge joins the pair (docs/model.md#contact-law)
 };
 
 /// Per-contact state carried between steps: the Cundall-Strack spring xi [d], zero whenever

@@ -1,5 +1,5 @@
 #pragma once
-/// The pair law of SPEC §4 for a touching pair: geometry, relative velocity at the contact
+/// The pair law of docs/model.md#contact-law for a touching pair: geometry, relative velocity at the contact
 /// point, normal spring-dashpot, Cundall-Strack friction, torques. Stateless apart from
 /// the spring passed by reference; no arrays, no allocation. Drivers call it through
 /// evaluateSlot (PairSlot.h), which adds the touching test, the zero-spring rule and the

@@ -1,5 +1,5 @@
 #pragma once
-/// Tangential part of the contact law, SPEC §4 (Cundall-Strack spring with projection,
+/// Tangential part of the contact law, docs/model.md#contact-law (Cundall-Strack spring with projection,
 /// Coulomb cap and spring reset). Same algebra as LAMMPS gran/hooke/history.
 #include "forcechain/contact/Contact.h"
 

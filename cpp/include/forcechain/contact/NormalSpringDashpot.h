@@ -1,5 +1,5 @@
 #pragma once
-/// Normal part of the contact law, SPEC §4: F_n = (K_n x - gamma_n mbar (v_ij . n)) n.
+/// Normal part of the contact law, docs/model.md#contact-law: F_n = (K_n x - gamma_n mbar (v_ij . n)) n.
 #include "forcechain/contact/Contact.h"
 
 namespace forcechain {

@@ -68,7 +68,7 @@ FC_HOSTDEV FC_INLINE bool drySlot(const ContactParams& p, const Body& bi, const 
   return touching;
 }
 
-/// The dry law plus the capillary bridge (SPEC §4). A bridge forms at a touch, acts
+/// The dry law plus the capillary bridge (docs/model.md#contact-law). A bridge forms at a touch, acts
 /// while s <= s_c (also when the disks do not overlap) and breaks beyond; it re-forms
 /// only at a new touch. Returns true when any force acts. Branch-free like drySlot
 /// (every case computed, then selected), so the SIMD kernel runs it over every slot; a

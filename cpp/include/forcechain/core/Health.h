@@ -1,5 +1,5 @@
 #pragma once
-/// Numerical health of a disk (SPEC §5: a run stops on NaN, overlap beyond the limit, or a
+/// Numerical health of a disk (docs/model.md#time-integration: a run stops on NaN, overlap beyond the limit, or a
 /// disk outside the walls). Per disk and stateless, so any driver runs the same check.
 #include <cmath>
 

@@ -24,10 +24,10 @@ FC_HOSTDEV inline Vec2 operator-(Vec2 a, Vec2 b) { return {a.x - b.x, a.y - b.y}
 FC_HOSTDEV inline Vec2 operator-(Vec2 a) { return {-a.x, -a.y}; }
 FC_HOSTDEV inline Vec2 operator*(Real s, Vec2 a) { return {s * a.x, s * a.y}; }
 FC_HOSTDEV inline Real dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
-/// 2D cross product a x b = a_x b_y - a_y b_x (SPEC §4).
+/// 2D cross product a x b = a_x b_y - a_y b_x (docs/model.md#contact-law).
 FC_HOSTDEV inline Real cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
 FC_HOSTDEV inline Real norm2(Vec2 a) { return a.x * a.x + a.y * a.y; }
-/// Tangent t = (-n_y, n_x) of SPEC §4.
+/// Tangent t = (-n_y, n_x) of docs/model.md#contact-law.
 FC_HOSTDEV inline Vec2 perp(Vec2 n) { return {-n.y, n.x}; }
 
 }  // namespace forcechain

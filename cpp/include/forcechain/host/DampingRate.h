@@ -1,10 +1,10 @@
 #pragma once
-/// The damping number of SPEC §5: dt times the largest damping rate of the packing's
+/// The damping number of docs/model.md#time-integration: dt times the largest damping rate of the packing's
 /// linearised motion given its current contacts.
 ///
 /// The dashpots give a damping matrix C on the 3N velocities (v_x, v_y, omega of every
 /// disk): contact c adds mbar (gamma_n b_n b_n^T + gamma_t b_t b_t^T), where b_n . u and
-/// b_t . u are the contact's normal and tangential relative velocities (SPEC §4) as
+/// b_t . u are the contact's normal and tangential relative velocities (docs/model.md#contact-law) as
 /// linear forms of the velocities u. The damping rates are the eigenvalues of
 /// A = M^-1/2 C M^-1/2 (M: masses and moments of inertia). lambda_max is found by
 /// Lanczos iteration on A, a product with A costing one pass over the contacts.

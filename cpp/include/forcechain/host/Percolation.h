@@ -1,5 +1,5 @@
 #pragma once
-/// Exact force-percolation thresholds (SPEC §8) in one union-find pass.
+/// Exact force-percolation thresholds (docs/model.md#observables) in one union-find pass.
 #include <algorithm>
 #include <cstdint>
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-/// Contact stress tensor of SPEC §8: sigma_ab = 1/(2A) sum_i sum_c (F_a r_b + F_b r_a), r
+/// Contact stress tensor of docs/model.md#observables: sigma_ab = 1/(2A) sum_i sum_c (F_a r_b + F_b r_a), r
 /// from the disk centre to the contact point, F the total contact force on the disk.
 #include <cmath>
 #include <utility>

@@ -1,5 +1,5 @@
 #pragma once
-/// 5-value Gear predictor-corrector for one coordinate, SPEC §5, in scaled form
+/// 5-value Gear predictor-corrector for one coordinate, docs/model.md#time-integration, in scaled form
 /// r0 = q, r1 = q' dt, r2 = q'' dt^2/2, r3 = q''' dt^3/6, r4 = q'''' dt^4/24.
 #include "forcechain/core/HostDevice.h"
 #include "forcechain/core/Real.h"
@@ -15,7 +15,7 @@ inline GearCoefficients gearCoefficients(Real c0) {
   return {c0, Real(3) / 4, Real(1), Real(1) / 2, Real(1) / 12};
 }
 
-/// The 4-value scheme (SPEC §5 `gear4`: r0..r3, corrector (1/6, 5/6, 1, 1/3)), run by the
+/// The 4-value scheme (docs/model.md#time-integration `gear4`: r0..r3, corrector (1/6, 5/6, 1, 1/3)), run by the
 /// 5-value loops below with r4 = 0 and c4 = 0. Every term r4 adds is an exact +0, so each
 /// step is the 4-value Taylor predictor and corrector to the last bit.
 inline GearCoefficients gear4Coefficients() {

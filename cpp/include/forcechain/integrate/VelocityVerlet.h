@@ -1,5 +1,5 @@
 #pragma once
-/// Velocity Verlet as LAMMPS fix nve/sphere does it (SPEC §5): half kick, drift, forces at
+/// Velocity Verlet as LAMMPS fix nve/sphere does it (docs/model.md#time-integration): half kick, drift, forces at
 /// the new positions with the half-step velocities, half kick.
 #include "forcechain/core/HostDevice.h"
 #include "forcechain/core/Real.h"

@@ -1,5 +1,5 @@
 #pragma once
-/// Prescribed wall motion (SPEC §3): four walls of unit disks, side L(t) = L0 - 2 v_c (t - t0)
+/// Prescribed wall motion (docs/model.md#walls): four walls of unit disks, side L(t) = L0 - 2 v_c (t - t0)
 /// over the current constant-speed segment. Per wall disk, stateless: any driver places
 /// its wall disks with these functions.
 #include <cstdint>
@@ -10,7 +10,7 @@
 
 namespace forcechain {
 
-/// Wall disks have diameter 1 (SPEC §3).
+/// Wall disks have diameter 1 (docs/model.md#walls).
 constexpr Real kWallRadius = 0.5;
 
 enum class WallMotion { Homothetic, Rigid };
