@@ -8,6 +8,7 @@ configuration-key table is regenerated from ``forcechain.config`` before every b
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -32,6 +33,11 @@ extensions = [
 ]
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence", "deflist"]
 myst_heading_anchors = 4
+# MathJax renders the equations; FORCECHAIN_DOCS_MATHJAX points at a local copy for a site
+# read offline (e.g. Debian's libjs-mathjax:
+# file:///usr/share/javascript/mathjax/MathJax.js?config=TeX-AMS-MML_HTMLorMML)
+if os.environ.get("FORCECHAIN_DOCS_MATHJAX"):
+    mathjax_path = os.environ["FORCECHAIN_DOCS_MATHJAX"]
 source_suffix = {".md": "markdown"}
 root_doc = "index"
 exclude_patterns = [

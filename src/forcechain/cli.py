@@ -161,9 +161,7 @@ def execute(
     force: bool,
     checkpoint_every: int = 20,
 ) -> list[Any]:
-    from .runner import run_many
-
-    from .runner import point_indices
+    from .runner import point_indices, run_many
 
     total = sum(len(point_indices(p)) for p in points)
     with progress_bar() as progress:

@@ -334,8 +334,7 @@ class Config:
         snapshot_rho: extra packing fractions at which full snapshots are stored.
         realizations: ensemble size R. seed: base seed of the ensemble.
         neighbor_skin: Verlet-list skin [d], or ``auto`` (default): chosen anew at each
-        rebuild from how long the last list lasted (docs/model.md). Changes speed, never
-        results.
+        rebuild from how long the last list lasted (docs/model.md). Changes speed, never results.
         max_overlap: an overlap beyond this stops the run as a numerical failure [d].
     """
 
@@ -374,9 +373,8 @@ class Config:
     rupture_distance: float | None = None
     bridge_radius: str = "paper"
     # quasi-static protocol (docs/model.md#protocols; rest criterion chosen from measurement,
-    # docs/model.md):
-    # at rest when the non-rattlers' kinetic energy < rest_ratio x the elastic energy, or
-    # (if > 0) the kinetic energy per disk < rest_energy [m d^2 / tau_c^2];
+    # docs/model.md): at rest when the non-rattlers' kinetic energy < rest_ratio x the elastic
+    # energy, or (if > 0) the kinetic energy per disk < rest_energy [m d^2 / tau_c^2];
     # or the contact network is stationary: the same set of touching pairs and the
     # elastic energy within stationary_tolerance (relative) at two tests stationary_time
     # [tau_c] apart (0: off); max_relax_time [tau_c], relax_check_every [steps]

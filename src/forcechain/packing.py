@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+
 def disk_area(config: Any, diameters: np.ndarray) -> float:
     """A_p [d^2] of disks of these diameters (N,) [d] by ``config.disk_area``."""
     d = np.asarray(diameters, dtype=np.float64)
@@ -67,8 +68,7 @@ def container_area(config: Any, L: float, L0: float | None = None) -> float:
 
 def initial_side(config: Any, area_p: float) -> float:
     """L0 [d]: the wall side at which ``rho = rho_start`` (docs/model.md#initial-state), for disks
-    of area
-    ``area_p`` [d^2]."""
+    of area ``area_p`` [d^2]."""
     return side_for_density(config, area_p, config.rho_start)
 
 

@@ -56,9 +56,8 @@ def continuous(sim: Simulation) -> Iterator[Sample]:
 
 def at_rest(sim: Simulation, kinetic: float, elastic: float) -> bool:
     """docs/model.md#protocols (b), chosen from measurement (docs/model.md, "Rest"): the kinetic
-    energy
-    of the non-rattlers (translation + rotation) is below ``rest_ratio`` times the
-    elastic energy of the contacts; or, if ``rest_energy`` > 0, the kinetic energy per
+    energy of the non-rattlers (translation + rotation) is below ``rest_ratio`` times the elastic
+    energy of the contacts; or, if ``rest_energy`` > 0, the kinetic energy per
     disk of all disks is below it [m d^2 / tau_c^2]. kinetic, elastic: the engine's
     relaxation_state() [m d^2 / tau_c^2]."""
     cfg = sim.config
@@ -144,8 +143,8 @@ def quasistatic(sim: Simulation) -> Iterator[Sample]:
         if known or start[0]:
             sim.report_status(f"rho {grid[k]:.4f} relaxing")
             reason, steps = relax(sim, check_spanning=not known, start=start)
-            # relax checked spanning at its last test: ending at rest or the limit means
-            # the network still spans
+            # relax checked spanning at its last test: ending at rest or the limit means the network
+            # still spans
             if not known and reason in (REST, STATIONARY, TIME_LIMIT):
                 sim.qs_rho_p = float(grid[k])
         sample = _sample_at(sim, k, float(grid[k]), snaps)

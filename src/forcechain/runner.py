@@ -435,8 +435,7 @@ def prepare_directory(config: Config, out: Path, force: bool = False) -> None:
 def preflight(config: Config, indices: range) -> None:
     """What can be checked before a run, checked before it (ConfigError): walls that
     move, and an initial state (docs/model.md#initial-state) that every requested realization can
-    build —
-    the lattice of its disks must fit the walls at rho_start. Building one costs about a
+    build — the lattice of its disks must fit the walls at rho_start. Building one costs about a
     millisecond per thousand disks and needs no engine."""
     from .initial import initial_state
 

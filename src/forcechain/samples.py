@@ -57,8 +57,7 @@ class Snapshot:
 
 class Sample:
     """The observables of docs/model.md#observables at one instant (interior disks unless stated),
-    one
-    attribute per row of ``forcechain.observables.OBSERVABLES`` (units in brackets), and
+    one attribute per row of ``forcechain.observables.OBSERVABLES`` (units in brackets), and
     ``snapshot``: the full state where one is due, else None. The fields::
 
         {table}

@@ -12,9 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
+from . import _core, packing
 from .config import K_N_SIM, Config
-from . import packing
 from .initial import initial_state, masses, side_for_density
 from .io.atomic import atomic_path
 from .observables import from_engine
@@ -153,9 +152,8 @@ def _f64(a: Any, shape: tuple[int, ...], name: str) -> np.ndarray:
 class Simulation:
     """One realization of the model.
 
-    ``Simulation(config, seed)`` builds docs/model.md#initial-state inside the §3 walls. Units: d,
-    m, tau_c;
-    forces reported in m g.
+    ``Simulation(config, seed)`` builds the initial state (docs/model.md#initial-state) inside the
+    walls. Units: d, m, tau_c; forces reported in m g.
     """
 
     def __init__(self, config: Config, seed: int | None = None) -> None:
@@ -185,9 +183,9 @@ class Simulation:
     ) -> Simulation:
         """Any set of disks. positions (N, 2) [d], diameters (N,) [d], velocities (N, 2)
         [d / tau_c], angular_velocities (N,) [1 / tau_c]. Masses follow docs/model.md#particles with
-        the
-        config's ``r_p``. ``walls=True`` surrounds the disks with the §3 walls at the
-        configured ``rho_start``, centred on the disks' bounding box."""
+        the config's ``r_p``. ``walls=True`` surrounds the disks with the walls
+        (docs/model.md#walls) at the configured ``rho_start``, centred on the disks' bounding
+        box."""
         d = np.ascontiguousarray(np.asarray(diameters, dtype=np.float64))
         n = d.shape[0]
         pos = _f64(positions, (n, 2), "positions")
@@ -451,8 +449,7 @@ class Simulation:
     def sample_grid(self) -> tuple[np.ndarray, np.ndarray]:
         """The sample packing fractions and, for each, the first step at which the walls
         of the current constant-speed segment reach it (docs/model.md#protocols); -1 for grid points
-        the
-        walls never reach because they stand still."""
+        the walls never reach because they stand still."""
         cfg = self.config
         grid = self.rho_grid()
         steps = np.full(grid.size, -1, dtype=np.int64)
@@ -504,9 +501,8 @@ class Simulation:
 
     def _guard(self, sample: Sample) -> None:
         """docs/model.md#time-integration stability guard: warn once per realization when a protocol
-        sample's
-        damping number passes the integrator's bound. Nothing stops: users may choose
-        Gear on purpose; the run's files and analysis count the samples past it."""
+        sample's damping number passes the integrator's bound. Nothing stops: users may choose Gear
+        on purpose; the run's files and analysis count the samples past it."""
         if self._stability_warned or not sample.damping_number > self.damping_bound:
             return
         self._stability_warned = True

@@ -50,8 +50,8 @@ GEAR4_COEFFICIENTS = np.array([1 / 6, 5 / 6, 1, 1 / 3])
 
 def _verlet_matrix(omega_dt: float, gamma_dt: float) -> np.ndarray:
     """State (q, q' dt, a_prev dt^2) of velocity Verlet as LAMMPS runs it: half kick with
-    the stored acceleration, drift, acceleration from the new position and the half-step
-    velocity, half kick."""
+    the stored acceleration, drift, acceleration from the new position and the half-step velocity,
+    half kick."""
     G = np.zeros((3, 3))
     for k in range(3):
         q, v, a = np.eye(3)[k]

@@ -115,8 +115,8 @@ class Study:
         return [p for p in self.points if p.address in runs]
 
     def particle_steps(self) -> float:
-        """Particle-steps of the whole study: N x steps from rho_start to rho_end x R, over
-        its distinct ensembles."""
+        """Particle-steps of the whole study: N x steps from rho_start to rho_end x R, over its
+        distinct ensembles."""
         return sum(p.config.realizations * particle_steps(p.config) for p in self.distinct_points())
 
 

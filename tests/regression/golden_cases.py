@@ -7,8 +7,7 @@ with the engine before the speed work (it reproduces the stored bits):
 The stored files were written by the engine of commit ae6b2bd (the scalar engine before
 the speed work; verlet_clip_normal was added later, run with that engine's checkout).
 gear4 (the 4-value Gear of docs/model.md#time-integration) was recorded when it was added, by the
-engine of the
-integrator issue. Every case names its integrator, so the change of the default to
+engine of the integrator issue. Every case names its integrator, so the change of the default to
 Verlet left the other files as they were: they still pass bit for bit.
 """
 

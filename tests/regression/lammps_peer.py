@@ -2,9 +2,8 @@
 
 With ``integrator = "verlet"`` and ``lever_arm = "radius"`` forcechain integrates what
 LAMMPS integrates (docs/model.md#contact-law). Everything is written in forcechain's simulation
-units
-(d, m, tau_c) with LAMMPS ``units lj``; masses are set per atom, so LAMMPS's disc
-inertia I = m r^2/2 equals the m d^2/8 of docs/model.md#particles.
+units (d, m, tau_c) with LAMMPS ``units lj``; masses are set per atom, so LAMMPS's disc inertia I =
+m r^2/2 equals the m d^2/8 of docs/model.md#particles.
 """
 
 from __future__ import annotations

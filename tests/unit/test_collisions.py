@@ -70,8 +70,8 @@ def test_head_on_restitution_and_duration(integrator: str, e_n: float) -> None:
     assert np.mean(restitution) == pytest.approx(e_n, rel=0.01)
     _, expected = damped_contact(1.0, cfg.gamma_n, 0.5)  # two mean disks: mbar = 1/2
     if e_n == 0.5:
-        assert expected == pytest.approx(0.512, abs=0.001)  # the value docs/model.md#contact-law
-        quotes
+        # the value docs/model.md#contact-law quotes
+        assert expected == pytest.approx(0.512, abs=0.001)
     # Gear (both) is accurate to 0.1 %; Verlet's damping uses the half-step velocity, a first
     # order lag that shortens the contact by 1.4 % at dt = 0.02 (0.7 % at 0.01).
     tol = 0.01 if integrator != "verlet" else 0.02

@@ -32,8 +32,7 @@ def damping_matrix(sim: fc.Simulation) -> np.ndarray:
     c = sim.contacts()
     for i, j, x, nx, ny in zip(c.i, c.j, c.overlap, c.nx, c.ny, strict=True):
         # the forms on (v_x, v_y, omega) of i, then of j (docs/model.md#contact-law: v_t = v_ij . t
-        # - a_i
-        # omega_i - a_j omega_j, t = (-n_y, n_x))
+        # - a_i omega_i - a_j omega_j, t = (-n_y, n_x))
         a_i = sim.diameters[i] / 2 - shrink * x
         b_n = [nx, ny, 0.0]
         b_t = [-ny, nx, -a_i]

@@ -200,8 +200,8 @@ print(_core.kernel_instruction_set(), sim.sample().Z, h.hexdigest())
 )
 def test_every_instruction_set_gives_the_same_bits(integrator: str, wet: str) -> None:
     """Each compiled copy of the hot loops (the contact kernel, dry and with capillary
-    bridges, the integrators), forced in turn with FORCECHAIN_ISA, ends in the same state
-    to the last bit."""
+    bridges, the integrators), forced in turn with FORCECHAIN_ISA, ends in the same state to the
+    last bit."""
     from forcechain import _core
 
     results = {}

@@ -1,6 +1,5 @@
 """Per-sample observables of docs/model.md#observables on hand-built contacts with known answers:
-the
-stress tensor (shear sign included), the contact-angle histogram, the elastic energy."""
+the stress tensor (shear sign included), the contact-angle histogram, the elastic energy."""
 
 from __future__ import annotations
 

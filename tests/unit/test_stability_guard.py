@@ -1,6 +1,5 @@
 """The stability guard of docs/model.md#time-integration: warn once, record in the file, count in
-the analysis,
-never stop the run."""
+the analysis, never stop the run."""
 
 from __future__ import annotations
 

@@ -14,7 +14,7 @@ import pytest
 from forcechain.runner import realization_path
 
 from .test_run_directories import config_file, poll, resume_matches, start_cli
-from .test_runner import assert_same_results, small_ensemble
+from .test_runner import small_ensemble
 
 
 @pytest.fixture(scope="module")

@@ -159,9 +159,8 @@ class Analysis:
 
 def stability_report(ens: Ensemble) -> dict[str, Any]:
     """How many samples passed the integrator's damping bound (docs/model.md#time-integration), from
-    the
-    realization files (the bound is the one the engine stated when they were written).
-    Files from before the guard have neither: their counts are None."""
+    the realization files (the bound is the one the engine stated when they were written). Files
+    from before the guard have neither: their counts are None."""
     reals = [r for _, r in sorted(ens.realizations.items())]
     bounds = {r["attrs"].get("damping_bound") for r in reals}
     report: dict[str, Any] = {
