@@ -33,9 +33,8 @@ extensions = [
 ]
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence", "deflist"]
 myst_heading_anchors = 4
-# MathJax renders the equations; FORCECHAIN_DOCS_MATHJAX points at a local copy for a site
-# read offline (e.g. Debian's libjs-mathjax:
-# file:///usr/share/javascript/mathjax/MathJax.js?config=TeX-AMS-MML_HTMLorMML)
+# MathJax renders the equations; FORCECHAIN_DOCS_MATHJAX points at a local MathJax 3 for a
+# site read offline (e.g. the tex-chtml.js that the sphinx-mathjax-offline package ships)
 if os.environ.get("FORCECHAIN_DOCS_MATHJAX"):
     mathjax_path = os.environ["FORCECHAIN_DOCS_MATHJAX"]
 source_suffix = {".md": "markdown"}
@@ -52,7 +51,7 @@ html_theme = "furo"
 html_title = f"forcechain {release}"
 html_static_path: list[str] = []
 autodoc_member_order = "bysource"
-autodoc_typehints = "description"
+autodoc_typehints = "none"
 autodoc_default_options = {"members": True, "undoc-members": False}
 napoleon_google_docstring = True
 napoleon_numpy_docstring = False

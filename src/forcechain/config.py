@@ -305,36 +305,46 @@ _OTHER_VALUES = {
 
 @dataclass(frozen=True)
 class Config:
-    """One configuration of the model. Units: d, m, tau_c (docs/model.md#units) unless stated.
+    """One configuration of the model: every key of docs/model.md, validated and frozen.
+
+    Units: d, m, tau_c (docs/model.md#units) unless stated. Each key's unit, default,
+    valid values and meaning are in docs/config-keys.md, generated from ``KEY_DOCS``;
+    the main ones:
 
     Attributes:
         N: number of interior disks (ignored when ``L`` is set).
-        L: system size; sets ``N = round(2000 (L/50)^2)`` (docs/model.md#protocols) [d].
+        L: system size [d]; sets ``N = round(2000 (L/50)^2)`` (docs/model.md#system-size).
         r_p: polydispersity, diameters uniform in ``[1 - r_p/2, 1 + r_p/2]``.
         k_n: normal stiffness quoted in ``m g / d``; fixes the force unit ``m g``.
         e_n: coefficient of normal restitution of two mean disks, in (0, 1].
         mu: Coulomb friction coefficient.
-        kt_ratio: ``k_t / k_n``. gammat_ratio: ``gamma_t / gamma_n``.
+        kt_ratio: ``k_t / k_n``.
+        gammat_ratio: ``gamma_t / gamma_n``.
         dt: time step [tau_c].
         integrator: ``verlet`` (velocity Verlet, default), ``gear`` (5-value Gear
             predictor-corrector) or ``gear4`` (4-value); docs/model.md#time-integration.
         gear_c0: first Gear corrector coefficient (19/90 or 19/120).
         lever_arm: ``radius`` or ``contact``.
         v_c: wall speed [d / tau_c].
-        rho_start, rho_end: packing fractions where compression starts and stops.
+        rho_start: packing fraction where compression starts.
+        rho_end: packing fraction where compression stops.
         protocol: ``continuous`` or ``quasistatic`` (docs/model.md#protocols).
-        wall_motion: ``homothetic`` or ``rigid``. wall_mass: wall-disk mass [m] (inf ok).
+        wall_motion: ``homothetic`` or ``rigid``.
+        wall_mass: wall-disk mass [m] (``inf`` allowed).
         area: packing-fraction area, ``inner`` ``(L-1)^2``, ``centerline`` ``L^2`` or
             ``contact`` ``(L - 2h)^2`` through the wall disks' contact points (packing.py).
         disk_area: the disks' area, unset (= ``sum``, sum of pi d_i^2/4) or
             ``mean_diameter`` (N pi <d>^2/4); unset keeps older runs' identity.
         clip_normal: clip tensile normal forces to zero.
         v_init: initial velocity components uniform in ``[-v_init, v_init]`` [d / tau_c].
-        d_rho_sample: sample spacing in rho. d_rho_snapshot: snapshot spacing in rho.
+        d_rho_sample: sample spacing in rho.
+        d_rho_snapshot: snapshot spacing in rho.
         snapshot_rho: extra packing fractions at which full snapshots are stored.
-        realizations: ensemble size R. seed: base seed of the ensemble.
+        realizations: ensemble size R.
+        seed: base seed of the ensemble.
         neighbor_skin: Verlet-list skin [d], or ``auto`` (default): chosen anew at each
-        rebuild from how long the last list lasted (docs/model.md). Changes speed, never results.
+            rebuild from how long the last list lasted (docs/model.md). Changes speed,
+            never results.
         max_overlap: an overlap beyond this stops the run as a numerical failure [d].
     """
 
