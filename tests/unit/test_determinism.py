@@ -204,8 +204,11 @@ def test_every_instruction_set_gives_the_same_bits(integrator: str, wet: str) ->
     last bit."""
     from forcechain import _core
 
+    copies = _core.instruction_sets()
+    if len(copies) < 2:  # nothing to compare: say so instead of passing
+        pytest.skip(f"this CPU runs one instruction-set copy only ({', '.join(copies)})")
     results = {}
-    for isa in _core.instruction_sets():
+    for isa in copies:
         env = dict(os.environ, FORCECHAIN_ISA=isa)
         out = subprocess.run(
             [sys.executable, "-c", ISA_SCRIPT, integrator, wet],
@@ -217,7 +220,7 @@ def test_every_instruction_set_gives_the_same_bits(integrator: str, wet: str) ->
         assert out[0] == isa  # the copy asked for is the one that ran
         assert float(out[1]) > 2.0  # dense enough for the SIMD kernel
         results[isa] = out[2]
-    assert len(results) >= 1 and len(set(results.values())) == 1, results
+    assert len(results) == len(copies) >= 2 and len(set(results.values())) == 1, results
 
 
 @pytest.mark.parametrize(("mu", "wet"), [(0.5, False), (0.05, False), (0.05, True)])

@@ -66,7 +66,7 @@ def test_every_example_has_a_test_and_a_docstring() -> None:
     for name in scripts:
         text = (EXAMPLES / name).read_text()
         assert text.startswith('"""') and "docs/" in text.split('"""')[1], name
-        assert "SPEC" not in text and "../shared" not in text, name
+        assert "SPEC" not in text and "../" + "shared" not in text, name
         assert 'if __name__ == "__main__":' in text, name
 
 

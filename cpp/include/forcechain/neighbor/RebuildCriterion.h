@@ -1,6 +1,5 @@
 #pragma once
 /// When a Verlet list built with skin s must be rebuilt (any driver's test).
-#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -37,13 +36,19 @@ inline constexpr Real kSkinCostDense = 23;   ///< K [d steps]
 inline constexpr Real kSkinCostDilute = 70;  ///< K [d steps]
 inline constexpr Real kMinRoom = 0.01;       ///< [d]
 inline constexpr Real kMaxRoom = 0.5;        ///< [d]
+/// std::max and std::clamp by value: the std ones are host-only (nvcc refuses them in
+/// device code) and take references to the constants above. Same results, same bits.
+FC_HOSTDEV inline Real maxOf(Real a, Real b) { return (a < b) ? b : a; }
+FC_HOSTDEV inline Real clampTo(Real v, Real lo, Real hi) { return (v < lo) ? lo : (hi < v) ? hi : v; }
+
 FC_HOSTDEV inline Real adaptedSkin(Real skin, Real bridgeRange, std::int64_t lasted,
                                    bool dense) {
   const Real room = skin - bridgeRange;
   const Real K = dense ? kSkinCostDense : kSkinCostDilute;
-  const Real best = std::sqrt(K * room / static_cast<Real>(std::max<std::int64_t>(lasted, 1)));
-  const Real next = std::clamp(best, room / 2, 2 * room);
-  return bridgeRange + std::clamp(next, std::max(kMinRoom, bridgeRange), kMaxRoom);
+  const std::int64_t steps = lasted < 1 ? std::int64_t(1) : lasted;
+  const Real best = std::sqrt(K * room / static_cast<Real>(steps));
+  const Real next = clampTo(best, room / 2, 2 * room);
+  return bridgeRange + clampTo(next, maxOf(kMinRoom, bridgeRange), kMaxRoom);
 }
 
 }  // namespace forcechain
