@@ -2,7 +2,7 @@
 ensemble run, read back, analysed, and the persistence of its force networks).
 
 Cost: the ``demo`` preset with ``mu = 0.3``: one realization in this process and 4 in
-worker processes, 20-50 s on two cores. ``FORCECHAIN_EXAMPLE_SMALL=1`` shrinks it to
+worker processes, 20-50 s on two cores. ``--small`` or ``FORCECHAIN_EXAMPLE_SMALL=1`` shrinks it to
 150 disks compressed 6x faster and 2 realizations: a few seconds, for CI.
 Writes ``state.npz`` and ``runs/mu03/`` in the current directory.
 
@@ -12,13 +12,14 @@ docs/file-format.md.
 """
 
 import os
+import sys
 
 import forcechain as fc
 
 
 def main() -> None:
     cfg = fc.Config.preset("demo").replace(mu=0.3)
-    if os.environ.get("FORCECHAIN_EXAMPLE_SMALL"):  # CI size
+    if os.environ.get("FORCECHAIN_EXAMPLE_SMALL") or "--small" in sys.argv:  # CI size
         cfg = cfg.replace(N=150, v_c=0.003, d_rho_sample=0.002, d_rho_snapshot=0.02, realizations=2)
     sim = fc.Simulation(cfg, seed=fc.realization_seed(cfg.seed, 0))
     for s in sim.compress():             # one Sample per rho grid point (docs/model.md#protocols)

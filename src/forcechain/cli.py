@@ -827,7 +827,7 @@ def study_show(name: str) -> None:
 )
 @click.option("--jobs", "-j", type=int, default=None, help="Worker processes.")
 @click.option("--scheduler", default=None, metavar="ADDRESS", help="Dask scheduler address.")
-@click.option("--yes", is_flag=True, help="Start a scale that asks for confirmation (full).")
+@click.option("--yes", is_flag=True, help="Start a scale that asks first (reference, full).")
 @click.option("--force", is_flag=True, help="Start over where a point's config changed.")
 @click.option("--no-report", is_flag=True, help="Skip the report at the end.")
 def study_run(

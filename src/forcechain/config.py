@@ -162,7 +162,7 @@ KEY_DOCS: dict[str, tuple[str, str, str, str]] = {
         "time-integration",
     ),
     "lever_arm": ("model", "", "`radius` (`d_i/2`) or `contact` (`d_i/2 - x/2`)", "contact-law"),
-    "v_c": ("protocol", "d / tau_c", "wall speed (`v_0 = 2.5e-5`)", "protocols"),
+    "v_c": ("protocol", "d / tau_c", "wall speed (`v_0 = 2.5e-5`); a run needs > 0", "protocols"),
     "rho_start": ("protocol", "", "packing fraction where compression starts", "initial-state"),
     "rho_end": ("protocol", "", "packing fraction where compression stops", "protocols"),
     "protocol": ("protocol", "", "`continuous` or `quasistatic`", "protocols"),

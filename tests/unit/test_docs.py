@@ -163,6 +163,18 @@ def test_the_readme_python_block_is_the_quickstart_example() -> None:
     example = (ROOT / "examples" / "quickstart.py").read_text()
     assert block.group(1).strip() in example
     assert 'if __name__ == "__main__":' in block.group(1)
+    # copied alone, the block runs: every global name its functions use is a builtin or
+    # is imported or defined in the block itself
+    import builtins
+    import symtable
+
+    top = symtable.symtable(block.group(1), "README", "exec")
+    defined = {s.get_name() for s in top.get_symbols() if s.is_assigned() or s.is_imported()}
+    for child in top.get_children():
+        for sym in child.get_symbols():
+            if sym.is_global() and sym.is_referenced():
+                name = sym.get_name()
+                assert name in defined or hasattr(builtins, name), name
 
 
 def test_the_version_lives_in_one_place() -> None:
