@@ -85,30 +85,39 @@ class Driver(Protocol):
     def x(self) -> np.ndarray:
         """Disk x [d]."""
         ...
+
     def y(self) -> np.ndarray:
         """Disk y [d]."""
         ...
+
     def theta(self) -> np.ndarray:
         """Disk orientation [rad]."""
         ...
+
     def vx(self) -> np.ndarray:
         """Velocity x [d / tau_c]."""
         ...
+
     def vy(self) -> np.ndarray:
         """Velocity y [d / tau_c]."""
         ...
+
     def omega(self) -> np.ndarray:
         """Angular velocity [1 / tau_c]."""
         ...
+
     def diameters(self) -> np.ndarray:
         """Diameters [d]."""
         ...
+
     def masses(self) -> np.ndarray:
         """Masses [m]."""
         ...
+
     def force_x(self) -> np.ndarray:
         """Total force x of the last step [m d / tau_c^2]."""
         ...
+
     def force_y(self) -> np.ndarray:
         """Total force y of the last step [m d / tau_c^2]."""
         ...
