@@ -1,8 +1,7 @@
 """forcechain: force networks, percolation and jamming of slowly compressed 2D packings.
 
-The model is defined in docs/model.md, the analysis in docs/analysis.md. Units: d (mean diameter), m
-(mean mass), tau_c (collision
-time); forces are reported in m g.
+The model is defined in docs/model.md, the analysis in docs/analysis.md. Units: d (mean
+diameter), m (mean mass), tau_c (collision time); forces are reported in m g.
 """
 
 import os as _os

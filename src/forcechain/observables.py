@@ -132,8 +132,7 @@ OBSERVABLES: tuple[Observable, ...] = (
         "1",
         "dt lambda_max, lambda_max the largest damping rate "
         "of the disks' motion given the current contacts (docs/model.md#time-integration); "
-        "compare "
-        "with damping_bound(integrator)",
+        "compare with damping_bound(integrator)",
         mean=True,
         optional=True,
     ),

@@ -143,8 +143,8 @@ def quasistatic(sim: Simulation) -> Iterator[Sample]:
         if known or start[0]:
             sim.report_status(f"rho {grid[k]:.4f} relaxing")
             reason, steps = relax(sim, check_spanning=not known, start=start)
-            # relax checked spanning at its last test: ending at rest or the limit means the network
-            # still spans
+            # relax checked spanning at its last test: ending at rest or the limit means
+            # the network still spans
             if not known and reason in (REST, STATIONARY, TIME_LIMIT):
                 sim.qs_rho_p = float(grid[k])
         sample = _sample_at(sim, k, float(grid[k]), snaps)

@@ -249,8 +249,8 @@ def _compute_realization(
         "lattice": sim.lattice,
     }
     samples = {name: np.asarray(values) for name, values in records.items()}
-    # the stability guard (docs/model.md#time-integration): the integrator's bound and the samples
-    # past it
+    # the stability guard (docs/model.md#time-integration): the integrator's bound and the
+    # samples past it
     over = int(np.count_nonzero(samples["damping_number"] > sim.damping_bound))
     attrs["integrator"] = config.integrator
     attrs["damping_bound"] = sim.damping_bound

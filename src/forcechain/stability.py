@@ -22,8 +22,8 @@ import numpy as np
 INTEGRATORS = ("verlet", "gear", "gear4")
 
 #: omega dt of the reference contact at dt = 0.02: two mean disks, omega_0 = sqrt(K_n/mbar)
-#: with K_n = 2 pi^2 and mbar = 1/2 (docs/model.md#units, docs/model.md#contact-law), i.e. omega_0 =
-#: 2 pi / tau_c
+#: with K_n = 2 pi^2 and mbar = 1/2 (docs/model.md#units, docs/model.md#contact-law),
+#: i.e. omega_0 = 2 pi / tau_c
 REFERENCE_OMEGA_DT = 2.0 * math.pi * 0.02
 
 

@@ -16,8 +16,8 @@ WET = dict(bridge_volume=1.6e-8, rupture_distance=0.0028, surface_tension=0.25, 
 
 
 def expected_force(cfg: fc.Config, d_i: float, d_j: float, s: float) -> float:
-    """docs/model.md#contact-law: F_b = 2 pi R gamma cos(theta) / (1 + 1.05 s_hat + 2.5 s_hat^2) [m
-    g]."""
+    """docs/model.md#contact-law: F_b = 2 pi R gamma cos(theta) / (1 + 1.05 s_hat +
+    2.5 s_hat^2) [m g]."""
     R = cfg.bridge_radius_of(d_i, d_j)
     s_hat = max(s, 0.0) * math.sqrt(R / cfg.bridge_volume)
     return (

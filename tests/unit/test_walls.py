@@ -20,8 +20,8 @@ def test_rho_of_t_is_exact(area: str, motion: str) -> None:
     sim = fc.Simulation(cfg, 2)
     a_p = float(np.sum(math.pi * sim.diameters**2 / 4))
     L0 = sim.L0
-    # docs/model.md#initial-state: the walls start where rho equals rho_start in the configured
-    # definition
+    # docs/model.md#initial-state: the walls start where rho equals rho_start in the
+    # configured definition
     start = sim.sample()
     assert start.rho == pytest.approx(cfg.rho_start, rel=1e-14)
     w0 = sim.wall_positions

@@ -93,8 +93,8 @@ class Analysis:
     rho_p_realizations: np.ndarray | None = None  # quasi-static runs only
     rho_p_mean: float | None = None
     rho_p_err: float | None = None
-    #: the stability guard (docs/model.md#time-integration): integrator, its damping bound, samples
-    #: past it
+    #: the stability guard (docs/model.md#time-integration): integrator, its damping
+    #: bound, samples past it
     stability: dict[str, Any] = field(default_factory=dict)
     #: damaged realization files left out (``--skip-damaged``): name -> why
     skipped_damaged: dict[str, str] = field(default_factory=dict)
