@@ -307,45 +307,11 @@ _OTHER_VALUES = {
 class Config:
     """One configuration of the model: every key of docs/model.md, validated and frozen.
 
-    Units: d, m, tau_c (docs/model.md#units) unless stated. Each key's unit, default,
-    valid values and meaning are in docs/config-keys.md, generated from ``KEY_DOCS``;
-    the main ones:
+    Units: d, m, tau_c (docs/model.md#units) unless stated. The keys, from ``KEY_DOCS``
+    (the table of docs/config-keys.md is generated from the same source):
 
     Attributes:
-        N: number of interior disks (ignored when ``L`` is set).
-        L: system size [d]; sets ``N = round(2000 (L/50)^2)`` (docs/model.md#system-size).
-        r_p: polydispersity, diameters uniform in ``[1 - r_p/2, 1 + r_p/2]``.
-        k_n: normal stiffness quoted in ``m g / d``; fixes the force unit ``m g``.
-        e_n: coefficient of normal restitution of two mean disks, in (0, 1].
-        mu: Coulomb friction coefficient.
-        kt_ratio: ``k_t / k_n``.
-        gammat_ratio: ``gamma_t / gamma_n``.
-        dt: time step [tau_c].
-        integrator: ``verlet`` (velocity Verlet, default), ``gear`` (5-value Gear
-            predictor-corrector) or ``gear4`` (4-value); docs/model.md#time-integration.
-        gear_c0: first Gear corrector coefficient (19/90 or 19/120).
-        lever_arm: ``radius`` or ``contact``.
-        v_c: wall speed [d / tau_c].
-        rho_start: packing fraction where compression starts.
-        rho_end: packing fraction where compression stops.
-        protocol: ``continuous`` or ``quasistatic`` (docs/model.md#protocols).
-        wall_motion: ``homothetic`` or ``rigid``.
-        wall_mass: wall-disk mass [m] (``inf`` allowed).
-        area: packing-fraction area, ``inner`` ``(L-1)^2``, ``centerline`` ``L^2`` or
-            ``contact`` ``(L - 2h)^2`` through the wall disks' contact points (packing.py).
-        disk_area: the disks' area, unset (= ``sum``, sum of pi d_i^2/4) or
-            ``mean_diameter`` (N pi <d>^2/4); unset keeps older runs' identity.
-        clip_normal: clip tensile normal forces to zero.
-        v_init: initial velocity components uniform in ``[-v_init, v_init]`` [d / tau_c].
-        d_rho_sample: sample spacing in rho.
-        d_rho_snapshot: snapshot spacing in rho.
-        snapshot_rho: extra packing fractions at which full snapshots are stored.
-        realizations: ensemble size R.
-        seed: base seed of the ensemble.
-        neighbor_skin: Verlet-list skin [d], or ``auto`` (default): chosen anew at each
-            rebuild from how long the last list lasted (docs/model.md). Changes speed,
-            never results.
-        max_overlap: an overlap beyond this stops the run as a numerical failure [d].
+        {attributes}
     """
 
     N: int = 2000
@@ -580,10 +546,32 @@ def valid_values(key: str) -> str:
     return text
 
 
+def _defaults() -> dict[str, Any]:
+    """Every key's default, read from the dataclass fields (no instance built)."""
+    out = {}
+    for f in dataclasses.fields(Config):
+        factory = f.default_factory
+        out[f.name] = factory() if factory is not dataclasses.MISSING else f.default
+    return out
+
+
+def _default_text(value: Any) -> str:
+    """A key's default as the docs show it (Markdown code, or "unset")."""
+    if value is None:
+        return "unset"
+    if isinstance(value, bool):
+        return "`true`" if value else "`false`"
+    if isinstance(value, tuple):
+        return "`[]`" if not value else f"`{list(value)}`"
+    if isinstance(value, float):
+        return f"`{value:.6g}`"
+    return f"`{value}`"
+
+
 def key_table_markdown() -> str:
     """The configuration-key table of the documentation (Markdown): every key with its
     group, unit, default, valid values and meaning, linking to the model's section."""
-    defaults = Config()
+    defaults = _defaults()
     lines = [
         "| key | group | unit | default | valid values | meaning |",
         "|---|---|---|---|---|---|",
@@ -592,22 +580,38 @@ def key_table_markdown() -> str:
         group, unit, meaning, where = KEY_DOCS[key]
         page, _, anchor = where.rpartition("#") if "#" in where else ("", "", where)
         page = page or "model.md"
-        value = getattr(defaults, key)
-        if value is None:
-            default = "unset"
-        elif isinstance(value, bool):
-            default = "`true`" if value else "`false`"
-        elif isinstance(value, tuple):
-            default = "`[]`" if not value else f"`{list(value)}`"
-        elif isinstance(value, str):
-            default = f"`{value}`"
-        else:
-            default = f"`{value:.6g}`" if isinstance(value, float) else f"`{value}`"
+        default = _default_text(defaults[key])
         lines.append(
             f"| [`{key}`]({page}#{anchor}) | {group} | {unit or '-'} | {default} | "
             f"{valid_values(key)} | {meaning} |"
         )
     return "\n".join(lines) + "\n"
+
+
+def key_table_page() -> str:
+    """The whole page ``docs/config-keys.md``: what the documentation build writes and a
+    test compares with the committed file."""
+    return (
+        "# Configuration keys\n\n"
+        "<!-- generated by forcechain.config.key_table_page(); "
+        "tests/unit/test_docs.py keeps it current -->\n\n" + key_table_markdown()
+    )
+
+
+def _key_attributes(indent: int) -> str:
+    """Config's ``Attributes:`` section (reStructuredText): one line per key, from the
+    same tables as the documentation's key table."""
+    defaults = _defaults()
+    lines = []
+    for key in Config.keys():
+        _group, unit, meaning, _where = KEY_DOCS[key]
+        unit_text = f" [{unit}]" if unit else ""
+        text = (
+            f"{meaning}{unit_text}; valid: {valid_values(key)}; "
+            f"default {_default_text(defaults[key])}."
+        )
+        lines.append(f"{' ' * indent}{key}: {text.replace('`', '``')}")
+    return "\n".join(lines).lstrip()
 
 
 def preset_names() -> list[str]:
@@ -728,3 +732,6 @@ def _validate(cfg: Config) -> None:
             f"{cfg.dt} tau_c is too large: the shortest contact lasts {t_contact:.3g} tau_c "
             f"and needs at least 10 steps (dt <= {t_contact / 10:.3g})",
         )
+
+
+Config.__doc__ = (Config.__doc__ or "").format(attributes=_key_attributes(8))

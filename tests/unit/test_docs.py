@@ -46,7 +46,7 @@ def test_no_tracked_file_refers_outside_the_repository() -> None:
 
 def test_the_configuration_key_table_is_current() -> None:
     text = (ROOT / "docs" / "config-keys.md").read_text()
-    assert text.endswith(fcconfig.key_table_markdown())
+    assert text == fcconfig.key_table_page()
     for key in Config.keys():
         assert f"[`{key}`]" in text
 
