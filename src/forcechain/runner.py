@@ -377,8 +377,8 @@ class RunSummary:
     engine_seconds: float = 0.0
     workers: int = 1
     #: realization -> its samples past the integrator's damping bound
-    #: (docs/model.md#time-integration), for
-    #: the realizations completed by this call that had any
+    #: (docs/model.md#time-integration), for the realizations completed by this call that
+    #: had any
     over_damping_bound: dict[int, int] = field(default_factory=dict)
     #: realizations another run sharing the directory completed meanwhile
     by_others: list[int] = field(default_factory=list)
@@ -434,9 +434,9 @@ def prepare_directory(config: Config, out: Path, force: bool = False) -> None:
 
 def preflight(config: Config, indices: range) -> None:
     """What can be checked before a run, checked before it (ConfigError): walls that
-    move, and an initial state (docs/model.md#initial-state) that every requested realization can
-    build — the lattice of its disks must fit the walls at rho_start. Building one costs about a
-    millisecond per thousand disks and needs no engine."""
+    move, and an initial state (docs/model.md#initial-state) that every requested
+    realization can build — the lattice of its disks must fit the walls at rho_start.
+    Building one costs about a millisecond per thousand disks and needs no engine."""
     from .initial import initial_state
 
     if config.protocol in ("continuous", "quasistatic") and not config.wall_speed > 0:
