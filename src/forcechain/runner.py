@@ -751,6 +751,13 @@ def run_many(
         if owned:  # each worker checkpoints at its next sample and stops (SIGTERM)
             _stop_workers(pool)
             owned = False
+            # a worker killed before it released its claim (after the grace period, or by
+            # a pool that broke) leaves it behind: its process is gone, so the claim is
+            # stale, and this run gives it back instead of leaving it to the next run
+            for point in points:
+                for path in point[1].glob("realization_*.claim"):
+                    if is_stale(path):
+                        path.unlink(missing_ok=True)
         raise
     finally:
         signal.signal(signal.SIGINT, previous)
