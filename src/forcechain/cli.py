@@ -840,6 +840,70 @@ def photoelastic(
 
 
 @main.command()
+@click.argument("directory", type=click.Path(path_type=Path))
+@click.option("--realization", "-k", type=int, default=0, show_default=True)
+@click.option("--fps", type=float, default=8.0, show_default=True, help="Frames per second.")
+@click.option(
+    "--threshold",
+    default=1.0,
+    show_default=True,
+    help="Force threshold F [<f>]: disks with f_i > F <f> are drawn darker.",
+)
+@click.option("--no-gif", is_flag=True, help="Write the MP4 only.")
+@click.option(
+    "--out",
+    "-o",
+    "out_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Output file without suffix (default: DIRECTORY/figures/animation_rK): "
+    "writes OUT.mp4 and OUT.gif.",
+)
+def animate(
+    directory: Path,
+    realization: int,
+    fps: float,
+    threshold: float,
+    no_gif: bool,
+    out_path: Path | None,
+) -> None:
+    """An animation of one realization's compression: a frame per stored snapshot (no
+    interpolation; store more with --set d_rho_snapshot=0.002 when running), the force
+    network beside Z, Pi and whether the contact network spans. MP4 and GIF."""
+    from .plot.animation import animate as make_animation
+    from .plot.style import caption
+
+    if not (math.isfinite(fps) and 0 < fps <= 60):
+        fail(f"option --fps: must be in (0, 60] frames per second, got {fps}")
+    if not (math.isfinite(threshold) and threshold >= 0):
+        fail(f"option --threshold: must be a force threshold >= 0 [<f>], got {threshold}")
+    data = read_one_realization(directory, realization)
+    snaps = data["snapshots"]
+    if len(snaps) < 2:
+        fail(
+            f"directory '{directory}': realization {realization} has {len(snaps)} snapshot(s); "
+            "an animation needs two or more (run with --set d_rho_snapshot=0.002)"
+        )
+    if out_path is not None and not out_path.parent.is_dir():
+        fail(f"option --out: no such directory: {out_path.parent}")
+    cfg = Config.from_toml(directory / "config.toml")
+    if out_path is None:
+        (directory / "figures").mkdir(exist_ok=True)
+        out_path = directory / "figures" / f"animation_r{realization}"
+    text = ", ".join(caption(cfg, 1)[:1] + [f"realization {realization}"] + caption(cfg, 1)[2:])
+    result = make_animation(data, cfg, out_path, fps, threshold, gif=not no_gif, caption=text)
+    for f in (result.mp4, result.gif):
+        if f is not None:
+            out.print(f"{f}  ({f.stat().st_size / 1e6:.2f} MB)")
+    if result.mp4 is None:
+        out.print("no MP4: imageio-ffmpeg is not installed (pip install imageio-ffmpeg)")
+    out.print(
+        f"{result.frames} frames of {result.size[0]} x {result.size[1]} px, "
+        f"{result.duration:.1f} s at {fps:g} fps, made in {result.seconds:.1f} s"
+    )
+
+
+@main.command()
 @click.argument("directories", nargs=-1, required=True, type=click.Path(path_type=Path))
 def topology(directories: tuple[Path, ...]) -> None:
     """Add persistence diagrams of the force network (beta0, beta1) to the snapshots of

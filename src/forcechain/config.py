@@ -41,6 +41,8 @@ NOT_CONFIG_KEYS = {
     "kind": "study file key 'kind'",
     "points": "study file key 'points'",
     "ensembles": "study file key 'ensembles'",
+    "published": "study file key 'published'",
+    "x": "study file key 'x'",
     "scale": "option --scale",
     "scheduler": "option --scheduler",
     "compare": "option --compare",

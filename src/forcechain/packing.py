@@ -81,9 +81,7 @@ def side_for_density(config: Any, area_p: float, rho: float) -> float:
     if config.area == "centerline":
         return inner
     start = math.sqrt(area_p / config.rho_start)
-    L0 = _fixed_point(
-        lambda L: start + 2.0 * contact_height(L / math.ceil(L - 1e-9)), start + 0.87
-    )
+    L0 = _fixed_point(lambda L: start + 2.0 * contact_height(L / math.ceil(L - 1e-9)), start + 0.87)
     if rho == config.rho_start:
         return L0
     return _fixed_point(lambda L: inner + 2.0 * contact_height(wall_spacing(config, L, L0)), L0)

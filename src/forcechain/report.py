@@ -29,7 +29,7 @@ from .analysis.ensemble import Analysis, analyze_ensemble, save_analysis
 from .config import ConfigError
 from .io.atomic import atomic_path
 from .io.rundir import Ensemble, open_run
-from .study import Study, parse_study
+from .study import Study, parse_study, read_published
 
 MANIFEST = "study.json"
 
@@ -75,6 +75,8 @@ def write_manifest(out: Path, study: Study, where: dict[str, str], extra: dict[s
         "scale_description": study.scale_description,
         "study_toml": study.text,
         "directories": where,
+        "published": study.published,
+        "published_source": study.published_source,
         "version": __version__,
         **extra,
     }
@@ -102,7 +104,16 @@ def study_from_manifest(out: Path) -> tuple[Study, dict[str, str], dict[str, Any
     """The study as it was run (its text, kept in the manifest), its directories, the
     manifest."""
     m = read_manifest(out)
-    study = parse_study(m["name"], m["study_toml"], out, m["scale"])
+    if "published" in m:
+        kept = (m["published"], m.get("published_source", ""))
+        study = parse_study(m["name"], m["study_toml"], out, m["scale"], published=kept)
+    else:  # a study directory written before studies shipped published values
+        try:
+            study = parse_study(m["name"], m["study_toml"], out, m["scale"])
+        except ConfigError as err:
+            if err.key != "published":
+                raise
+            study = parse_study(m["name"], m["study_toml"], out, m["scale"], published=({}, ""))
     return study, m["directories"], m
 
 
@@ -145,31 +156,9 @@ def _intervals(res: Analysis) -> dict[str, float]:
 
 
 def read_compare(path: Path) -> dict[str, dict[str, float]]:
-    """User reference values: a CSV with columns ensemble, rho_J, rho_p (either may be
-    empty); one row per ensemble address of the study."""
-    try:
-        with open(path, newline="") as fh:
-            reader = csv.DictReader(fh)
-            if not reader.fieldnames or "ensemble" not in reader.fieldnames:
-                raise ConfigError(
-                    "compare", f"{path}: needs a header with 'ensemble', 'rho_J', 'rho_p'"
-                )
-            out = {}
-            for row in reader:
-                vals = {}
-                for key in ("rho_J", "rho_p"):
-                    text = (row.get(key) or "").strip()
-                    try:
-                        vals[key] = float(text) if text else math.nan
-                    except ValueError:
-                        raise ConfigError(
-                            "compare",
-                            f"{path}: {key} of {row['ensemble']!r} is not a number: {text!r}",
-                        ) from None
-                out[row["ensemble"]] = vals
-            return out
-    except OSError as err:
-        raise ConfigError("compare", f"cannot read {path}: {err}") from None
+    """User reference values (``study report --compare``): a CSV with columns ensemble,
+    rho_J, rho_p (either may be empty); one row per ensemble address of the study."""
+    return read_published(path, "compare")
 
 
 def table_text(
@@ -252,11 +241,53 @@ def _engine_seconds(ens: Ensemble) -> float:
     )
 
 
+#: under each figure of the report: what it shows and how to read it
+WHAT = {
+    "network": "One realization's force network. Left: every contact, its colour and width "
+    "the normal force relative to the mean; triangles mark wall contacts, open circles "
+    "rattlers. Right: the disks carrying more than F times the mean force and the contacts "
+    "between them; the spanning cluster (if any) in its own colour.",
+    "percolation": "P(rho, F), the fraction of realizations whose disks above F span the "
+    "box, with F_p where it is one half; and F_p with Z against rho.",
+    "pc_z": "The contact-percolation probability P_c and the coordination number Z of each "
+    "ensemble; dashed rho_p (its [0.4, 0.6] range shaded), dotted rho_J.",
+    "curves": "P_c and Z of every ensemble on one axis: how the rate moves percolation "
+    "(left) and jamming (right).",
+    "transitions": "rho_J and rho_p with 95 % bootstrap intervals (rho_p's [0.4, 0.6] range "
+    "shaded) and their difference against the swept parameter; open grey symbols are the "
+    "published values.",
+    "size": "rho_J and rho_p against the box side L, at fixed wall speed and at fixed strain rate.",
+    "anisotropy": "The stress anisotropy of each system: hatched where it is undefined (no "
+    "contacts), shaded below jamming, where transient contacts make it fluctuate.",
+    "angles": "Polar histograms of the contact directions below and above jamming.",
+    "cohesive": "The cohesive packing: P_c, the wall pressure and Z; with capillary bridges "
+    "the network spans far below jamming.",
+}
+
+
+def _section_title(kind: str, labels: str) -> str:
+    titles = {
+        "pc_z": "Contact percolation and coordination",
+        "curves": "Every rate on one axis",
+        "anisotropy": "Stress anisotropy τ_a(ρ)",
+        "angles": "Contact-angle distributions",
+        "size": "ρ_p and ρ_J against the system size",
+        "cohesive": "The cohesive relaxed system",
+    }
+    return titles.get(kind, kind) + (f": {labels}" if labels else "")
+
+
 def make_report(
-    out: Path, compare_csv: Path | None = None, formats: tuple[str, ...] = ("png", "pdf")
+    out: Path,
+    compare_csv: Path | None = None,
+    formats: tuple[str, ...] = ("png", "pdf"),
+    embed_dpi: float = 80.0,
 ) -> Path:
     """Analyse every run directory of the study in ``out``; write Table I, the figures and
-    report.html. Returns the report's path."""
+    report.html (figures embedded at ``embed_dpi``, quantised to 256 colours, so that a
+    smoke report stays under 1 MB; the files in figures/ keep the full resolution).
+    Reference values: ``compare_csv`` if given, else the study's published values.
+    Returns the report's path."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -265,7 +296,10 @@ def make_report(
 
     study, where, manifest = study_from_manifest(out)
     scale = study.scale_description or f"{study.scale} scale"
-    compare = read_compare(compare_csv) if compare_csv else None
+    if compare_csv:
+        compare, compare_source = read_compare(compare_csv), str(compare_csv)
+    else:
+        compare, compare_source = (study.published or None), study.published_source
     # each run directory read once: its analysis (saved as `forcechain analyze` does),
     # its figures and its engine time all come from this one Ensemble
     ensembles: dict[str, Ensemble] = {}
@@ -281,8 +315,9 @@ def make_report(
     figdir = out / "figures"
     figdir.mkdir(exist_ok=True)
     figures.SCALE_LABEL["text"] = scale
-    sections: list[tuple[str, list[Path], str]] = []  # (title, image files, note)
-    table_md = table_paper = ""
+    sections: list[tuple[str, list[Path], str, str]] = []  # (title, images, note, what)
+    table_rows_: list[dict[str, Any]] = []
+    table_paper = ""
     try:
         for n, fig in enumerate(study.figures):
             kind = fig["kind"]
@@ -290,34 +325,46 @@ def make_report(
             name = figdir / f"{n:02d}_{kind}"
             if kind == "table":
                 table_paper = fig.get("paper", "")
-                rows = table_rows(study, results, refs)
-                table_md, table_csv, table_tex = table_text(rows, compare, scale)
+                table_rows_ = table_rows(study, results, refs)
+                table_md, table_csv, table_tex = table_text(table_rows_, compare, scale)
                 for ext, text in (("md", table_md), ("csv", table_csv), ("tex", table_tex)):
                     with atomic_path(out / f"table1.{ext}") as tmp:
                         tmp.write_text(text)
                 continue
             n_before = len(sections)
             pts = [q for r in refs for q in study.ensemble_points(r)]
-            runs = [(q.address, results[q.address]) for q in pts]
+            runs = [(q.config, results[q.address]) for q in pts]
+            addresses = ", ".join(q.address for q in pts)
             if kind == "pc_z":
                 files = splot.pc_and_z(runs, name, scale, formats)
-                sections.append(("P_c and Z", files, ", ".join(a for a, _ in runs)))
+                sections.append((_section_title(kind, ""), files, addresses, WHAT[kind]))
+            elif kind == "curves":
+                files = splot.curves_overlaid(runs, name, scale, formats)
+                sections.append((_section_title(kind, ""), files, addresses, WHAT[kind]))
+            elif kind == "transitions":
+                triples = [(q.address, q.config, results[q.address]) for q in pts]
+                files = splot.transitions(
+                    triples, fig["x"], name, scale, formats, compare, compare_source
+                )
+                symbol = {"mu": "μ", "r_p": "r_p"}.get(fig["x"], fig["x"])
+                title = f"ρ_J and ρ_p against {symbol}"
+                sections.append((title, files, addresses, WHAT[kind]))
             elif kind == "anisotropy":
                 files = splot.anisotropy(runs, name, scale, formats)
-                sections.append(("Stress anisotropy tau_a(rho)", files, ""))
+                sections.append((_section_title(kind, ""), files, addresses, WHAT[kind]))
             elif kind == "angles":
                 files = splot.angles(runs, name, scale, formats)
-                sections.append(("Contact-angle distributions", files, ""))
+                sections.append((_section_title(kind, ""), files, addresses, WHAT[kind]))
             elif kind == "size":
                 sized = [
                     (float(q.config.L or math.nan), q.config.size_scaling, results[q.address])
                     for q in pts
                 ]
                 files = splot.size_scaling(sized, name, scale, formats)
-                sections.append(("rho_p and rho_J against L", files, ""))
+                sections.append((_section_title(kind, ""), files, addresses, WHAT[kind]))
             elif kind == "cohesive":
                 files = splot.cohesive(runs[0][0], runs[0][1], name, scale, formats)
-                sections.append(("The cohesive relaxed system", files, runs[0][0]))
+                sections.append((_section_title(kind, ""), files, addresses, WHAT[kind]))
             elif kind in ("network", "percolation"):
                 q = pts[0]
                 ens = ensembles[where[q.address]]
@@ -329,27 +376,38 @@ def make_report(
                         if f.stem in ("P_rho_F", "Fp_Z"):
                             files.append(figdir / f"{name.name}_{f.name}")
                             shutil.copyfile(f, files[-1])
-                    sections.append((f"P(rho, F) with F_p and Z: {q.address}", files, ""))
+                    sections.append(("Force percolation P(ρ, F)", files, q.address, WHAT[kind]))
                 else:
                     snaps = ens.realizations[min(ens.realizations)]["snapshots"]
                     if not snaps:
-                        sections.append((f"Force networks: {q.address}", [], "no snapshots"))
+                        sections.append(("Force networks", [], f"{q.address}: no snapshots", ""))
                         continue
                     target = float(fig.get("rho_network", 0.9))
                     srho = np.array([s["rho"] for s in snaps])
                     snap = snaps[int(np.argmin(np.abs(srho - target)))]
                     # one figure, two panels: every contact (F = 0), disks above 1 <f>
                     files = figures.force_network(ens, res, snap, 1.0, name, formats)
-                    title = f"Force networks at rho = {snap['rho']:.3f}, F = 0 and 1 <f>"
-                    sections.append((title, files, q.address))
+                    title = f"Force networks at ρ = {snap['rho']:.3f}"
+                    sections.append((title, files, q.address, WHAT[kind]))
             if fig.get("paper") and len(sections) > n_before:
-                title, files, note = sections[-1]
-                what = f"In the paper: {fig['paper']}."
-                sections[-1] = (title, files, f"{what} {note}".strip())
+                title, files, note, what = sections[-1]
+                sections[-1] = (title, files, f"In the paper: {fig['paper']}. {note}", what)
     finally:
         figures.SCALE_LABEL["text"] = ""
     page = _html(
-        study, manifest, results, where, ensembles, out, table_md, sections, scale, table_paper
+        study,
+        manifest,
+        results,
+        where,
+        ensembles,
+        out,
+        table_rows_,
+        compare,
+        compare_source,
+        sections,
+        scale,
+        table_paper,
+        embed_dpi,
     )
     page_path = out / "report.html"
     with atomic_path(page_path) as tmp:
@@ -357,9 +415,119 @@ def make_report(
     return page_path
 
 
-def _img(path: Path) -> str:
-    data = base64.b64encode(path.read_bytes()).decode()
-    return f'<img alt="{html.escape(path.name)}" src="data:image/png;base64,{data}">'
+def _img(path: Path, dpi: float, saved_dpi: float = 150.0) -> str:
+    """``path`` (a PNG saved at ``saved_dpi``) inline, scaled to ``dpi`` and quantised to
+    256 colours (the line art loses nothing visible; the page shrinks about fivefold)."""
+    from PIL import Image
+
+    with Image.open(path) as im:
+        scale = min(1.0, dpi / saved_dpi)
+        small = im.convert("RGB").resize(
+            (max(1, round(im.width * scale)), max(1, round(im.height * scale))),
+            Image.Resampling.LANCZOS,
+        )
+        buf = io.BytesIO()
+        small.quantize(256, method=Image.Quantize.MEDIANCUT).save(buf, "PNG", optimize=True)
+    data = base64.b64encode(buf.getvalue()).decode()
+    return (
+        f'<img alt="{html.escape(path.name)}" width="{small.width}" '
+        f'src="data:image/png;base64,{data}">'
+    )
+
+
+#: a published value "agrees" within this (the paper gives three decimals) or inside our
+#: 95 % interval (docs/validation/paper.md uses the same rule)
+AGREE_WITHIN = 0.003
+
+_CSS = (
+    "body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;max-width:1100px;"
+    "margin:2em auto;padding:0 1em;color:#222;line-height:1.45}"
+    "h1{font-size:1.6em;margin-bottom:.2em}h2{margin-top:1.8em;border-bottom:1px solid #ddd}"
+    ".cite{background:#f3f6fa;border-left:4px solid #0072B2;padding:.6em 1em;margin:1em 0}"
+    "table{border-collapse:collapse;font-size:88%;margin:.5em 0}"
+    "td,th{border-bottom:1px solid #e2e2e2;padding:4px 9px;text-align:right;white-space:nowrap}"
+    "th{background:#f0f0f0;border-bottom:2px solid #bbb;position:sticky;top:0}"
+    "td:first-child,th:first-child{text-align:left}tr:nth-child(even) td{background:#fafafa}"
+    "td.agree{color:#00704a}td.differ{color:#b34700;font-weight:600}td.flag{text-align:left;"
+    "white-space:normal;color:#8a5a00;font-size:90%}"
+    "figure{margin:1em 0}figcaption{font-size:90%;color:#444;max-width:900px}"
+    "img{max-width:100%;height:auto;border:1px solid #ddd}.scale{color:#b00;font-weight:bold}"
+    ".note{color:#555;font-size:90%}"
+    "pre{background:#f6f6f6;padding:8px;overflow-x:auto;font-size:85%}"
+)
+
+
+def _verdict(ours: float, ci: tuple[float, float], ref: float) -> str:
+    if not (math.isfinite(ours) and math.isfinite(ref)):
+        return ""
+    inside = math.isfinite(ci[0]) and ci[0] <= ref <= ci[1]
+    return "agree" if abs(ours - ref) <= AGREE_WITHIN or inside else "differ"
+
+
+def _table_html(
+    rows: list[dict[str, Any]], compare: dict[str, dict[str, float]] | None, source: str
+) -> list[str]:
+    """Table I as a styled HTML table: ours with intervals, the reference values beside
+    with the differences (green within AGREE_WITHIN or inside our interval)."""
+    e = html.escape
+    head = [
+        "ensemble",
+        "R",
+        "ρ<sub>J</sub> ± s.e.",
+        "ρ<sub>J</sub> 95 % CI",
+        "ρ<sub>p</sub> [0.4, 0.6 range]",
+        "ρ<sub>p</sub> 95 % CI",
+        "ρ<sub>J</sub> − ρ<sub>p</sub>",
+    ]
+    if compare is not None:
+        head += [
+            "ρ<sub>J</sub> published",
+            "Δρ<sub>J</sub>",
+            "ρ<sub>p</sub> published",
+            "Δρ<sub>p</sub>",
+            "Δ(ρ<sub>J</sub> − ρ<sub>p</sub>)",
+        ]
+    head.append("flags")
+    out = ["<table><tr>" + "".join(f"<th>{h}</th>" for h in head) + "</tr>"]
+    for r in rows:
+        cells = [
+            f"<td>{e(r['ensemble'])}</td>",
+            f"<td>{r['R']}</td>",
+            f"<td>{_fmt(r['rho_J'])} ± {_fmt(r['rho_J_err'])}</td>",
+            f"<td>[{_fmt(r['rho_J_ci_lo'])}, {_fmt(r['rho_J_ci_hi'])}]</td>",
+            f"<td>{_fmt(r['rho_p'])} [{_fmt(r['rho_p_lo'])}, {_fmt(r['rho_p_hi'])}]</td>",
+            f"<td>[{_fmt(r['rho_p_ci_lo'])}, {_fmt(r['rho_p_ci_hi'])}]</td>",
+            f"<td>{_fmt(r['rho_J_minus_rho_p'])}</td>",
+        ]
+        if compare is not None:
+            ref = compare.get(r["ensemble"], {})
+            rj, rp = ref.get("rho_J", math.nan), ref.get("rho_p", math.nan)
+            vj = _verdict(r["rho_J"], (r["rho_J_ci_lo"], r["rho_J_ci_hi"]), rj)
+            vp = _verdict(r["rho_p"], (r["rho_p_ci_lo"], r["rho_p_ci_hi"]), rp)
+            dd = r["rho_J_minus_rho_p"] - (rj - rp)
+            cells += [
+                f"<td>{_fmt(rj, 3)}</td>",
+                f"<td class='{vj}'>{_signed(r['rho_J'] - rj)}</td>",
+                f"<td>{_fmt(rp, 3)}</td>",
+                f"<td class='{vp}'>{_signed(r['rho_p'] - rp)}</td>",
+                f"<td>{_signed(dd)}</td>",
+            ]
+        cells.append(f"<td class='flag'>{e(r['flags'])}</td>")
+        out.append("<tr>" + "".join(cells) + "</tr>")
+    out.append("</table>")
+    if compare is not None:
+        out.append(
+            f"<p class='note'>Published values: {e(source)}. Δ = ours − published; green: "
+            f"within {AGREE_WITHIN} (three decimals) or inside our 95 % interval; "
+            "orange: outside both. Also table1.md, table1.csv, table1.tex.</p>"
+        )
+    else:
+        out.append("<p class='note'>Also table1.md, table1.csv, table1.tex.</p>")
+    return out
+
+
+def _signed(x: float) -> str:
+    return f"{x:+.4f}" if math.isfinite(x) else "-"
 
 
 def _html(
@@ -369,48 +537,47 @@ def _html(
     where: dict[str, str],
     ensembles: dict[str, Ensemble],
     out: Path,
-    table_md: str,
-    sections: list[tuple[str, list[Path], str]],
+    rows: list[dict[str, Any]],
+    compare: dict[str, dict[str, float]] | None,
+    compare_source: str,
+    sections: list[tuple[str, list[Path], str, str]],
     scale: str,
     table_paper: str = "",
+    embed_dpi: float = 80.0,
 ) -> str:
     e = html.escape
     parts = [
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
+        "<meta name='viewport' content='width=device-width, initial-scale=1'>",
         f"<title>{e(study.title)}</title>",
-        "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;"
-        "color:#222}"
-        "table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #bbb;padding:3px 8px}"
-        "img{max-width:100%;border:1px solid #ddd;margin:4px 0}.scale{color:#b00;font-weight:bold}"
-        "pre{background:#f6f6f6;padding:8px;overflow-x:auto;font-size:85%}</style></head><body>",
+        f"<style>{_CSS}</style></head><body>",
         f"<h1>{e(study.title)}</h1>",
+    ]
+    if study.reference:
+        parts.append(
+            f"<p class='cite'>Reproduces: <strong>{e(study.reference)}</strong>. Please cite "
+            "it for the model and the protocols (see How to cite).</p>"
+        )
+    parts += [
         f"<p class='scale'>{e(scale)}</p>",
-        f"<p>forcechain {e(__version__)}, NumPy {e(np.__version__)}, "
+        f"<p class='note'>forcechain {e(__version__)}, NumPy {e(np.__version__)}, "
         f"Python {e(platform.python_version())}; machine: {e(_machine())}; "
         f"report written {e(time.strftime('%Y-%m-%d %H:%M'))}.</p>",
     ]
-    if study.reference:
-        parts.append(f"<p>Reproduces: {e(study.reference)} (see How to cite).</p>")
-    if table_md:
-        lines = [ln for ln in table_md.splitlines() if ln.startswith("|")]
+    if rows:
         parts.append("<h2>Table I</h2>")
         if table_paper:
             parts.append(f"<p>In the paper: {e(table_paper)}.</p>")
-        parts.append("<table>")
-        for k, ln in enumerate(lines):
-            if k == 1:
-                continue
-            cells = [c.strip() for c in ln.strip("|").split("|")]
-            tag = "th" if k == 0 else "td"
-            parts.append("<tr>" + "".join(f"<{tag}>{e(c)}</{tag}>" for c in cells) + "</tr>")
-        parts.append("</table><p>Also table1.md, table1.csv, table1.tex.</p>")
-    for title, files, note in sections:
+        parts += _table_html(rows, compare, compare_source)
+    for title, files, note, what in sections:
         parts.append(f"<h2>{e(title)}</h2>")
         if note:
-            parts.append(f"<p>{e(note)}</p>")
-        for f in files:
-            if f.suffix == ".png":
-                parts.append(_img(f))
+            parts.append(f"<p class='note'>{e(note)}</p>")
+        images = [f for f in files if f.suffix == ".png"]
+        for f in images:
+            parts.append(f"<figure>{_img(f, embed_dpi)}</figure>")
+        if what:
+            parts.append(f"<figure><figcaption>{e(what)}</figcaption></figure>")
     parts.append("<h2>How to cite</h2>")
     if study.reference:
         parts.append(

@@ -31,6 +31,7 @@ Unknown entries, kinds or references exit 2 with one line naming them.
 
 from __future__ import annotations
 
+import csv
 import itertools
 import math
 import tomllib
@@ -48,16 +49,20 @@ FIGURE_KINDS = {
     "network": "force networks at rho_network, thresholds 0 and 1 <f> (ensemble)",
     "percolation": "P(rho, F) with F_p and Z (ensemble)",
     "pc_z": "P_c and Z of several ensembles side by side (ensembles)",
+    "curves": "P_c and Z of several ensembles overlaid on one pair of axes (ensembles)",
+    "transitions": "rho_J, rho_p and rho_J - rho_p against a key x (mu, r_p) with the "
+    "published values (ensemble: a sweep; x)",
     "size": "rho_p and rho_J against L, both scalings (ensemble: a size sweep)",
     "anisotropy": "tau_a(rho) of several systems, each with its rho_J (ensembles)",
     "angles": "polar contact-angle distributions below and above jamming (ensembles)",
     "cohesive": "P_c and Z, then Pi and Z, with rho_p and rho_J (ensemble)",
 }
-_TOP = {"title", "description", "reference", "scales", "ensemble", "figure"}
+_TOP = {"title", "description", "reference", "published", "scales", "ensemble", "figure"}
 _ENSEMBLE = {"name", "preset", "file", "sweep", "base", "set", "point", "scales", "description"}
 _SCALE = {"set", "speedup", "confirm", "description", "ensembles"}
 _ENSEMBLE_SCALE = {"set", "sweep", "points"}
-_FIGURE = {"kind", "ensemble", "ensembles", "rho_network", "title", "paper"}
+_FIGURE = {"kind", "ensemble", "ensembles", "rho_network", "title", "paper", "x"}
+_PUBLISHED = {"file", "source"}
 
 
 @dataclass(frozen=True)
@@ -84,6 +89,10 @@ class Study:
     text: str = field(default="", repr=False)
     #: the publication the study reproduces (the report's "How to cite"), or ""
     reference: str = ""
+    #: published values to compare with, per ensemble address: {"rho_J": .., "rho_p": ..}
+    #: (NaN where not given), from the study's ``published.file``; and where they are from
+    published: dict[str, dict[str, float]] = field(default_factory=dict)
+    published_source: str = ""
 
     def point(self, address: str) -> StudyPoint:
         for p in self.points:
@@ -203,8 +212,43 @@ def load_study(source: str, scale: str = "quick") -> Study:
     return parse_study(name, text, where, scale, source)
 
 
-def parse_study(name: str, text: str, where: Path, scale: str, source: str = "") -> Study:
-    """A study's TOML text (relative paths from ``where``) expanded at ``scale``."""
+def read_published(path: Path, key: str = "compare") -> dict[str, dict[str, float]]:
+    """Published (or any reference) values: a CSV with columns ensemble, rho_J, rho_p
+    (either may be empty), one row per ensemble address of a study. A bad file raises
+    ConfigError naming ``key`` (the option or study entry that named it)."""
+    try:
+        with open(path, newline="") as fh:
+            reader = csv.DictReader(fh)
+            if not reader.fieldnames or "ensemble" not in reader.fieldnames:
+                raise ConfigError(key, f"{path}: needs a header with 'ensemble', 'rho_J', 'rho_p'")
+            out = {}
+            for row in reader:
+                vals = {}
+                for col in ("rho_J", "rho_p"):
+                    text = (row.get(col) or "").strip()
+                    try:
+                        vals[col] = float(text) if text else math.nan
+                    except ValueError:
+                        raise ConfigError(
+                            key, f"{path}: {col} of {row['ensemble']!r} is not a number: {text!r}"
+                        ) from None
+                out[row["ensemble"]] = vals
+            return out
+    except OSError as err:
+        raise ConfigError(key, f"cannot read {path}: {err}") from None
+
+
+def parse_study(
+    name: str,
+    text: str,
+    where: Path,
+    scale: str,
+    source: str = "",
+    published: tuple[dict[str, dict[str, float]], str] | None = None,
+) -> Study:
+    """A study's TOML text (relative paths from ``where``) expanded at ``scale``;
+    ``published`` (values, source) instead of reading the study's ``published.file``
+    (a study directory's manifest keeps them)."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
@@ -285,6 +329,22 @@ def parse_study(name: str, text: str, where: Path, scale: str, source: str = "")
         text=text,
         reference=str(data.get("reference", "")),
     )
+    pub = data.get("published")
+    if published is not None:
+        study.published, study.published_source = published
+    elif pub is not None:
+        if not isinstance(pub, dict) or "file" not in pub:
+            raise ConfigError("published", 'needs a table: published = { file = "X.csv", ... }')
+        _check(pub, _PUBLISHED, "published")
+        bundled = source in study_names()  # its files beside it, in the package
+        base = Path(str(resources.files("forcechain.presets.studies"))) if bundled else where
+        study.published = read_published(base / str(pub["file"]), "published")
+        study.published_source = str(pub.get("source", pub["file"]))
+        for address in study.published:
+            if address not in {p.address for p in study.points} and chosen is None:
+                raise ConfigError(
+                    "published", f"{pub['file']} names ensemble {address!r}, which the study lacks"
+                )
     for fig in figures:
         _check(fig, _FIGURE, "a [[figure]]")
         kind = fig.get("kind")
@@ -294,4 +354,10 @@ def parse_study(name: str, text: str, where: Path, scale: str, source: str = "")
             )
         for ref in ([fig["ensemble"]] if "ensemble" in fig else []) + fig.get("ensembles", []):
             study.ensemble_points(ref)  # exits 2 on an unknown reference
+        if kind == "transitions":
+            x = fig.get("x")
+            if x not in ("mu", "r_p", "e_n", "surface_tension", "v_c", "N", "L"):
+                raise ConfigError(
+                    "x", f"a transitions figure needs x = a swept key (mu, r_p, ...), got {x!r}"
+                )
     return study

@@ -102,11 +102,90 @@ def test_compare_adds_reference_columns(smoke: Path, tmp_path: Path) -> None:
     assert float(mu["d_rho_J"]) == pytest.approx(float(mu["rho_J"]) - 0.8010, abs=1e-12)
     assert float(mu["d_rho_p"]) == pytest.approx(float(mu["rho_p"]) - 0.7990, abs=1e-12)
     assert rows["rate/protocol=quasistatic"]["rho_J_ref"] == "nan"
-    assert "Δ rho_J" in (smoke / "report.html").read_text()
+    assert "Δρ<sub>J</sub>" in (smoke / "report.html").read_text()
+    assert "Δ rho_J" in (smoke / "table1.md").read_text()
     bad = tmp_path / "bad.csv"
     bad.write_text("ensemble,rho_J\nfriction/mu=0.5,high\n")
     res = run_cli("study", "report", str(smoke), "--compare", str(bad))
     assert res.returncode == 2 and "--compare" in res.stderr and len(res.stderr.splitlines()) == 1
+
+
+def test_report_shows_the_published_values_with_differences(smoke: Path) -> None:
+    """The bundled study ships the paper's Table I (paper_table1.csv): the report and the
+    table show it beside ours with the differences, without --compare."""
+    res = run_cli("study", "report", str(smoke))
+    assert res.returncode == 0, res.stderr
+    study = load_study("paper", "smoke")
+    assert study.published["friction/mu=0.0"] == {"rho_J": 0.827, "rho_p": 0.815}
+    rows = {
+        r["ensemble"]: r for r in csv.DictReader((smoke / "table1.csv").read_text().splitlines())
+    }
+    ref = rows["rate/protocol=quasistatic"]
+    assert float(ref["rho_J_ref"]) == 0.798 and float(ref["rho_p_ref"]) == 0.798
+    assert float(ref["d_rho_p"]) == pytest.approx(float(ref["rho_p"]) - 0.798, abs=1e-12)
+    assert rows["friction/mu=0.1"]["rho_J_ref"] == "nan"  # the paper gives no value there
+    page = (smoke / "report.html").read_text()
+    head = page.split("<h2>")[0]
+    assert "class='cite'" in head and "Phys. Rev. E 92, 032204 (2015)" in head
+    assert "Published values: Kovalcinova, Goullet &amp; Kondic" in page
+    assert page.count("<figcaption>") >= 8  # what each figure shows
+    # figures embedded small and quantised: a smoke report stays under 1 MB (2.1 MB before)
+    assert (smoke / "report.html").stat().st_size < 1_000_000
+    for name in ("transitions", "curves"):
+        assert list((smoke / "figures").glob(f"*_{name}.png")), name
+
+
+def test_no_figure_text_leaves_the_canvas(smoke: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every figure the report makes (every run-level figure too: the percolation kind
+    runs plot_run) is checked after it is saved: no label, title, legend or caption
+    outside the canvas. On the figures before the style issue this failed for 7 of them
+    (the configuration caption cut at the right, the polar titles at the top)."""
+    from matplotlib.figure import Figure
+
+    from forcechain.plot.style import texts_outside
+    from forcechain.report import make_report
+
+    found: dict[str, list[str]] = {}
+    saved = Figure.savefig
+
+    def checked(self: Figure, fname: object, *args: object, **kwargs: object) -> None:
+        saved(self, fname, *args, **kwargs)
+        if str(fname).endswith(".png"):
+            found[Path(str(fname)).name] = texts_outside(self)
+
+    monkeypatch.setattr(Figure, "savefig", checked)
+    make_report(smoke, formats=("png",))
+    assert len(found) >= 20, sorted(found)  # the study's figures and one run's
+    assert {k: v for k, v in found.items() if v} == {}
+
+
+# imageio-ffmpeg's reader leaves its pipe to ffmpeg for the garbage collector (0.8.2:
+# a ResourceWarning even after close()); the writer under test closes its own
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+@pytest.mark.filterwarnings("ignore::ResourceWarning")
+def test_animation_decodes_with_a_frame_per_snapshot(smoke: Path, tmp_path: Path) -> None:
+    import imageio.v2 as imageio
+
+    run = smoke / "rate" / "v_c=2.5e-05"
+    res = run_cli("animate", str(run), "-k", "1", "--fps", "5", "-o", str(tmp_path / "movie"))
+    assert res.returncode == 0, res.stderr
+    from forcechain.io.hdf5 import read_realization
+    from forcechain.io.rundir import realization_path
+
+    n = len(read_realization(realization_path(run, 1))["snapshots"])
+    with imageio.get_reader(tmp_path / "movie.mp4") as reader:
+        meta = reader.get_meta_data()
+        frames = [f for f in reader]
+    assert len(frames) == n and frames[0].shape == (640, 1280, 3)
+    assert meta["fps"] == 5 and meta["codec"] == "h264"
+    # a frame is a picture, not a blank: the network's lines and the curves are drawn
+    assert float(frames[-1].std()) > 20
+    gif = imageio.mimread(tmp_path / "movie.gif")
+    assert len(gif) == n and gif[0].shape[:2] == (320, 640)
+    assert f"{n} frames of 1280 x 640 px" in res.stdout
+    for bad, needle in ((["--fps", "0"], "--fps"), (["-k", "7"], "--realization")):
+        res = run_cli("animate", str(run), *bad, "-o", str(tmp_path / "x"))
+        assert res.returncode == 2 and needle in res.stderr and len(res.stderr.splitlines()) == 1
 
 
 def test_full_scale_prints_its_cost_and_asks_for_yes(tmp_path: Path) -> None:

@@ -59,8 +59,9 @@ def merge(sources: list[str | Path], out: str | Path, reduced: bool = False) -> 
     if not paths:
         raise ConfigError("sources", "name at least one run directory to merge", kind="option")
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
-        raise ConfigError(str(out), "exists and is not empty; merge writes a new directory",
-                          kind="directory")
+        raise ConfigError(
+            str(out), "exists and is not empty; merge writes a new directory", kind="directory"
+        )
     for p in paths:
         if p.resolve() == out.resolve():
             raise ConfigError(str(out), "is also a source", kind="directory")
@@ -121,7 +122,10 @@ def merge(sources: list[str | Path], out: str | Path, reduced: bool = False) -> 
     if summary.reduced:
         write_reduced(
             reduced_path(out),
-            {k: pooled[k] for k, src in summary.sources.items()
-             if not realization_path(src, k).exists()},
+            {
+                k: pooled[k]
+                for k, src in summary.sources.items()
+                if not realization_path(src, k).exists()
+            },
         )
     return summary
