@@ -697,6 +697,7 @@ def table(directories: tuple[Path, ...], csv_path: Path | None) -> None:
 @main.command()
 @click.argument("directories", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("--pdf", is_flag=True, help="Also write PDF files.")
+@click.option("--svg", is_flag=True, help="Also write SVG files (text kept as text).")
 @click.option(
     "--rho",
     "rho_network",
@@ -712,12 +713,17 @@ def table(directories: tuple[Path, ...], csv_path: Path | None) -> None:
     help="Force threshold F [<f>] of the second force-network panel.",
 )
 def plot(
-    directories: tuple[Path, ...], pdf: bool, rho_network: tuple[float, ...], threshold: float
+    directories: tuple[Path, ...],
+    pdf: bool,
+    svg: bool,
+    rho_network: tuple[float, ...],
+    threshold: float,
 ) -> None:
-    """Figures of run or sweep directories into DIR/figures/ (PNG, PDF on request)."""
+    """Figures of run or sweep directories into DIR/figures/ (PNG; PDF and SVG on
+    request), in forcechain's figure style (docs/figures.md)."""
     from .plot import plot_sweep_sizes
 
-    formats = ("png", "pdf") if pdf else ("png",)
+    formats = ("png",) + (("pdf",) if pdf else ()) + (("svg",) if svg else ())
     if not (math.isfinite(threshold) and threshold >= 0):
         fail(f"option --threshold: must be a force threshold >= 0 [<f>], got {threshold}")
     for rho in rho_network:

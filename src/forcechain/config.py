@@ -224,7 +224,13 @@ KEY_DOCS: dict[str, tuple[str, str, str, str]] = {
         "spacing of the sampled packing fractions",
         "continuous-compression",
     ),
-    "d_rho_snapshot": ("protocol", "", "spacing of the full snapshots", "snapshots"),
+    "d_rho_snapshot": (
+        "protocol",
+        "",
+        "spacing of the full snapshots (N = 2000: about 160 kB each on disk; "
+        "0.002 for an animation, docs/figures.md)",
+        "snapshots",
+    ),
     "snapshot_rho": ("protocol", "", "extra packing fractions of full snapshots", "snapshots"),
     "realizations": ("ensemble", "", "ensemble size `R`", "initial-state"),
     "seed": ("ensemble", "", "base seed of the ensemble", "initial-state"),

@@ -440,16 +440,15 @@ def _img(path: Path, dpi: float, saved_dpi: float = 150.0) -> str:
 AGREE_WITHIN = 0.003
 
 _CSS = (
-    "body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;max-width:1100px;"
+    "body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;max-width:1200px;"
     "margin:2em auto;padding:0 1em;color:#222;line-height:1.45}"
     "h1{font-size:1.6em;margin-bottom:.2em}h2{margin-top:1.8em;border-bottom:1px solid #ddd}"
     ".cite{background:#f3f6fa;border-left:4px solid #0072B2;padding:.6em 1em;margin:1em 0}"
-    "table{border-collapse:collapse;font-size:88%;margin:.5em 0}"
+    ".wide{overflow-x:auto}table{border-collapse:collapse;font-size:82%;margin:.5em 0}"
     "td,th{border-bottom:1px solid #e2e2e2;padding:4px 9px;text-align:right;white-space:nowrap}"
     "th{background:#f0f0f0;border-bottom:2px solid #bbb;position:sticky;top:0}"
     "td:first-child,th:first-child{text-align:left}tr:nth-child(even) td{background:#fafafa}"
-    "td.agree{color:#00704a}td.differ{color:#b34700;font-weight:600}td.flag{text-align:left;"
-    "white-space:normal;color:#8a5a00;font-size:90%}"
+    "td.agree{color:#00704a}td.differ{color:#b34700;font-weight:600}td.flag a{color:#8a5a00}"
     "figure{margin:1em 0}figcaption{font-size:90%;color:#444;max-width:900px}"
     "img{max-width:100%;height:auto;border:1px solid #ddd}.scale{color:#b00;font-weight:bold}"
     ".note{color:#555;font-size:90%}"
@@ -467,8 +466,9 @@ def _verdict(ours: float, ci: tuple[float, float], ref: float) -> str:
 def _table_html(
     rows: list[dict[str, Any]], compare: dict[str, dict[str, float]] | None, source: str
 ) -> list[str]:
-    """Table I as a styled HTML table: ours with intervals, the reference values beside
-    with the differences (green within AGREE_WITHIN or inside our interval)."""
+    """Table I as a styled HTML table (ours with intervals; warnings as footnotes), then,
+    when there are reference values, the rows that have them beside those values with
+    the differences (green within AGREE_WITHIN or inside our interval, orange outside)."""
     e = html.escape
     head = [
         "ensemble",
@@ -478,17 +478,10 @@ def _table_html(
         "ρ<sub>p</sub> [0.4, 0.6 range]",
         "ρ<sub>p</sub> 95 % CI",
         "ρ<sub>J</sub> − ρ<sub>p</sub>",
+        "",
     ]
-    if compare is not None:
-        head += [
-            "ρ<sub>J</sub> published",
-            "Δρ<sub>J</sub>",
-            "ρ<sub>p</sub> published",
-            "Δρ<sub>p</sub>",
-            "Δ(ρ<sub>J</sub> − ρ<sub>p</sub>)",
-        ]
-    head.append("flags")
-    out = ["<table><tr>" + "".join(f"<th>{h}</th>" for h in head) + "</tr>"]
+    out = ["<div class='wide'><table><tr>" + "".join(f"<th>{h}</th>" for h in head) + "</tr>"]
+    notes: list[str] = []
     for r in rows:
         cells = [
             f"<td>{e(r['ensemble'])}</td>",
@@ -499,30 +492,57 @@ def _table_html(
             f"<td>[{_fmt(r['rho_p_ci_lo'])}, {_fmt(r['rho_p_ci_hi'])}]</td>",
             f"<td>{_fmt(r['rho_J_minus_rho_p'])}</td>",
         ]
-        if compare is not None:
-            ref = compare.get(r["ensemble"], {})
-            rj, rp = ref.get("rho_J", math.nan), ref.get("rho_p", math.nan)
-            vj = _verdict(r["rho_J"], (r["rho_J_ci_lo"], r["rho_J_ci_hi"]), rj)
-            vp = _verdict(r["rho_p"], (r["rho_p_ci_lo"], r["rho_p_ci_hi"]), rp)
-            dd = r["rho_J_minus_rho_p"] - (rj - rp)
-            cells += [
-                f"<td>{_fmt(rj, 3)}</td>",
-                f"<td class='{vj}'>{_signed(r['rho_J'] - rj)}</td>",
-                f"<td>{_fmt(rp, 3)}</td>",
-                f"<td class='{vp}'>{_signed(r['rho_p'] - rp)}</td>",
-                f"<td>{_signed(dd)}</td>",
-            ]
-        cells.append(f"<td class='flag'>{e(r['flags'])}</td>")
+        if r["flags"]:  # a footnote, so that one long warning does not stretch the table
+            notes.append(r["flags"])
+            cells.append(f"<td class='flag'><a href='#flag{len(notes)}'>⚠ {len(notes)}</a></td>")
+        else:
+            cells.append("<td></td>")
         out.append("<tr>" + "".join(cells) + "</tr>")
-    out.append("</table>")
-    if compare is not None:
-        out.append(
-            f"<p class='note'>Published values: {e(source)}. Δ = ours − published; green: "
-            f"within {AGREE_WITHIN} (three decimals) or inside our 95 % interval; "
-            "orange: outside both. Also table1.md, table1.csv, table1.tex.</p>"
-        )
-    else:
-        out.append("<p class='note'>Also table1.md, table1.csv, table1.tex.</p>")
+    out.append("</table></div>")
+    if notes:
+        out.append("<ol class='note'>")
+        out += [f"<li id='flag{k}'>{e(n)}</li>" for k, n in enumerate(notes, 1)]
+        out.append("</ol>")
+    out.append("<p class='note'>Also table1.md, table1.csv, table1.tex.</p>")
+    known = [r for r in rows if compare and r["ensemble"] in compare]
+    if not known:
+        return out
+    out.append("<h3>Beside the published values</h3>")
+    head = [
+        "ensemble",
+        "ρ<sub>J</sub> [95 % CI]",
+        "published",
+        "Δρ<sub>J</sub>",
+        "ρ<sub>p</sub> [95 % CI]",
+        "published",
+        "Δρ<sub>p</sub>",
+        "ρ<sub>J</sub> − ρ<sub>p</sub>",
+        "published",
+    ]
+    out.append("<div class='wide'><table><tr>" + "".join(f"<th>{h}</th>" for h in head) + "</tr>")
+    for r in known:
+        ref = (compare or {})[r["ensemble"]]
+        rj, rp = ref.get("rho_J", math.nan), ref.get("rho_p", math.nan)
+        vj = _verdict(r["rho_J"], (r["rho_J_ci_lo"], r["rho_J_ci_hi"]), rj)
+        vp = _verdict(r["rho_p"], (r["rho_p_ci_lo"], r["rho_p_ci_hi"]), rp)
+        cells = [
+            f"<td>{e(r['ensemble'])}</td>",
+            f"<td>{_fmt(r['rho_J'])} [{_fmt(r['rho_J_ci_lo'])}, {_fmt(r['rho_J_ci_hi'])}]</td>",
+            f"<td>{_fmt(rj, 3)}</td>",
+            f"<td class='{vj}'>{_signed(r['rho_J'] - rj)}</td>",
+            f"<td>{_fmt(r['rho_p'])} [{_fmt(r['rho_p_ci_lo'])}, {_fmt(r['rho_p_ci_hi'])}]</td>",
+            f"<td>{_fmt(rp, 3)}</td>",
+            f"<td class='{vp}'>{_signed(r['rho_p'] - rp)}</td>",
+            f"<td>{_signed(r['rho_J_minus_rho_p'])}</td>",
+            f"<td>{_signed(rj - rp)}</td>",
+        ]
+        out.append("<tr>" + "".join(cells) + "</tr>")
+    out.append("</table></div>")
+    out.append(
+        f"<p class='note'>Published values: {e(source)}. Δ = ours − published; green: "
+        f"within {AGREE_WITHIN} (the paper's three decimals) or inside our 95 % interval; "
+        "orange: outside both.</p>"
+    )
     return out
 
 

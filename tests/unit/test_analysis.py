@@ -180,6 +180,11 @@ def test_table_and_plot_commands(small_run: Path, tmp_path: Path) -> None:
     for p in figures:
         data = p.read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
+    res = subprocess.run([*cli, "plot", str(small_run), "--svg"], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    svg = (small_run / "figures" / "tau_a.svg").read_text()
+    assert svg.lstrip().startswith("<?xml") and "<svg" in svg
+    assert "stress anisotropy" in svg  # svg.fonttype none: the labels stay text
     csv_path = tmp_path / "t.csv"
     res = subprocess.run(
         [*cli, "table", str(small_run), "--csv", str(csv_path)], capture_output=True, text=True

@@ -86,8 +86,13 @@ def _frames(
             a.set_xlim(rho_s[0], rho_s[-1])
             a.grid(True, alpha=0.3)
         axz.set_ylim(0, max(1.0, float(np.nanmax(Z)) * 1.05))
-        axp.set_yscale("symlog", linthresh=max(1e-3, float(np.nanmax(Pi)) * 1e-3))
-        axp.set_ylim(0, max(1e-3, float(np.nanmax(Pi)) * 1.5))
+        # log axis: Pi rises by orders of magnitude through jamming; the samples below
+        # a millionth of its largest value (before contacts) sit on the floor
+        top = float(np.nanmax(Pi)) if np.isfinite(Pi).any() and np.nanmax(Pi) > 0 else 1.0
+        floor = top * 1e-6
+        Pi = np.where(np.isfinite(Pi), np.maximum(Pi, floor), floor)
+        axp.set_yscale("log")
+        axp.set_ylim(floor, top * 2)
         axz.set_ylabel(LABEL["Z"])
         axp.set_ylabel(LABEL["Pi"])
         axp.set_xlabel(LABEL["rho"])
@@ -134,7 +139,8 @@ def _frames(
             )
             perc = "spans" if spans[k] else "does not span"
             status.set_text(
-                rf"$\rho = {rho_s[k]:.3f}$,  $Z = {Z[k]:.2f}$,  $\Pi = {Pi[k]:.3g}\,mg/d$"
+                rf"$\rho = {rho_s[k]:.3f}$,  $Z = {Z[k]:.2f}$,  "
+                rf"$\Pi = {style.sci(float(samples['Pi'][k]))}\,mg/d$"
                 f"\ncontact network {perc} (shaded: spanning)"
             )
             status.set_color(COLOR["rho_p"] if spans[k] else "0.2")
