@@ -22,7 +22,13 @@ from forcechain.plot.figures import (  # noqa: E402
 
 @pytest.mark.parametrize(
     ("x", "text"),
-    [(2.5e-5, r"2.5\times10^{-5}"), (1e-3, "10^{-3}"), (0.5, "0.5"), (2000.0, "2000"), (0.25, "0.25")],
+    [
+        (2.5e-5, r"2.5\times10^{-5}"),
+        (1e-3, "10^{-3}"),
+        (0.5, "0.5"),
+        (2000.0, "2000"),
+        (0.25, "0.25"),
+    ],
 )
 def test_numbers_as_math_text(x: float, text: str) -> None:
     assert style.sci(x) == text
