@@ -155,7 +155,8 @@ NB_MODULE(_core, m) {
   nb::enum_<Integrator>(m, "Integrator")
       .value("gear", Integrator::Gear)
       .value("gear4", Integrator::Gear4)
-      .value("verlet", Integrator::Verlet);
+      .value("verlet", Integrator::Verlet)
+      .value("overdamped", Integrator::Overdamped);
   m.def("damping_bound", &dampingBound, "integrator"_a,
         "The integrator's stability bound on the damping number dt * lambda_max (docs/model.md#time-integration).");
   nb::enum_<WallMotion>(m, "WallMotion")
@@ -229,6 +230,7 @@ NB_MODULE(_core, m) {
       .def_rw("dt", &SystemParams::dt)
       .def_rw("integrator", &SystemParams::integrator)
       .def_rw("gear_c0", &SystemParams::gearC0)
+      .def_rw("drag", &SystemParams::drag)
       .def_rw("skin", &SystemParams::skin)
       .def_rw("adaptive_skin", &SystemParams::adaptiveSkin)
       .def_rw("max_overlap", &SystemParams::maxOverlap)

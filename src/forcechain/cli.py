@@ -309,7 +309,7 @@ def report(summaries: list[Any], every: float, show_table: bool = True) -> bool:
         if s.over_damping_bound:
             out.print(
                 f"  stability: {len(s.over_damping_bound)} realization(s) exceeded the "
-                f"{ens.config.integrator} integrator's damping bound in "
+                f"{ens.config.time_scheme} integrator's damping bound in "
                 f"{sum(s.over_damping_bound.values())} samples "
                 "(docs/model.md#time-integration; see summary.json)"
             )
@@ -907,6 +907,54 @@ def animate(
         f"{result.frames} frames of {result.size[0]} x {result.size[1]} px, "
         f"{result.duration:.1f} s at {fps:g} fps, made in {result.seconds:.1f} s"
     )
+
+
+@main.command()
+@click.argument("directory", type=click.Path(path_type=Path))
+@click.option(
+    "--epsilon",
+    "-e",
+    "epsilons",
+    multiple=True,
+    type=float,
+    help="Count a pair as in contact when its overlap exceeds this [d] (repeatable; "
+    "default: 0, 1e-6, 1e-5, 1e-4, 1e-3).",
+)
+def contacts(directory: Path, epsilons: tuple[float, ...]) -> None:
+    """Contact percolation from the stored snapshots under other contact definitions:
+    overlap > epsilon. Prints rho_p on the snapshots' grid, each realization's first
+    spanning rho and Z at the last snapshot per epsilon; writes contact_threshold.csv."""
+    from .analysis.contacts import contact_threshold
+    from .io.rundir import open_run
+
+    chosen = epsilons or (0.0, 1e-6, 1e-5, 1e-4, 1e-3)
+    for eps in chosen:
+        if not (math.isfinite(eps) and eps >= 0):
+            fail(f"option --epsilon: must be an overlap >= 0 [d], got {eps}")
+    if not (directory / "config.toml").is_file():
+        fail(f"directory '{directory}': not a forcechain run directory (no config.toml)")
+    try:
+        ens = open_run(directory)
+        rows = [contact_threshold(ens, eps) for eps in chosen]
+    except ConfigError as err:
+        fail(str(err))
+        return
+    except ValueError as err:
+        fail(f"directory '{directory}': {err}")
+        return
+    table = Table(title=f"contact percolation by overlap threshold: {directory}")
+    for col in ("epsilon [d]", "rho_p (snapshots)", "first spanning rho (mean ± s.e.)", "Z (last)"):
+        table.add_column(col, justify="right")
+    lines = ["epsilon,rho_p,first_mean,first_sem,Z_last"]
+    for r in rows:
+        ok = r.first[np.isfinite(r.first)]
+        mean = float(ok.mean()) if len(ok) else math.nan
+        sem = float(ok.std(ddof=1) / math.sqrt(len(ok))) if len(ok) > 1 else math.nan
+        table.add_row(f"{r.epsilon:g}", _f4(r.rho_p), f"{_f4(mean)} ± {_f4(sem)}", f"{r.Z[-1]:.3f}")
+        lines.append(f"{r.epsilon:g},{r.rho_p},{mean},{sem},{r.Z[-1]}")
+    out.print(table)
+    (directory / "contact_threshold.csv").write_text("\n".join(lines) + "\n")
+    out.print(f"written: {directory / 'contact_threshold.csv'}")
 
 
 @main.command()

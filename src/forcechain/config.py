@@ -75,6 +75,8 @@ class ConfigError(ValueError):
 
 _CHOICES: dict[str, tuple[str, ...]] = {
     "integrator": ("verlet", "gear", "gear4"),
+    "dynamics": ("inertial", "overdamped"),
+    "size_distribution": ("uniform", "bidisperse"),
     "lever_arm": ("radius", "contact"),
     "contact_law": ("hooke", "hertz"),
     "protocol": (),  # filled by forcechain.protocols.register
@@ -103,6 +105,8 @@ _RANGES: dict[str, tuple[str, float | None, float | None, bool, bool]] = {
     "rho_end": ("float", 0, 1, True, True),
     "wall_mass": ("float", 0, None, True, False),
     "v_init": ("float", 0, None, False, False),
+    "overdamped_steps": ("float", 4, None, False, False),
+    "size_ratio": ("float", 1, None, True, False),
     "d_rho_sample": ("float", 0, None, True, False),
     "d_rho_snapshot": ("float", 0, None, True, False),
     "realizations": ("int", 1, None, False, False),
@@ -141,6 +145,20 @@ KEY_DOCS: dict[str, tuple[str, str, str, str]] = {
         "polydispersity: diameters uniform in `[1 - r_p/2, 1 + r_p/2]`",
         "particles",
     ),
+    "size_distribution": (
+        "model",
+        "",
+        "`uniform` (the width `r_p`) or `bidisperse` (half the disks `size_ratio` times "
+        "the others' diameter, mean diameter 1; `r_p` unused)",
+        "particles",
+    ),
+    "size_ratio": (
+        "model",
+        "",
+        "bidisperse: the large disks' diameter over the small ones' (1.4, the O'Hern "
+        "group's)",
+        "particles",
+    ),
     "k_n": (
         "model",
         "m g / d",
@@ -162,6 +180,20 @@ KEY_DOCS: dict[str, tuple[str, str, str, str]] = {
         "",
         "`verlet` (velocity Verlet), `gear` (5-value Gear) or `gear4` (4-value Gear)",
         "time-integration",
+    ),
+    "dynamics": (
+        "model",
+        "",
+        "`inertial` (Newton's equations, the contact dashpots) or `overdamped` "
+        "(`b m v = F` against a drag, no dashpots, explicit Euler; `integrator` unused)",
+        "overdamped-dynamics",
+    ),
+    "overdamped_steps": (
+        "model",
+        "",
+        "overdamped: steps in which an overlap of two mean disks relaxes by 1/e; sets the "
+        "drag rate `b = 4 pi^2 n dt` [1 / tau_c]",
+        "overdamped-dynamics",
     ),
     "gear_c0": (
         "engine",
@@ -373,6 +405,8 @@ class Config:
     N: int = 2000
     L: float | None = None
     r_p: float = 0.2
+    size_distribution: str = "uniform"
+    size_ratio: float = 1.4
     k_n: float = 4000.0
     e_n: float = 0.5
     mu: float = 0.5
@@ -380,6 +414,8 @@ class Config:
     gammat_ratio: float = 1.0
     dt: float = 0.02
     integrator: str = "verlet"
+    dynamics: str = "inertial"
+    overdamped_steps: float = 20.0
     gear_c0: float = 19.0 / 90.0
     lever_arm: str = "radius"
     contact_law: str = "hooke"
@@ -554,8 +590,33 @@ class Config:
 
     @property
     def mean_mass_factor(self) -> float:
-        """``m_i = d_i^2 / (1 + r_p^2/12)`` (docs/model.md#particles)."""
+        """``<d^2>`` of the size distribution, so that ``m_i = d_i^2 / <d^2>`` has mean 1
+        (docs/model.md#particles): ``1 + r_p^2/12`` uniform; bidisperse
+        ``(d_s^2 + d_l^2) / 2``."""
+        if self.size_distribution == "bidisperse":
+            small, large = self.bidisperse_diameters
+            return (small**2 + large**2) / 2
         return 1.0 + self.r_p**2 / 12.0
+
+    @property
+    def time_scheme(self) -> str:
+        """The engine's time scheme, ``overdamped`` for overdamped dynamics and the
+        configured ``integrator`` otherwise (docs/model.md#time-integration)."""
+        return "overdamped" if self.dynamics == "overdamped" else self.integrator
+
+    @property
+    def bidisperse_diameters(self) -> tuple[float, float]:
+        """The small and the large diameter [d] of the bidisperse distribution, in the
+        ratio ``size_ratio`` with mean 1."""
+        small = 2.0 / (1.0 + self.size_ratio)
+        return small, self.size_ratio * small
+
+    @property
+    def diameter_range(self) -> tuple[float, float]:
+        """The smallest and largest diameter the size distribution draws [d]."""
+        if self.size_distribution == "bidisperse":
+            return self.bidisperse_diameters
+        return 1.0 - self.r_p / 2.0, 1.0 + self.r_p / 2.0
 
     @property
     def cohesive(self) -> bool:
@@ -568,6 +629,10 @@ class Config:
 # was before them (Config.hash).
 _HASH_NEUTRAL_KEYS = (
     "contact_law",
+    "dynamics",
+    "overdamped_steps",
+    "size_distribution",
+    "size_ratio",
     "pressure_start",
     "pressure_end",
     "pressure_per_decade",

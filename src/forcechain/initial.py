@@ -42,7 +42,14 @@ def side_for_density(config: Config, disk_area: float, rho: float) -> float:
 
 
 def draw_diameters(config: Config, rng: np.random.Generator) -> np.ndarray:
-    """``d_i = 1 + r_p (u_i - 1/2)``, ``u_i ~ U(0, 1)`` (docs/model.md#particles)."""
+    """``d_i = 1 + r_p (u_i - 1/2)``, ``u_i ~ U(0, 1)`` (docs/model.md#particles); or,
+    bidisperse, half the disks (the first ``N // 2`` of a random permutation) small and
+    the rest large (``Config.bidisperse_diameters``)."""
+    if config.size_distribution == "bidisperse":
+        small, large = config.bidisperse_diameters
+        d = np.full(config.n_disks, large)
+        d[rng.permutation(config.n_disks)[: config.n_disks // 2]] = small
+        return d
     return 1.0 + config.r_p * (rng.random(config.n_disks) - 0.5)
 
 

@@ -53,6 +53,9 @@ def contact_params(config: Config) -> _core.ContactParams:
     g = gamma_n(config.e_n)
     c.kn = K_N_SIM
     c.kt = config.kt_ratio * K_N_SIM
+    # overdamped dynamics: the drag is the only dissipation (docs/model.md#overdamped-dynamics)
+    if config.dynamics == "overdamped":
+        g = 0.0
     c.gamma_n = g
     c.gamma_t = config.gammat_ratio * g
     c.mu = config.mu
@@ -60,6 +63,13 @@ def contact_params(config: Config) -> _core.ContactParams:
     c.lever_contact = config.lever_arm == "contact"
     c.hertz = config.contact_law == "hertz"
     return c
+
+
+def drag_rate(config: Config) -> float:
+    """Overdamped dynamics' drag rate b [1 / tau_c]: two mean disks (m = 1) overlapping
+    by x close it at dx/dt = -2 K_n x / b, so the overlap relaxes by 1/e in
+    ``overdamped_steps`` steps when ``b = 2 K_n n dt`` (``K_n = 2 pi^2``: 4 pi^2 n dt)."""
+    return 2.0 * K_N_SIM * config.overdamped_steps * config.dt
 
 
 def bridge_params(config: Config) -> _core.BridgeParams:
@@ -89,7 +99,7 @@ def bridge_range(config: Config) -> float:
     (CapillaryBridge.h, ``bridgeRange``)."""
     if not config.cohesive:
         return 0.0
-    return _core.bridge_range(bridge_params(config), 0.5 * (1.0 - config.r_p / 2))
+    return _core.bridge_range(bridge_params(config), 0.5 * config.diameter_range[0])
 
 
 #: steps a contact of the two lightest disks must last at least (reference: 0.02 against
@@ -112,7 +122,7 @@ def check_runnable(config: Config) -> None:
                 f"{config.neighbor_skin} d must exceed twice the largest rupture distance "
                 f"({reach:.3g} d)",
             )
-    d_min = 1.0 - config.r_p / 2.0
+    d_min = config.diameter_range[0]
     m_min = d_min**2 / config.mean_mass_factor
     t_contact = contact_duration(config, 0.5 * m_min)
     if config.dt > t_contact / MIN_STEPS_PER_CONTACT:

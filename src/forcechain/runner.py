@@ -255,7 +255,7 @@ def _compute_realization(
     # the stability guard (docs/model.md#time-integration): the integrator's bound and the
     # samples past it
     over = int(np.count_nonzero(samples["damping_number"] > sim.damping_bound))
-    attrs["integrator"] = config.integrator
+    attrs["integrator"] = config.time_scheme
     attrs["damping_bound"] = sim.damping_bound
     attrs["damping_number_max"] = float(np.max(samples["damping_number"], initial=0.0))
     attrs["samples_over_damping_bound"] = over

@@ -61,7 +61,8 @@ def _system_params(config: Config, walls: _core.WallParams) -> _core.SystemParam
     p.bridge = law.bridge_params(config)
     p.bridge_range = law.bridge_range(config)
     p.dt = config.dt
-    p.integrator = getattr(_core.Integrator, config.integrator)
+    p.integrator = getattr(_core.Integrator, config.time_scheme)
+    p.drag = law.drag_rate(config) if config.dynamics == "overdamped" else 0.0
     p.gear_c0 = config.gear_c0
     p.skin = law.first_skin(config)
     p.adaptive_skin = config.neighbor_skin == "auto"
@@ -254,7 +255,7 @@ class Simulation:
         self.protocol = PROTOCOLS[config.protocol]
         self.protocol_state = self.protocol.State()
         #: the integrator's bound on the damping number; compress() warns once past it
-        self.damping_bound = damping_bound(config.integrator)
+        self.damping_bound = damping_bound(config.time_scheme)
         self._stability_warned = False
         self.failure_dir: Path | None = None
         #: called with a short status line as the protocol goes (report_status)
@@ -552,9 +553,14 @@ class Simulation:
         self._stability_warned = True
         warnings.warn(
             f"damping number {sample.damping_number:.3g} at rho = {sample.rho:.4f} exceeds "
-            f"the {self.config.integrator} integrator's stability bound "
+            f"the {self.config.time_scheme} integrator's stability bound "
             f"{self.damping_bound:g} (dt = {self.config.dt:g}): the stiffest damped modes "
-            "may grow (docs/model.md#time-integration); use integrator = 'verlet' or a smaller dt",
+            "may grow (docs/model.md#time-integration); "
+            + (
+                "use more overdamped_steps or a smaller dt"
+                if self.config.dynamics == "overdamped"
+                else "use integrator = 'verlet' or a smaller dt"
+            ),
             StabilityWarning,
             stacklevel=3,
         )

@@ -21,9 +21,9 @@ import forcechain as fc
 form = sys.argv[3]  # dry, wet (capillary bridges), hertz, wet-hertz
 law = {"contact_law": "hertz"} if "hertz" in form else {}
 wet = {"bridge_volume": 1.6e-8} if "wet" in form else {}
-cfg = fc.Config().replace(
-    N=int(sys.argv[2]), v_c=0.002, integrator=sys.argv[1], rho_start=0.62, **wet, **law
-)
+scheme = sys.argv[1]  # an integrator, or overdamped (dynamics)
+time = {"dynamics": "overdamped"} if scheme == "overdamped" else {"integrator": scheme}
+cfg = fc.Config().replace(N=int(sys.argv[2]), v_c=0.002, rho_start=0.62, **time, **wet, **law)
 sim = fc.Simulation(cfg, 5)
 sim.step(2000)
 h = hashlib.sha256()
@@ -39,7 +39,12 @@ def state_bytes(sim: fc.Simulation) -> bytes:
 
 
 def small(integrator: str = "verlet", **changes: object) -> fc.Config:
-    return fc.Config().replace(N=200, v_c=0.003, integrator=integrator, rho_start=0.62, **changes)
+    """200 disks compressed from 0.62; ``integrator`` "overdamped" for overdamped dynamics."""
+    if integrator == "overdamped":
+        changes = {"dynamics": "overdamped", **changes}
+    else:
+        changes = {"integrator": integrator, **changes}
+    return fc.Config().replace(N=200, v_c=0.003, rho_start=0.62, **changes)
 
 
 def test_same_seed_same_bits(integrator: str) -> None:
@@ -62,6 +67,8 @@ def test_same_seed_same_bits(integrator: str) -> None:
         ("verlet", 1200, "wet"),
         ("verlet", 1200, "hertz"),
         ("gear", 1200, "wet-hertz"),
+        ("overdamped", 1200, "dry"),
+        ("overdamped", 1200, "hertz"),
     ],
 )
 def test_thread_count_does_not_change_bits(integrator: str, n: int, wet: str) -> None:
@@ -349,3 +356,29 @@ def test_the_measured_instruction_set_choice() -> None:
     assert chosen in ("avx512f", "avx2") and active == chosen
     assert run(2000, FORCECHAIN_ISA="sse2") == ["sse2", "None"]
     assert run(100) == ["avx512f", "None"]  # too small to measure: the best copy
+
+
+def test_overdamped_dynamics_is_bit_reproducible(tmp_path: Path) -> None:
+    """Overdamped dynamics (frictional, the reference disks) under the guarantees every
+    scheme has: the same seed the same bits, another seed other bits; the skin does not
+    change a bit; a checkpoint continues bit-identically (threads: the test above)."""
+    a, b = fc.Simulation(small("overdamped"), 9), fc.Simulation(small("overdamped"), 9)
+    a.step(1500)
+    b.step(1500)
+    assert state_bytes(a) == state_bytes(b)
+    other = fc.Simulation(small("overdamped"), 10)
+    other.step(1500)
+    assert state_bytes(a) != state_bytes(other)
+    thin = fc.Simulation(small("overdamped", neighbor_skin=0.1), 3)
+    thick = fc.Simulation(small("overdamped", neighbor_skin=0.7), 3)
+    thin.step(3000)
+    thick.step(3000)
+    assert state_bytes(thin) == state_bytes(thick)
+    ref = fc.Simulation(small("overdamped"), 4)
+    ref.step(2500)
+    sim = fc.Simulation(small("overdamped"), 4)
+    sim.step(1234)
+    sim.checkpoint(tmp_path / "state.npz")
+    restored = fc.Simulation.restore(tmp_path / "state.npz")
+    restored.step(2500 - 1234)
+    assert state_bytes(restored) == state_bytes(ref)

@@ -4,6 +4,7 @@
 
 #include "Multiversion.h"
 #include "NeighborList.h"
+#include "forcechain/integrate/Overdamped.h"
 #include "forcechain/integrate/VelocityVerlet.h"
 
 namespace forcechain {
@@ -84,6 +85,27 @@ FC_MULTIVERSION(Real, verletKickKickDriftRange,
                  Real* const* q, Real* const* v, const Real* refX, const Real* refY),
                 (b, e, dt, force, invMass, q, v, refX, refY))
 
+/// Overdamped: v = F / (b m) over disks [b, e) (the correct step).
+FC_INLINE void overdampedVelocityRangeBody(int b, int e, Real invDrag,
+                                           const Real* __restrict force,
+                                           const Real* __restrict invMass,
+                                           Real* __restrict v) {
+  for (int i = b; i < e; ++i) v[i] = overdampedVelocity(force[i], invMass[i], invDrag);
+}
+FC_MULTIVERSION(void, overdampedVelocityRange,
+                (int b, int e, Real invDrag, const Real* __restrict force,
+                 const Real* __restrict invMass, Real* __restrict v),
+                (b, e, invDrag, force, invMass, v))
+
+/// Overdamped: q += dt v over disks [b, e) (the predict step).
+FC_INLINE void overdampedDriftRangeBody(int b, int e, Real dt, const Real* __restrict v,
+                                        Real* __restrict q) {
+  for (int i = b; i < e; ++i) overdampedDrift(q[i], v[i], dt);
+}
+FC_MULTIVERSION(void, overdampedDriftRange,
+                (int b, int e, Real dt, const Real* __restrict v, Real* __restrict q),
+                (b, e, dt, v, q))
+
 /// out = v * scale over disks [b, e).
 FC_INLINE void scaleRangeBody(int b, int e, Real scale, const Real* __restrict v,
                               Real* __restrict out) {
@@ -124,19 +146,25 @@ Real dampingBound(Integrator integrator) {
   switch (integrator) {
     case Integrator::Gear: return kGear5DampingBound;
     case Integrator::Gear4: return kGear4DampingBound;
+    case Integrator::Overdamped: return kOverdampedBound;
     default: return kVerletDampingBound;
   }
 }
 
-TimeIntegrator::TimeIntegrator(Integrator kind, Real dt, Real gearC0, int n)
+TimeIntegrator::TimeIntegrator(Integrator kind, Real dt, Real gearC0, int n, Real drag)
     : m_kind(kind),
       m_dt(dt),
+      m_invDrag(drag > 0 ? 1 / drag : 0),
       m_n(static_cast<size_t>(n)),
       m_gc(kind == Integrator::Gear4 ? gear4Coefficients() : gearCoefficients(gearC0)) {
   if (usesGear()) m_gear.assign(12 * m_n, 0);
 }
 
-void TimeIntegrator::start(const Disks& D) {
+void TimeIntegrator::start(Disks& D) {
+  if (overdamped()) {  // the velocities are the forces' (a start's own are not used)
+    correct(D, 0, D.size());
+    return;
+  }
   if (!usesGear()) return;  // Verlet's state is the forces, already there
   velocitiesChanged(D);  // r1 = v dt
   const Real h2 = Real(0.5) * m_dt * m_dt;
@@ -173,6 +201,8 @@ Real TimeIntegrator::predict(Disks& D, int b, int e, const Real* refX, const Rea
       gearPredictRange(b, e, C.q[c], g, g + N, g + 2 * N, g + 3 * N);
       scaleRange(b, e, 1 / dt, g, ev[c]);
     }
+  } else if (overdamped()) {
+    for (int c = 0; c < 3; ++c) overdampedDriftRange(b, e, dt, C.v[c], C.q[c]);
   } else {  // the forces see the state itself
     for (int c = 0; c < 3; ++c)
       verletKickDriftRange(b, e, dt, C.a[c], C.inv[c], C.q[c], C.v[c]);
@@ -182,7 +212,7 @@ Real TimeIntegrator::predict(Disks& D, int b, int e, const Real* refX, const Rea
 
 Real TimeIntegrator::correctAndPredict(Disks& D, int b, int e, const Real* refX,
                                        const Real* refY) {
-  if (usesGear()) {
+  if (usesGear() || overdamped()) {
     correct(D, b, e);
     return predict(D, b, e, refX, refY);
   }
@@ -197,6 +227,8 @@ void TimeIntegrator::correct(Disks& D, int b, int e) {
     for (int c = 0; c < 3; ++c)
       gearCorrectRange(b, e, m_gc, h2, invDt, C.a[c], C.inv[c], C.q[c], gear(c, 1),
                        gear(c, 2), gear(c, 3), gear(c, 4), C.v[c]);
+  } else if (overdamped()) {
+    for (int c = 0; c < 3; ++c) overdampedVelocityRange(b, e, m_invDrag, C.a[c], C.inv[c], C.v[c]);
   } else {
     for (int c = 0; c < 3; ++c) verletKickRange(b, e, dt, C.a[c], C.inv[c], C.v[c]);
   }

@@ -296,18 +296,25 @@ Real maxOverlap(const ContactList& c) {
   return m;
 }
 
-Real dampingNumber(const ContactList& c, const Disks& D, const ContactParams& cp, Real dt) {
+Real dampingNumber(const ContactList& c, const Disks& D, const ContactParams& cp, Real dt,
+                   Real drag) {
+  // Inertial: the dashpots' forms (mbar gamma), dt lambda_max(M^-1/2 C M^-1/2). Overdamped
+  // (drag > 0): the springs' forms (k_n, k_t, the same geometry), dt lambda_max(M^-1 K) / b,
+  // explicit Euler's stability number (forcechain/integrate/Overdamped.h).
+  const bool springs = drag > 0;
   std::vector<DampingForm> forms;
   forms.reserve(c.size());
   for (size_t k = 0; k < c.size(); ++k) {
     const int i = c.i[k], j = c.j[k];
     const int jj = j >= 0 ? j : i;  // wall pairs: j's entries are unused
+    const Real scale = springs ? c.lawScale[k] : c.lawScale[k] * c.mbar[k];
     forms.push_back(dampingForm(i, j, c.nx[k], c.ny[k], leverArm(cp, D.rad[i], c.overlap[k]),
                                 leverArm(cp, D.rad[jj], c.overlap[k]), D.m[i], 1 / D.invI[i],
-                                D.m[jj], 1 / D.invI[jj], c.lawScale[k] * c.mbar[k], cp.gammaN,
-                                cp.gammaT));
+                                D.m[jj], 1 / D.invI[jj], scale, springs ? cp.kn : cp.gammaN,
+                                springs ? cp.kt : cp.gammaT));
   }
-  return dt * largestDampingRate(forms, D.size());
+  const Real rate = largestDampingRate(forms, D.size());
+  return springs ? dt * rate / drag : dt * rate;
 }
 
 Real System::wallPressure() {
@@ -361,7 +368,9 @@ SampleData System::sample() {
   out.put("E_el", e.elastic);
   out.put("E_bridge", c.bridgeEnergy);
   out.put("max_overlap", maxOverlap(c));
-  out.put("damping_number", dampingNumber(c, D, m_p.contact, m_p.dt));
+  out.put("damping_number",
+          dampingNumber(c, D, m_p.contact, m_p.dt,
+                        m_p.integrator == Integrator::Overdamped ? m_p.drag : Real(0)));
   out.put("f", userOrder(f.f));
   return out;
 }

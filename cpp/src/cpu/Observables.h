@@ -73,6 +73,9 @@ Real maxOverlap(const ContactList& c);
 
 /// dt times the largest damping rate of the contacts' linearised dashpots
 /// (host/DampingRate.h), the law's lever arms and scale per contact.
-Real dampingNumber(const ContactList& c, const Disks& D, const ContactParams& cp, Real dt);
+/// @param drag overdamped dynamics' drag rate b [1 / tau_c], or 0 for inertial dynamics
+/// (then the dashpots' damping number dt lambda_max; else dt lambda_max(M^-1 K) / b).
+Real dampingNumber(const ContactList& c, const Disks& D, const ContactParams& cp, Real dt,
+                   Real drag = 0);
 
 }  // namespace forcechain

@@ -32,7 +32,7 @@ System::System(const SystemParams& params, std::vector<Real> x, std::vector<Real
       m_disks(std::move(x), std::move(y), std::move(d), std::move(m), std::move(vx),
               std::move(vy), std::move(w)),
       m_walls(params.walls),
-      m_integrator(params.integrator, params.dt, params.gearC0, m_disks.size()),
+      m_integrator(params.integrator, params.dt, params.gearC0, m_disks.size(), params.drag),
       m_skin(params.skin) {
   m_order.resize(m_disks.size());
   std::iota(m_order.begin(), m_order.end(), 0);  // the user's order until the first reorder

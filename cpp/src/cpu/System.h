@@ -30,6 +30,7 @@ struct SystemParams {
   Real dt = 0.02;                 ///< [tau_c]
   Integrator integrator = Integrator::Verlet;
   Real gearC0 = Real(19) / 90;
+  Real drag = 0;                  ///< drag rate b of overdamped dynamics [1 / tau_c]
   Real skin = 0.15;               ///< Verlet-list skin [d] (the first, if adaptive)
   bool adaptiveSkin = false;      ///< adapt the skin at each rebuild (adaptedSkin)
   Real maxOverlap = 0.5;          ///< failure threshold on any overlap [d]

@@ -212,7 +212,7 @@ def stability_report(ens: Ensemble) -> dict[str, Any]:
     reals = [r for _, r in sorted(ens.realizations.items())]
     bounds = {r["attrs"].get("damping_bound") for r in reals}
     report: dict[str, Any] = {
-        "integrator": ens.config.integrator,
+        "integrator": ens.config.time_scheme,
         "damping_bound": None,
         "damping_samples": None,
         "damping_samples_over_bound": None,

@@ -162,7 +162,7 @@ def caption(config: Any, R: int, scale: str = "") -> list[str]:
         value("r_p", float(c.r_p)),
         value("v_c", c.wall_speed),
         PROTOCOL_NAME.get(c.protocol, c.protocol),
-        f"{c.integrator} ($\\Delta t = {sci(float(c.dt))}\\,\\tau_c$)",
+        f"{c.time_scheme} ($\\Delta t = {sci(float(c.dt))}\\,\\tau_c$)",
         f"area: {c.area}",
     ]
     if c.cohesive:

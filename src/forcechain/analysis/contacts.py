@@ -1,0 +1,79 @@
+"""Contact percolation under other contact definitions, from stored snapshots
+(docs/analysis.md#contact-definitions): a pair is in contact when its overlap exceeds
+``epsilon`` [d] (forcechain's samples use ``epsilon = 0``). Packings minimised to a force
+tolerance leave near-zero overlaps whose number depends on the tolerance; counting only
+overlaps above a stated epsilon shows how much of rho_p such contacts carry.
+
+Only snapshots hold the overlaps, so the packing fractions here are those of the
+snapshots (``d_rho_snapshot``; store more of them for a finer grid).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..io.rundir import Ensemble
+from .network import spanning_disks
+
+
+def spans(snapshot: dict[str, Any], epsilon: float = 0.0) -> bool:
+    """Whether the contacts of ``snapshot`` with overlap > ``epsilon`` [d] (walls
+    included) join left to right or bottom to top (the spanning rule of
+    docs/model.md#observables)."""
+    overlap = np.asarray(snapshot["contacts/overlap"], float)
+    keep = overlap > epsilon
+    i = np.asarray(snapshot["contacts/i"], int)[keep]
+    j = np.asarray(snapshot["contacts/j"], int)[keep]
+    members = np.ones(len(snapshot["diameters"]), bool)
+    return bool(spanning_disks(members, i, j).any())
+
+
+def coordination(snapshot: dict[str, Any], epsilon: float = 0.0) -> float:
+    """Z = 2 (interior contacts with overlap > epsilon) / N."""
+    overlap = np.asarray(snapshot["contacts/overlap"], float)
+    j = np.asarray(snapshot["contacts/j"], int)
+    return 2.0 * float(np.sum((overlap > epsilon) & (j >= 0))) / len(snapshot["diameters"])
+
+
+@dataclass(frozen=True)
+class ContactThreshold:
+    """Contact percolation with overlaps above ``epsilon`` [d] on the snapshots' grid:
+    ``rho (S,)``, ``P_c (S,)`` the fraction of realizations spanning, ``Z (S,)`` the
+    realizations' mean coordination, ``rho_p`` the first rho with P_c >= 1/2 (NaN if
+    none), ``first (R,)`` each realization's first spanning rho (NaN if never)."""
+
+    epsilon: float
+    rho: np.ndarray
+    P_c: np.ndarray
+    Z: np.ndarray
+    rho_p: float
+    first: np.ndarray
+
+
+def contact_threshold(ens: Ensemble, epsilon: float) -> ContactThreshold:
+    """Contact percolation of every realization's snapshots at ``epsilon`` [d]. The
+    realizations must share their snapshot grid (the same config does)."""
+    if epsilon < 0:
+        raise ValueError(f"epsilon must be >= 0 [d], got {epsilon}")
+    reals = [r for _, r in sorted(ens.realizations.items())]
+    grids = [np.array([float(s["rho"]) for s in r["snapshots"]]) for r in reals]
+    n = min(len(g) for g in grids) if grids else 0
+    if n == 0:
+        raise ValueError("the run has no snapshots")
+    rho = grids[0][:n]
+    span = np.array([[spans(r["snapshots"][k], epsilon) for k in range(n)] for r in reals])
+    Z = np.array([[coordination(r["snapshots"][k], epsilon) for k in range(n)] for r in reals])
+    P_c = span.mean(axis=0)
+    above = np.flatnonzero(P_c >= 0.5)
+    first = np.array([rho[np.argmax(s)] if s.any() else np.nan for s in span])
+    return ContactThreshold(
+        epsilon=epsilon,
+        rho=rho,
+        P_c=P_c,
+        Z=Z.mean(axis=0),
+        rho_p=float(rho[above[0]]) if len(above) else float("nan"),
+        first=first,
+    )
