@@ -27,7 +27,8 @@ add_library(forcechain_cpu STATIC
   cpp/src/cpu/Integrators.cc cpp/src/cpu/PairKernel.cc cpp/src/cpu/ListedSlots.cc
   cpp/src/cpu/WallSlots.cc cpp/src/cpu/Screen.cc cpp/src/cpu/Gather.cc cpp/src/cpu/PairLoops.cc
   cpp/src/cpu/System.cc
-  cpp/src/cpu/State.cc cpp/src/cpu/Observables.cc cpp/src/cpu/Multiversion.cc)
+  cpp/src/cpu/State.cc cpp/src/cpu/Observables.cc cpp/src/cpu/Multiversion.cc
+  cpp/src/cpu/Fire.cc)
 target_include_directories(forcechain_cpu PUBLIC cpp/include cpp/src cpp/src/cpu)
 set_target_properties(forcechain_cpu PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # -O3 without -ffast-math: bit-reproducibility and IEEE semantics are part of the contract.

@@ -140,6 +140,8 @@ void bindDriver(nb::class_<D>& c) {
       .def("kinetic_energy_per_disk", &D::kineticEnergyPerDisk)
       .def("wall_pressure", &D::wallPressure,
            "Mean pressure of the four walls [m / tau_c^2] (the sample's Pi); NaN without walls.")
+      .def("minimize", &D::minimize, "params"_a, nb::call_guard<nb::gil_scoped_release>(),
+           "FIRE energy minimisation with the walls as they are (a FireParams); a FireResult.")
       .def("state", &D::state, "The full state (a State).")
       .def("set_state", &D::setState, "state"_a,
            "Continue from a State. One saved by another integrator (or without its arrays) "
@@ -222,6 +224,21 @@ NB_MODULE(_core, m) {
       .def_rw("cy", &WallParams::cy)
       .def_rw("mass", &WallParams::mass);
 
+  nb::class_<FireParams>(m, "FireParams")
+      .def(nb::init<>())
+      .def_rw("alpha_start", &FireParams::alphaStart)
+      .def_rw("f_alpha", &FireParams::fAlpha)
+      .def_rw("n_min", &FireParams::nMin)
+      .def_rw("force_tolerance", &FireParams::forceTolerance,
+              "converged when every disk's |F_i| is below this [m d / tau_c^2]")
+      .def_rw("max_steps", &FireParams::maxSteps);
+  nb::class_<FireResult>(m, "FireResult")
+      .def_ro("steps", &FireResult::steps)
+      .def_ro("restarts", &FireResult::restarts)
+      .def_ro("max_force", &FireResult::maxForce, "[m d / tau_c^2]")
+      .def_ro("converged", &FireResult::converged)
+      .def_ro("failure", &FireResult::failure)
+      .def_ro("energy_rises_after_restart", &FireResult::energyRisesAfterRestart);
   nb::class_<SystemParams>(m, "SystemParams")
       .def(nb::init<>())
       .def_rw("contact", &SystemParams::contact)

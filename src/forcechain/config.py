@@ -106,6 +106,8 @@ _RANGES: dict[str, tuple[str, float | None, float | None, bool, bool]] = {
     "wall_mass": ("float", 0, None, True, False),
     "v_init": ("float", 0, None, False, False),
     "overdamped_steps": ("float", 4, None, False, False),
+    "fire_tolerance": ("float", 0, None, True, False),
+    "fire_max_steps": ("int", 1, None, False, False),
     "size_ratio": ("float", 1, None, True, False),
     "d_rho_sample": ("float", 0, None, True, False),
     "d_rho_snapshot": ("float", 0, None, True, False),
@@ -155,8 +157,7 @@ KEY_DOCS: dict[str, tuple[str, str, str, str]] = {
     "size_ratio": (
         "model",
         "",
-        "bidisperse: the large disks' diameter over the small ones' (1.4, the O'Hern "
-        "group's)",
+        "bidisperse: the large disks' diameter over the small ones' (1.4, the O'Hern group's)",
         "particles",
     ),
     "k_n": (
@@ -187,6 +188,18 @@ KEY_DOCS: dict[str, tuple[str, str, str, str]] = {
         "`inertial` (Newton's equations, the contact dashpots) or `overdamped` "
         "(`b m v = F` against a drag, no dashpots, explicit Euler; `integrator` unused)",
         "overdamped-dynamics",
+    ),
+    "fire_tolerance": (
+        "protocol",
+        "K_n d",
+        "minimized: FIRE stops when every disk's net force is below this",
+        "energy-minimised-compression",
+    ),
+    "fire_max_steps": (
+        "protocol",
+        "",
+        "minimized: the most FIRE steps per increment",
+        "energy-minimised-compression",
     ),
     "overdamped_steps": (
         "model",
@@ -461,6 +474,10 @@ class Config:
     pressure_per_decade: int = 4
     pressure_tolerance: float = 0.05
     pressure_response_time: float = 50.0
+    # energy-minimised compression (docs/model.md#energy-minimised-compression): FIRE
+    # until every net force < fire_tolerance K_n d, at most fire_max_steps a step
+    fire_tolerance: float = 1e-7
+    fire_max_steps: int = 200000
     size_scaling: str = "fixed_speed"
     jamming_method: str = "inflection"
     # engine
@@ -631,6 +648,8 @@ _HASH_NEUTRAL_KEYS = (
     "contact_law",
     "dynamics",
     "overdamped_steps",
+    "fire_tolerance",
+    "fire_max_steps",
     "size_distribution",
     "size_ratio",
     "pressure_start",

@@ -158,6 +158,13 @@ class Driver(Protocol):
         NaN without walls."""
         ...
 
+    def minimize(self, params: Any) -> Any:
+        """FIRE energy minimisation with the walls as they are: a ``FireParams``
+        (alpha_start, f_alpha, n_min, force_tolerance [m d / tau_c^2], max_steps) in, a
+        ``FireResult`` (steps, restarts, max_force, converged, failure,
+        energy_rises_after_restart) out."""
+        ...
+
     def kinetic_energy_per_disk(self) -> float:
         """Kinetic energy over N [m d^2 / tau_c^2]."""
         ...

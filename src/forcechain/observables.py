@@ -177,7 +177,14 @@ MEAN_VECTORS = tuple(o.name for o in OBSERVABLES if o.mean and o.shape != ())
 #: Fields that files written before they existed lack.
 OPTIONAL_FIELDS = tuple(o.name for o in OBSERVABLES if o.optional)
 #: Codes of relax_reason (quasi-static protocol, docs/model.md#protocols).
-RELAX_REASONS = {0: "none", 1: "unspanned", 2: "rest", 3: "time_limit", 4: "stationary"}
+RELAX_REASONS = {
+    0: "none",
+    1: "unspanned",
+    2: "rest",
+    3: "time_limit",
+    4: "stationary",
+    5: "minimized",  # FIRE met fire_tolerance (protocol minimized; 3: fire_max_steps)
+}
 
 
 def _convert(o: Observable, value: Any, force_unit: float) -> Any:

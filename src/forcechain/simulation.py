@@ -412,12 +412,33 @@ class Simulation:
         """Advance ``n`` time steps. Raises NumericalFailure (with a saved state)."""
         if n < 0:
             raise ValueError("n must be >= 0")
-        reason = self._sys.step(int(n))
+        self._fail_on(self._sys.step(int(n)))
+
+    def _fail_on(self, reason: str) -> None:
         if reason:
             directory = self.failure_dir or Path(tempfile.gettempdir())
             path = Path(directory) / f"forcechain-failure-seed{self.seed}-step{self.step_count}.npz"
             self.checkpoint(path)
             raise NumericalFailure(reason, path)
+
+    def minimize(
+        self, tolerance: float | None = None, max_steps: int | None = None
+    ) -> _core.FireResult:
+        """FIRE energy minimisation with the walls as they are (stop them first:
+        ``set_wall_speed(0)``), docs/model.md#energy-minimised-compression: until every
+        disk's net force is below ``tolerance`` K_n d (default ``fire_tolerance``) or
+        ``max_steps`` steps (default ``fire_max_steps``). Needs ``integrator = "verlet"``
+        and inertial dynamics. Returns the engine's FireResult (steps, restarts,
+        max_force [m d / tau_c^2], converged). Raises NumericalFailure as ``step``."""
+        if self.config.time_scheme != "verlet":
+            raise ValueError("FIRE minimisation needs integrator = 'verlet', inertial dynamics")
+        p = _core.FireParams()
+        tol = self.config.fire_tolerance if tolerance is None else tolerance
+        p.force_tolerance = float(tol) * law.K_N_SIM  # K_n d in m d / tau_c^2, d = 1
+        p.max_steps = int(self.config.fire_max_steps if max_steps is None else max_steps)
+        result = self._sys.minimize(p)
+        self._fail_on(result.failure)
+        return result
 
     # ------------------------------------------------------------------ observables
     def contacts(self) -> Contacts:

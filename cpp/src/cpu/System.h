@@ -109,6 +109,7 @@ class System final : public Driver {
   /// Spanning, the non-rattlers' kinetic energy and the elastic energy, in one pass.
   RelaxationState relaxationState() override;
   Real wallPressure() override;
+  FireResult minimize(const FireParams& p) override;
   /// Total force and torque on every disk in the current state, history untouched
   /// (a read-only evaluation; the integrator's stored forces are kept).
   void currentForces(std::vector<Real>& fx, std::vector<Real>& fy,

@@ -401,9 +401,15 @@ def _flags(result: Analysis, asked: int, Z: np.ndarray, ens: Ensemble) -> list[s
         reasons = ens.samples("relax_reason")
         limited = int((reasons == 3).sum())
         if limited:
+            fire = ens.config.protocol == "minimized"
             flags.append(
-                f"{limited} quasi-static relaxations (in {int(np.any(reasons == 3, axis=1).sum())}"
-                " realizations) ended at max_relax_time, not at rest"
+                f"{limited} {'FIRE minimisations' if fire else 'quasi-static relaxations'} "
+                f"(in {int(np.any(reasons == 3, axis=1).sum())} realizations) ended at "
+                + (
+                    "fire_max_steps, above fire_tolerance"
+                    if fire
+                    else "max_relax_time, not at rest"
+                )
             )
     return flags
 

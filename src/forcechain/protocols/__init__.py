@@ -6,7 +6,7 @@ through a ``ProtocolContext`` (base.py) and keeps its progress in a ``State`` da
 that checkpoints resume. How to add one: ARCHITECTURE.md, "How to add a protocol".
 """
 
-from . import compression, pressure  # noqa: F401 - register the built-in protocols
+from . import compression, minimized, pressure  # noqa: F401 - register the built-in protocols
 from .base import PROTOCOLS, Progress, Protocol, ProtocolContext, RelaxationState, register
 from .relaxation import REST, STATIONARY, TIME_LIMIT, UNSPANNED, at_rest, relax, stationary
 

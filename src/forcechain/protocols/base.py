@@ -104,6 +104,11 @@ class ProtocolContext:
         ``snapshot_rho``)."""
         return self._sim.snapshot_indices(grid)
 
+    def minimize(self, tolerance: float | None = None, max_steps: int | None = None) -> Any:
+        """FIRE energy minimisation with the walls as they are (Simulation.minimize):
+        the engine's FireResult (steps, restarts, max_force, converged)."""
+        return self._sim.minimize(tolerance, max_steps)
+
     # -- measurements
     def relaxation_state(self) -> RelaxationState:
         return RelaxationState(*self._sim.relaxation_state())

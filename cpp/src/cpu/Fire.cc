@@ -1,0 +1,90 @@
+/// FIRE energy minimisation on the CPU driver (forcechain/integrate/Fire.h,
+/// docs/model.md#energy-minimised-compression): the run's own Verlet steps (every force
+/// loop, list and thread split as any step), with the velocity mixing and restarts of
+/// FIRE between them. The sums over disks run in the engine's order on one thread: the
+/// same bits whatever the thread count.
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "System.h"
+#include "forcechain/integrate/Fire.h"
+
+namespace forcechain {
+
+namespace {
+
+/// The largest net force |F_i| of any disk [m d / tau_c^2].
+Real largestForce(const Disks& D) {
+  Real m = 0;
+  for (int i = 0; i < D.size(); ++i) m = std::max(m, std::hypot(D.fx[i], D.fy[i]));
+  return m;
+}
+
+}  // namespace
+
+FireResult System::minimize(const FireParams& p) {
+  if (m_integrator.kind() != Integrator::Verlet)
+    throw std::invalid_argument("FIRE minimisation steps with velocity Verlet");
+  FireResult out;
+  Disks& D = m_disks;
+  const int N = size();
+  Real alpha = p.alphaStart;
+  int positive = 0;
+  Real restartEnergy = -1;  // the elastic energy at the last restart, until one step on
+  // energies within round-off of the minimum (below 1e-12 of the start's, or a relative
+  // 1e-9 rise) are not counted: there the overlaps' own round-off decides
+  const Real floor = Real(1e-12) * relaxationState().elasticEnergy;
+  for (;;) {
+    out.maxForce = largestForce(D);
+    if (out.maxForce < p.forceTolerance) {
+      // the test holds at rest: moving disks' dashpots can cancel a spring force that is
+      // not yet balanced, so the velocities are zeroed and the forces of rest checked
+      for (int i = 0; i < N; ++i) D.vx[i] = D.vy[i] = D.w[i] = 0;
+      computeForces(false);
+      out.maxForce = largestForce(D);
+      if (out.maxForce < p.forceTolerance) {
+        out.converged = true;
+        break;
+      }
+    }
+    if (out.steps >= p.maxSteps) break;
+    // translations only: the power and the mixing (rotations follow Verlet, zeroed with
+    // the velocities at a restart; frictionless packings have no torques)
+    Real power = 0, v2 = 0, f2 = 0;
+    for (int i = 0; i < N; ++i) {
+      power += D.fx[i] * D.vx[i] + D.fy[i] * D.vy[i];
+      v2 += D.vx[i] * D.vx[i] + D.vy[i] * D.vy[i];
+      f2 += D.fx[i] * D.fx[i] + D.fy[i] * D.fy[i];
+    }
+    if (power > 0) {
+      const Real vNorm = std::sqrt(v2), invF = 1 / std::sqrt(f2);
+      for (int i = 0; i < N; ++i) {
+        fireMix(D.vx[i], D.fx[i], alpha, vNorm, invF);
+        fireMix(D.vy[i], D.fy[i], alpha, vNorm, invF);
+      }
+      if (++positive > p.nMin) alpha *= p.fAlpha;
+    } else {
+      for (int i = 0; i < N; ++i) D.vx[i] = D.vy[i] = D.w[i] = 0;
+      // the forces at rest: the stored ones carry the dashpots' terms of the old
+      // velocities, which would push the first step from rest uphill
+      computeForces(false);
+      alpha = p.alphaStart;
+      positive = 0;
+      ++out.restarts;
+      restartEnergy = relaxationState().elasticEnergy;
+    }
+    out.failure = step(1);
+    ++out.steps;
+    if (!out.failure.empty()) break;
+    if (restartEnergy >= 0) {  // from rest, a Verlet step goes downhill
+      const Real now = relaxationState().elasticEnergy;
+      if (restartEnergy > floor && now > restartEnergy * (1 + Real(1e-9)))
+        ++out.energyRisesAfterRestart;
+      restartEnergy = -1;
+    }
+  }
+  return out;
+}
+
+}  // namespace forcechain
