@@ -31,9 +31,11 @@ def row(label: str, directory: Path) -> str:
     ip = res.rho_p_interval.as_list() if res.rho_p_interval else [math.nan] * 2
     eps = [contact_threshold(ens, e).rho_p for e in (1e-6, 1e-4)]
     seconds = [float(r["attrs"].get("engine_seconds", math.nan)) for r in ens.realizations.values()]
-    steps = ens.samples("relax_steps") if "relax_steps" in next(
-        iter(ens.realizations.values())
-    )["samples"] else None
+    steps = (
+        ens.samples("relax_steps")
+        if "relax_steps" in next(iter(ens.realizations.values()))["samples"]
+        else None
+    )
     per_increment = float(np.mean(steps)) if steps is not None else math.nan
     return (
         f"| {label} | {res.R} | {fmt(res.rho_J)} [{fmt(ij[0])}, {fmt(ij[1])}] "

@@ -13,9 +13,10 @@ from forcechain.analysis.ensemble import analyze
 
 VALIDATION = Path(__file__).resolve().parents[2] / "docs" / "validation"
 PAPER = VALIDATION / "paper"
-# the Table I rows, and the other committed ensembles (the Hertzian reference row)
+# the Table I rows, and the other committed ensembles (the Hertzian reference row, the
+# dynamics comparison of docs/validation/dynamics.md)
 DIRS = sorted(p.parent for p in PAPER.glob("*/reduced.h5")) + sorted(
-    p.parent for p in (VALIDATION / "hertz").glob("*/reduced.h5")
+    p.parent for sub in ("hertz", "dynamics") for p in (VALIDATION / sub).glob("*/reduced.h5")
 )
 
 

@@ -109,7 +109,12 @@ def value(key: str, x: Any) -> str:
     return f"{key} = {x}"
 
 
-PROTOCOL_NAME = {"quasistatic": "quasi-static", "continuous": "continuous", "pressure": "pressure"}
+PROTOCOL_NAME = {
+    "quasistatic": "quasi-static",
+    "continuous": "continuous",
+    "pressure": "pressure",
+    "minimized": "FIRE-minimised",
+}
 
 
 def system_label(config: Any, keys: Iterable[str] = ("mu", "r_p", "v_c")) -> str:
@@ -118,6 +123,9 @@ def system_label(config: Any, keys: Iterable[str] = ("mu", "r_p", "v_c")) -> str
     parts = []
     for key in keys:
         if key == "protocol":
+            continue
+        if key in ("dynamics", "size_distribution"):  # words, not numbers
+            parts.append(str(getattr(config, key)))
             continue
         x = config.wall_speed if key == "v_c" else getattr(config, key)
         parts.append(value(key, x))
@@ -129,7 +137,17 @@ def system_label(config: Any, keys: Iterable[str] = ("mu", "r_p", "v_c")) -> str
 def varying_keys(configs: list[Any], candidates: Iterable[str] = ()) -> list[str]:
     """The configuration keys whose values differ between ``configs`` (Config objects),
     among ``candidates`` (default: every key a title may name)."""
-    names = list(candidates) or ["mu", "r_p", "v_c", "N", "L", "protocol", "surface_tension"]
+    names = list(candidates) or [
+        "mu",
+        "r_p",
+        "v_c",
+        "N",
+        "L",
+        "protocol",
+        "dynamics",
+        "size_distribution",
+        "surface_tension",
+    ]
     out = []
     for key in names:
         vals = {repr(c.wall_speed if key == "v_c" else getattr(c, key)) for c in configs}
