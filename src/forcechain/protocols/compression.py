@@ -8,6 +8,8 @@ import dataclasses
 import math
 from collections.abc import Iterator
 
+import numpy as np
+
 from ..config import ConfigError
 from ..samples import Sample
 from .base import Progress, Protocol, ProtocolContext, register
@@ -15,6 +17,17 @@ from .relaxation import RELAX_KEYS, REST, STATIONARY, TIME_LIMIT, relax
 
 #: the keys the compression grid reads
 GRID_KEYS = ("v_c", "rho_start", "rho_end", "d_rho_sample", "d_rho_snapshot", "snapshot_rho")
+
+
+def compress_increment(ctx: ProtocolContext, grid: np.ndarray, k: int) -> None:
+    """The walls at v_c until they reach grid point ``k``, then stopped (the increment of
+    the quasi-static and minimized protocols)."""
+    ctx.report_status(f"rho {grid[k]:.4f}")
+    ctx.set_wall_speed(ctx.config.wall_speed)
+    target = int(ctx.sample_grid()[1][k])  # steps of the current wall segment
+    if target > ctx.step_count:
+        ctx.step(target - ctx.step_count)
+    ctx.set_wall_speed(0.0)
 
 
 @register
@@ -73,12 +86,7 @@ class Quasistatic(Protocol):
         snaps = ctx.snapshot_indices(grid)
         while state.next_sample < len(grid):
             k = state.next_sample
-            ctx.report_status(f"rho {grid[k]:.4f}")
-            ctx.set_wall_speed(cfg.wall_speed)
-            target = int(ctx.sample_grid()[1][k])  # steps of the current wall segment
-            if target > ctx.step_count:
-                ctx.step(target - ctx.step_count)
-            ctx.set_wall_speed(0.0)
+            compress_increment(ctx, grid, k)
             reason, steps = 0, 0
             known = not math.isnan(state.rho_p)
             start = ctx.relaxation_state()  # spanning now, and the first window's start

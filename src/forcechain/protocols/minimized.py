@@ -12,7 +12,7 @@ from collections.abc import Iterator
 from ..config import ConfigError
 from ..samples import Sample
 from .base import Progress, Protocol, ProtocolContext, register
-from .compression import GRID_KEYS
+from .compression import GRID_KEYS, compress_increment
 from .relaxation import TIME_LIMIT
 
 #: Sample.relax_reason of an increment whose minimisation met the tolerance
@@ -46,12 +46,7 @@ class Minimized(Protocol):
         snaps = ctx.snapshot_indices(grid)
         while state.next_sample < len(grid):
             k = state.next_sample
-            ctx.report_status(f"rho {grid[k]:.4f}")
-            ctx.set_wall_speed(cfg.wall_speed)
-            target = int(ctx.sample_grid()[1][k])
-            if target > ctx.step_count:
-                ctx.step(target - ctx.step_count)
-            ctx.set_wall_speed(0.0)
+            compress_increment(ctx, grid, k)
             ctx.report_status(f"rho {grid[k]:.4f} minimising")
             result = ctx.minimize()
             sample = ctx.measure(float(grid[k]), k in snaps)
