@@ -9,6 +9,7 @@ values simulated (:func:`caption`) and written by :func:`save` (PNG, PDF, SVG).
 from __future__ import annotations
 
 import functools
+import logging
 import math
 import re
 from collections.abc import Callable, Iterable
@@ -23,6 +24,11 @@ import numpy as np  # noqa: E402
 from matplotlib.text import Text  # noqa: E402
 
 STYLE = Path(__file__).with_name("forcechain.mplstyle")
+
+# PDFs embed TrueType fonts (pdf.fonttype 42: text a journal's editor can change); the
+# subsetter (fontTools) warns on every figure that the math fonts' header timestamps are
+# old. Harmless, and noise in a study's output: only its errors are shown.
+logging.getLogger("fontTools").setLevel(logging.ERROR)
 
 #: the formats a figure may be written in
 FORMATS = ("png", "pdf", "svg")
