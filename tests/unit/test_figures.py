@@ -91,3 +91,17 @@ def test_anisotropy_undefined_and_transient_regions() -> None:
     where = undefined_anisotropy(rho, tau, 0.78)
     np.testing.assert_array_equal(where["undefined"], [1, 1, 0, 0, 0, 0, 0])
     np.testing.assert_array_equal(where["transient"], [0, 0, 1, 1, 0, 0, 0])
+
+
+def test_mobilised_friction_of_each_contact() -> None:
+    """|F_t| / (mu |F_n|): half the cap, the cap (sliding), no normal force, and the cap
+    with the tangential force of either sign."""
+    from forcechain.plot.figures import SLIDING, mobilization
+
+    snap = {
+        "contacts/fn": np.array([2.0, 2.0, 0.0, 1.0]),
+        "contacts/ft": np.array([0.5, -1.0, 0.3, 0.5]),
+    }
+    m = mobilization(snap, 0.5)
+    np.testing.assert_allclose(m, [0.5, 1.0, 0.0, 1.0])
+    assert list(m >= SLIDING) == [False, True, False, True]

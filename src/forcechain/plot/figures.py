@@ -255,6 +255,76 @@ def force_network(
     return _finish(fig, ens, result, path, formats)
 
 
+def mobilization(snap: dict[str, Any], mu: float) -> np.ndarray:
+    """(C,) the friction each contact mobilises, ``|F_t| / (mu |F_n|)`` in [0, 1] (1:
+    sliding, the Coulomb cap reached); 0 where ``F_n = 0``."""
+    fn = np.abs(np.asarray(snap["contacts/fn"], float))
+    ft = np.abs(np.asarray(snap["contacts/ft"], float))
+    out = np.zeros_like(fn)
+    np.divide(ft, mu * fn, out=out, where=fn > 0)
+    return np.minimum(out, 1.0)
+
+
+#: a contact counts as sliding when it mobilises this much of its Coulomb cap (the
+#: cap is reached exactly in the law; round-off leaves it a few ulp below)
+SLIDING = 1 - 1e-9
+
+
+@styled
+def sliding_network(
+    ens: Ensemble, result: Analysis, snap: dict[str, Any], path: Path, formats: tuple[str, ...]
+) -> list[Path]:
+    """The friction a snapshot's contacts mobilise, ``|F_t| / (mu |F_n|)``: contacts
+    coloured by it (and sized by |F_n| as in force_network), the sliding ones (the
+    Coulomb cap reached) drawn in black above the rest; beside it the distribution."""
+    net = network_segments(snap)
+    m = mobilization(snap, float(ens.config.mu))
+    sliding = m >= SLIDING
+    fscale = float(net["force"].mean()) if net["force"].mean() > 0 else 1.0
+    fig, (ax, hist) = plt.subplots(1, 2, figsize=(10.0, 4.8), width_ratios=(1.25, 1.0))
+    _walls_frame(ax, snap["wall_positions"])
+    ax.add_collection(
+        PatchCollection(
+            [Circle(p, r / 2) for p, r in zip(snap["positions"], snap["diameters"], strict=True)],
+            facecolor="0.93",
+            edgecolor="none",
+        )
+    )
+    lines = LineCollection(
+        list(net["segments"][~sliding]),
+        linewidths=_width(net["force"][~sliding], fscale),
+        cmap="viridis",
+        norm=Normalize(0, 1),
+        capstyle="round",
+    )
+    lines.set_array(m[~sliding])
+    ax.add_collection(lines)
+    ax.add_collection(
+        LineCollection(
+            list(net["segments"][sliding]),
+            linewidths=_width(net["force"][sliding], fscale),
+            colors="black",
+            capstyle="round",
+        )
+    )
+    fig.colorbar(lines, ax=ax, shrink=0.85, pad=0.02, label=r"$|F_t| / (\mu |F_n|)$")
+    ax.legend(
+        handles=[Line2D([], [], color="black", lw=1.6, label=f"sliding ({int(sliding.sum())})")],
+        loc="upper left",
+        bbox_to_anchor=(0.0, -0.12),
+        frameon=False,
+    )
+    ax.set_title(rf"$\rho = {snap['rho']:.3f}$: friction mobilised by each contact")
+    hist.hist(m, bins=np.linspace(0, 1, 21), color=COLOR["rho_J"], alpha=0.8)
+    hist.set_xlabel(r"$|F_t| / (\mu |F_n|)$")
+    hist.set_ylabel("contacts")
+    hist.set_title(
+        f"{100 * sliding.mean():.1f} % of {len(m)} contacts sliding"
+        + rf" ($\mu = {style.sci(float(ens.config.mu))}$)"
+    )
+    return _finish(fig, ens, result, path, formats)
+
+
 @styled
 def plot_run(
     ens: Ensemble,
@@ -351,6 +421,8 @@ def plot_run(
             snap = snaps[int(np.argmin(np.abs(srho - target)))]
             name = f"force_network_r{k}_rho{snap['rho']:.3f}"
             written += force_network(ens, result, snap, threshold, figdir / name, formats)
+            if ens.config.mu > 0 and len(snap["contacts/fn"]):
+                written += sliding_network(ens, result, snap, figdir / f"{name}_sliding", formats)
     if result.topology:
         written += topology_figures(ens, result, figdir, formats, rho_network)
     written += jamming_from_pressure(ens, result, figdir, formats)
