@@ -186,7 +186,7 @@ KEY_DOCS: dict[str, tuple[str, str, str, str]] = {
         "model",
         "",
         "`inertial` (Newton's equations, the contact dashpots) or `overdamped` "
-        "(`b m v = F` against a drag, no dashpots, explicit Euler; `integrator` unused)",
+        "(`b m v = F` against a drag, no dashpots, explicit Euler; with the default `integrator`)",
         "overdamped-dynamics",
     ),
     "fire_tolerance": (
@@ -854,6 +854,12 @@ def _validate(cfg: Config) -> None:
         if isinstance(value, bool) or not isinstance(value, int | float) or not 0 < value < 1:
             raise ConfigError("snapshot_rho", f"entries must be numbers in (0, 1), got {value!r}")
     # combinations
+    if cfg.dynamics == "overdamped" and cfg.integrator != "verlet":
+        raise ConfigError(
+            "integrator",
+            f"{cfg.integrator!r} integrates Newton's equations; overdamped dynamics steps with "
+            "its own first-order scheme (leave integrator at its default)",
+        )
     if cfg.rho_end <= cfg.rho_start:
         raise ConfigError(
             "rho_end", f"must be greater than rho_start = {cfg.rho_start}, got {cfg.rho_end}"

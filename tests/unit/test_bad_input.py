@@ -178,6 +178,7 @@ CLI_CASES: list[tuple[str, str]] = [
     ("contacts {p}/run -e -0.1", "--epsilon"),
     ("contacts {p}/run -e nan", "--epsilon"),
     ("run demo --set dynamics=fast -o {new}", "'dynamics'"),
+    ("run demo --set dynamics=overdamped --set integrator=gear -o {new}", "'integrator'"),
     ("run demo --set overdamped_steps=2 -o {new}", "'overdamped_steps'"),
     ("run demo --set protocol=minimized --set dynamics=overdamped -o {new}", "'protocol'"),
     ("run demo --set fire_tolerance=0 -o {new}", "'fire_tolerance'"),
