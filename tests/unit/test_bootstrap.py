@@ -120,9 +120,19 @@ def test_no_jamming_in_range_is_flagged_not_reported(tmp_path: Path) -> None:
     cfg = tmp_path / "short.toml"
     cfg.write_text(small_ensemble(rho_end=0.70).to_toml())
     res = subprocess.run(
-        [sys.executable, "-m", "forcechain.cli", "run", str(cfg), "-o", str(tmp_path / "r"),
-         "-j", "1"],
-        capture_output=True, text=True,
+        [
+            sys.executable,
+            "-m",
+            "forcechain.cli",
+            "run",
+            str(cfg),
+            "-o",
+            str(tmp_path / "r"),
+            "-j",
+            "1",
+        ],
+        capture_output=True,
+        text=True,
     )
     assert res.returncode == 0, res.stderr
     assert "warning: no jamming inside the compressed range" in res.stderr

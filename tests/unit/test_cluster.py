@@ -70,7 +70,12 @@ class Cluster:
 
     def start_scheduler(self) -> None:
         self.scheduler = _dask(
-            "scheduler", "--host", "127.0.0.1", "--port", str(self.port), "--no-dashboard",
+            "scheduler",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            str(self.port),
+            "--no-dashboard",
             log=self.tmp / f"scheduler-{time.monotonic_ns()}.log",
         )
         poll(self._reachable, timeout=60)
@@ -86,8 +91,14 @@ class Cluster:
         for k in range(n):
             self.workers.append(
                 _dask(
-                    "worker", self.address, "--nthreads", "1", "--no-nanny", "--no-dashboard",
-                    "--death-timeout", "120",
+                    "worker",
+                    self.address,
+                    "--nthreads",
+                    "1",
+                    "--no-nanny",
+                    "--no-dashboard",
+                    "--death-timeout",
+                    "120",
                     log=self.tmp / f"worker{len(self.workers)}-{k}.log",
                 )
             )
@@ -146,14 +157,18 @@ def _claimed_by(out: Path) -> dict[int, int]:
 
 def test_worker_killed_mid_realization(cluster: Cluster, reference: Path, tmp_path: Path) -> None:
     out = tmp_path / "run"
-    run = start_cli("run", _config(tmp_path), "--scheduler", cluster.address, "-o", out,
-                    "--no-analyze")
+    run = start_cli(
+        "run", _config(tmp_path), "--scheduler", cluster.address, "-o", out, "--no-analyze"
+    )
     worker_pids = {w.pid for w in cluster.workers}
     # a worker holding a realization that has checkpointed: mid-realization
-    poll(lambda: any(
-        pid in worker_pids and realization_path(out, k, "snap_0001.npz").exists()
-        for k, pid in _claimed_by(out).items()
-    ), timeout=120)
+    poll(
+        lambda: any(
+            pid in worker_pids and realization_path(out, k, "snap_0001.npz").exists()
+            for k, pid in _claimed_by(out).items()
+        ),
+        timeout=120,
+    )
     k, victim = next((k, p) for k, p in _claimed_by(out).items() if p in worker_pids)
     os.kill(victim, signal.SIGKILL)  # a zombie until the fixture reaps it: dead all the same
     stdout, stderr = _finish(run)
@@ -163,9 +178,7 @@ def test_worker_killed_mid_realization(cluster: Cluster, reference: Path, tmp_pa
     assert_same_results(reference, out)
 
 
-def test_scheduler_killed_then_restarted(
-    cluster: Cluster, reference: Path, tmp_path: Path
-) -> None:
+def test_scheduler_killed_then_restarted(cluster: Cluster, reference: Path, tmp_path: Path) -> None:
     out = tmp_path / "run"
     cfg = _config(tmp_path)
     run = start_cli("run", cfg, "--scheduler", cluster.address, "-o", out, "--no-analyze")
@@ -202,9 +215,22 @@ def test_two_hosts_share_a_directory_and_take_over_a_dead_ones_claims(
     def start(host: str) -> subprocess.Popen[str]:
         env = {**os.environ, **fast, "FORCECHAIN_HOST": host, "OMP_NUM_THREADS": "1"}
         return subprocess.Popen(
-            [sys.executable, "-m", "forcechain.cli", "run", str(cfg), "-o", str(out), "-j", "1",
-             "--no-analyze"],
-            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+            [
+                sys.executable,
+                "-m",
+                "forcechain.cli",
+                "run",
+                str(cfg),
+                "-o",
+                str(out),
+                "-j",
+                "1",
+                "--no-analyze",
+            ],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=env,
             start_new_session=True,
         )
 
