@@ -897,7 +897,7 @@ def animate(
         (directory / "figures").mkdir(exist_ok=True)
         out_path = directory / "figures" / f"animation_r{realization}"
     text = ", ".join(caption(cfg, 1)[:1] + [f"realization {realization}"] + caption(cfg, 1)[2:])
-    result = make_animation(data, cfg, out_path, fps, threshold, gif=not no_gif, caption=text)
+    result = make_animation(data, out_path, fps, threshold, gif=not no_gif, caption=text)
     for f in (result.mp4, result.gif):
         if f is not None:
             out.print(f"{f}  ({f.stat().st_size / 1e6:.2f} MB)")

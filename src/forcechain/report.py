@@ -265,16 +265,15 @@ WHAT = {
 }
 
 
-def _section_title(kind: str, labels: str) -> str:
-    titles = {
-        "pc_z": "Contact percolation and coordination",
-        "curves": "Every rate on one axis",
-        "anisotropy": "Stress anisotropy τ_a(ρ)",
-        "angles": "Contact-angle distributions",
-        "size": "ρ_p and ρ_J against the system size",
-        "cohesive": "The cohesive relaxed system",
-    }
-    return titles.get(kind, kind) + (f": {labels}" if labels else "")
+#: the report's section title of each figure kind drawn over several ensembles
+SECTION_TITLE = {
+    "pc_z": "Contact percolation and coordination",
+    "curves": "Every rate on one axis",
+    "anisotropy": "Stress anisotropy τ_a(ρ)",
+    "angles": "Contact-angle distributions",
+    "size": "ρ_p and ρ_J against the system size",
+    "cohesive": "The cohesive relaxed system",
+}
 
 
 def make_report(
@@ -335,36 +334,31 @@ def make_report(
             pts = [q for r in refs for q in study.ensemble_points(r)]
             runs = [(q.config, results[q.address]) for q in pts]
             addresses = ", ".join(q.address for q in pts)
-            if kind == "pc_z":
-                files = splot.pc_and_z(runs, name, scale, formats)
-                sections.append((_section_title(kind, ""), files, addresses, WHAT[kind]))
-            elif kind == "curves":
-                files = splot.curves_overlaid(runs, name, scale, formats)
-                sections.append((_section_title(kind, ""), files, addresses, WHAT[kind]))
-            elif kind == "transitions":
-                triples = [(q.address, q.config, results[q.address]) for q in pts]
-                files = splot.transitions(
-                    triples, fig["x"], name, scale, formats, compare, compare_source
-                )
-                symbol = {"mu": "μ", "r_p": "r_p"}.get(fig["x"], fig["x"])
-                title = f"ρ_J and ρ_p against {symbol}"
+            over_runs = {  # the kinds drawn from (Config, Analysis) pairs alone
+                "pc_z": splot.pc_and_z,
+                "curves": splot.curves_overlaid,
+                "anisotropy": splot.anisotropy,
+                "angles": splot.angles,
+            }
+            if kind in over_runs or kind in ("size", "cohesive", "transitions"):
+                title = SECTION_TITLE.get(kind, "")
+                if kind in over_runs:
+                    files = over_runs[kind](runs, name, scale, formats)
+                elif kind == "size":
+                    sized = [
+                        (float(q.config.L or math.nan), q.config.size_scaling, results[q.address])
+                        for q in pts
+                    ]
+                    files = splot.size_scaling(sized, name, scale, formats)
+                elif kind == "cohesive":
+                    files = splot.cohesive(runs[0][0], runs[0][1], name, scale, formats)
+                else:  # transitions
+                    triples = [(q.address, q.config, results[q.address]) for q in pts]
+                    files = splot.transitions(
+                        triples, fig["x"], name, scale, formats, compare, compare_source
+                    )
+                    title = f"ρ_J and ρ_p against {'μ' if fig['x'] == 'mu' else fig['x']}"
                 sections.append((title, files, addresses, WHAT[kind]))
-            elif kind == "anisotropy":
-                files = splot.anisotropy(runs, name, scale, formats)
-                sections.append((_section_title(kind, ""), files, addresses, WHAT[kind]))
-            elif kind == "angles":
-                files = splot.angles(runs, name, scale, formats)
-                sections.append((_section_title(kind, ""), files, addresses, WHAT[kind]))
-            elif kind == "size":
-                sized = [
-                    (float(q.config.L or math.nan), q.config.size_scaling, results[q.address])
-                    for q in pts
-                ]
-                files = splot.size_scaling(sized, name, scale, formats)
-                sections.append((_section_title(kind, ""), files, addresses, WHAT[kind]))
-            elif kind == "cohesive":
-                files = splot.cohesive(runs[0][0], runs[0][1], name, scale, formats)
-                sections.append((_section_title(kind, ""), files, addresses, WHAT[kind]))
             elif kind in ("network", "percolation"):
                 q = pts[0]
                 ens = ensembles[where[q.address]]

@@ -340,11 +340,12 @@ def parse_study(
         base = Path(str(resources.files("forcechain.presets.studies"))) if bundled else where
         study.published = read_published(base / str(pub["file"]), "published")
         study.published_source = str(pub.get("source", pub["file"]))
-        for address in study.published:
-            if address not in {p.address for p in study.points} and chosen is None:
-                raise ConfigError(
-                    "published", f"{pub['file']} names ensemble {address!r}, which the study lacks"
-                )
+        # a scale that runs only some ensembles keeps the other rows' values unused
+        unknown = set(study.published) - {p.address for p in study.points}
+        if unknown and chosen is None:
+            raise ConfigError(
+                "published", f"{pub['file']} names ensemble {min(unknown)!r}, which the study lacks"
+            )
     for fig in figures:
         _check(fig, _FIGURE, "a [[figure]]")
         kind = fig.get("kind")

@@ -35,13 +35,17 @@ FireResult System::minimize(const FireParams& p) {
   // energies within round-off of the minimum (below 1e-12 of the start's, or a relative
   // 1e-9 rise) are not counted: there the overlaps' own round-off decides
   const Real floor = Real(1e-12) * relaxationState().elasticEnergy;
+  // the disks at rest with the forces of rest: the stored forces carry the dashpots'
+  // terms of the old velocities (they can cancel an unbalanced spring, and would push
+  // the first step from rest uphill)
+  auto toRest = [&] {
+    for (int i = 0; i < N; ++i) D.vx[i] = D.vy[i] = D.w[i] = 0;
+    computeForces(false);
+  };
   for (;;) {
     out.maxForce = largestForce(D);
     if (out.maxForce < p.forceTolerance) {
-      // the test holds at rest: moving disks' dashpots can cancel a spring force that is
-      // not yet balanced, so the velocities are zeroed and the forces of rest checked
-      for (int i = 0; i < N; ++i) D.vx[i] = D.vy[i] = D.w[i] = 0;
-      computeForces(false);
+      toRest();  // the test holds at rest
       out.maxForce = largestForce(D);
       if (out.maxForce < p.forceTolerance) {
         out.converged = true;
@@ -65,10 +69,7 @@ FireResult System::minimize(const FireParams& p) {
       }
       if (++positive > p.nMin) alpha *= p.fAlpha;
     } else {
-      for (int i = 0; i < N; ++i) D.vx[i] = D.vy[i] = D.w[i] = 0;
-      // the forces at rest: the stored ones carry the dashpots' terms of the old
-      // velocities, which would push the first step from rest uphill
-      computeForces(false);
+      toRest();
       alpha = p.alphaStart;
       positive = 0;
       ++out.restarts;

@@ -19,7 +19,7 @@ from matplotlib.collections import EllipseCollection, LineCollection
 from matplotlib.colors import Normalize
 
 from . import style
-from .figures import network_segments
+from .figures import force_scale, network_segments
 from .style import COLOR, LABEL, plt
 
 #: frame size in pixels (width, height): multiples of 16, as H.264 encoders want
@@ -39,9 +39,7 @@ class AnimationResult:
     seconds: float
 
 
-def _frames(
-    realization: dict[str, Any], threshold: float, config: Any, caption: str
-) -> list[np.ndarray]:
+def _frames(realization: dict[str, Any], threshold: float, caption: str) -> list[np.ndarray]:
     """One RGB frame (H, W, 3) uint8 per snapshot of ``realization`` (as read_realization
     returns it)."""
     snaps = realization["snapshots"]
@@ -116,8 +114,7 @@ def _frames(
             walls.set_heights(np.ones(len(w)))
             walls.set_angles(np.zeros(len(w)))
             net = network_segments(snap)
-            scale = float(net["force"].mean()) if len(net["force"]) else 1.0
-            scale = scale if scale > 0 else 1.0
+            scale = force_scale(net)
             lines.set_segments(list(net["segments"]))
             lines.set_array(net["force"] / scale)
             lines.set_linewidths(np.minimum(0.3 + 1.0 * net["force"] / scale, 3.5))
@@ -158,7 +155,6 @@ def _frames(
 
 def animate(
     realization: dict[str, Any],
-    config: Any,
     out: Path,
     fps: float = 8.0,
     threshold: float = 1.0,
@@ -174,7 +170,7 @@ def animate(
     t0 = time.perf_counter()
     if not realization["snapshots"]:
         raise ValueError("the realization has no snapshots")
-    frames = _frames(realization, threshold, config, caption)
+    frames = _frames(realization, threshold, caption)
     mp4_path = gif_path = None
     if mp4:
         try:

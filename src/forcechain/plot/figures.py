@@ -28,16 +28,6 @@ from .style import COLOR, LABEL, plt, styled
 SCALE_LABEL = {"text": ""}
 
 
-def caption(ens: Ensemble, result: Analysis) -> str:
-    """The configuration caption of a run's figures, one line of math text."""
-    return ", ".join(style.caption(ens.config, result.R, SCALE_LABEL["text"]))
-
-
-def _save(fig: Any, path: Path, formats: tuple[str, ...]) -> list[Path]:
-    """Write ``path.EXT`` for every format and close the figure (style.save)."""
-    return style.save(fig, path, formats)
-
-
 def _finish(
     fig: Any, ens: Ensemble, result: Analysis, path: Path, formats: tuple[str, ...]
 ) -> list[Path]:
@@ -111,6 +101,13 @@ def rattlers(snap: dict[str, Any]) -> np.ndarray:
     return count < 2
 
 
+def force_scale(net: dict[str, np.ndarray]) -> float:
+    """The mean |F_n| of ``net``'s contacts [m g] (network_segments), 1 without contacts
+    or forces: the unit the figures' line widths and colours are in."""
+    mean = float(net["force"].mean()) if len(net["force"]) else 0.0
+    return mean if mean > 0 else 1.0
+
+
 def _width(force: np.ndarray, scale: float) -> np.ndarray:
     """Line width [pt] of a contact carrying ``force``: 0.4 pt plus 1.2 pt per ``scale``
     (the mean contact force), at most 4 pt."""
@@ -128,7 +125,7 @@ def force_network(
 ) -> list[Path]:
     """One snapshot's force network in two panels. Left: every contact, coloured and
     sized by |F_n| / <|F_n|> (colour bar and a width key), wall contacts ending in a
-    triangle at the wall, rattlers (fewer than 2 contacts) as open circles. Right: the
+    diamond at the wall, rattlers (fewer than 2 contacts) as open circles. Right: the
     disks with ``f_i > threshold <f>`` (the force-percolation criterion) and the
     contacts between them; their spanning cluster, if any, in a colour used for nothing
     else (style.SPANNING)."""
@@ -138,7 +135,7 @@ def force_network(
     fmean = f.mean() if f.mean() > 0 else 1.0
     rel = f / fmean
     loose = rattlers(snap)
-    fscale = float(net["force"].mean()) if len(net["force"]) and net["force"].mean() > 0 else 1.0
+    fscale = force_scale(net)
     fig, axes = plt.subplots(1, 2, figsize=(10.0, 5.0))
 
     # left: every contact by force
@@ -280,7 +277,7 @@ def sliding_network(
     net = network_segments(snap)
     m = mobilization(snap, float(ens.config.mu))
     sliding = m >= SLIDING
-    fscale = float(net["force"].mean()) if net["force"].mean() > 0 else 1.0
+    fscale = force_scale(net)
     fig, (ax, hist) = plt.subplots(1, 2, figsize=(10.0, 4.8), width_ratios=(1.25, 1.0))
     _walls_frame(ax, snap["wall_positions"])
     ax.add_collection(
