@@ -114,6 +114,18 @@ def _width(force: np.ndarray, scale: float) -> np.ndarray:
     return np.minimum(0.4 + 1.2 * force / scale, 4.0)
 
 
+def _black_contacts(ax: Any, net: dict[str, np.ndarray], mask: np.ndarray, scale: float) -> None:
+    """The contacts of ``net`` selected by ``mask`` (C,) in black, sized by force."""
+    ax.add_collection(
+        LineCollection(
+            list(net["segments"][mask]),
+            linewidths=_width(net["force"][mask], scale),
+            colors="black",
+            capstyle="round",
+        )
+    )
+
+
 @styled
 def force_network(
     ens: Ensemble,
@@ -220,14 +232,7 @@ def force_network(
             )
         )
     both = ~net["wall"] & keep[net["i"]] & keep[np.maximum(net["j"], 0)]
-    ax.add_collection(
-        LineCollection(
-            list(net["segments"][both]),
-            linewidths=_width(net["force"][both], fscale),
-            colors="black",
-            capstyle="round",
-        )
-    )
+    _black_contacts(ax, net, both, fscale)
     n_span = int(spanning.sum())
     handles = [
         Patch(facecolor="0.93", edgecolor="0.7", label=r"$f_i \leq F$"),
@@ -296,14 +301,7 @@ def sliding_network(
     )
     lines.set_array(m[~sliding])
     ax.add_collection(lines)
-    ax.add_collection(
-        LineCollection(
-            list(net["segments"][sliding]),
-            linewidths=_width(net["force"][sliding], fscale),
-            colors="black",
-            capstyle="round",
-        )
-    )
+    _black_contacts(ax, net, sliding, fscale)
     fig.colorbar(lines, ax=ax, shrink=0.85, pad=0.02, label=r"$|F_t| / (\mu |F_n|)$")
     ax.legend(
         handles=[Line2D([], [], color="black", lw=1.6, label=f"sliding ({int(sliding.sum())})")],
